@@ -1,0 +1,30 @@
+"""sphillway: weakly-compressible SPH for free-surface flow over hydraulic structures.
+
+Public namespace::
+
+    sphillway.cases.build_preset(name, dx=..., t_end=...)   -> Case
+    sphillway.Simulation(case, out_dir=...).run()            -> summary dict
+    sphillway.Scheme(...) with options LaminarViscosity, SPSTurbulence,
+        ArtificialViscosity, XSPH, ShepardFilter, KernelCorrection (objects or None)
+"""
+from . import cases
+from .checks import InstabilityError
+from .kernels import CUBIC, KERNELS, WENDLAND
+from .model import Model
+from .physics.correction import KernelCorrection
+from .physics.eos import TaitEOS
+from .physics.filters import ShepardFilter
+from .physics.sps import SPSTurbulence
+from .physics.viscosity import ArtificialViscosity, LaminarViscosity
+from .physics.xsph import XSPH
+from .schedules import IterationInterval, TimeInterval, WallTimeInterval
+from .scheme import Scheme
+from .simulation import Simulation
+from .state import Particles
+
+__version__ = "0.1.0"
+
+__all__ = ["cases", "Simulation", "Scheme", "Model", "Particles", "TaitEOS", "KERNELS",
+           "WENDLAND", "CUBIC", "LaminarViscosity", "SPSTurbulence", "ArtificialViscosity",
+           "XSPH", "ShepardFilter", "KernelCorrection", "IterationInterval", "TimeInterval",
+           "WallTimeInterval", "InstabilityError"]

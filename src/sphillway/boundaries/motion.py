@@ -1,0 +1,36 @@
+"""Prescribed motions of wall-particle groups (a paddle, a moving gate).
+
+A motion maps time t (s) to a rigid translation velocity (u, v) in m/s. Wall particles
+with ``group = k`` follow motion k; group -1 is fixed.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+class Motion:
+    def velocity(self, t: float) -> tuple[float, float]:  # pragma: no cover - interface
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class FixedWall(Motion):
+    def velocity(self, t: float) -> tuple[float, float]:
+        return 0.0, 0.0
+
+
+@dataclass(frozen=True)
+class LinearMotion(Motion):
+    """Constant velocity (u, v) reached by a linear ramp over ``ramp`` seconds.
+
+    u(t) = u_final min(1, t / ramp); ramp = 0 starts at full speed. The push-paddle of
+    Gu et al. 2017 §4 moves at U_p = q / d_upstream.
+    """
+
+    u: float
+    v: float = 0.0
+    ramp: float = 0.0
+
+    def velocity(self, t: float) -> tuple[float, float]:
+        s = 1.0 if self.ramp <= 0.0 else min(1.0, max(t, 0.0) / self.ramp)
+        return self.u * s, self.v * s

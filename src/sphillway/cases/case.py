@@ -1,0 +1,96 @@
+"""A case: particles, scheme, equation of state, wall motions, the region the fluid must
+stay in, and the case's own time series and reference figure."""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..boundaries.motion import Motion
+from ..physics.eos import TaitEOS
+from ..scheme import Scheme
+from ..state import Particles
+
+BYTES_PER_PARTICLE = 700  # state, integrator copies, rates, neighbour list (measured ~500)
+
+
+class CaseError(ValueError):
+    """Bad case input; raised before any compute starts."""
+
+
+@dataclass(frozen=True)
+class Box:
+    """Axis-aligned region in m. Fluid beyond it has gone through a wall (a leak)."""
+
+    xmin: float
+    xmax: float
+    ymin: float
+    ymax: float = float("inf")
+
+    def outside(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return (x < self.xmin) | (x > self.xmax) | (y < self.ymin) | (y > self.ymax)
+
+
+@dataclass
+class Case:
+    name: str
+    description: str
+    particles: Particles
+    dx: float
+    eos: TaitEOS
+    scheme: Scheme
+    domain: Box
+    t_end: float
+    snapshot_interval: float
+    series_interval: float
+    motions: list[Motion] = field(default_factory=list)
+    series: Callable[[Particles, "Case"], dict] | None = None
+    reference_figures: Callable | None = None
+    parameters: dict = field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        return f"Case({self.name!r}, dx={self.dx} m, {self.particles!r}, t_end={self.t_end} s)"
+
+
+def available_memory() -> int:
+    """Bytes of memory available to this process (MemAvailable), or 0 if unknown."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return 0
+
+
+def check_resolution(dx: float, smallest: float, what: str, min_particles: int = 10) -> None:
+    """Reject dx <= 0 or dx too coarse for ``min_particles`` across ``smallest`` (m)."""
+    if not np.isfinite(dx) or dx <= 0.0:
+        raise CaseError(f"dx = {dx} m: must be > 0 (allowed range 0 < dx <= {smallest / min_particles:g} m)")
+    if dx > smallest / min_particles:
+        raise CaseError(
+            f"dx = {dx} m is too coarse: the {what} ({smallest} m) needs at least {min_particles} "
+            f"particles across; allowed range 0 < dx <= {smallest / min_particles:g} m")
+
+
+def check_memory(n_estimate: float, dx: float) -> None:
+    """Reject a case whose particle count would not fit into this machine's memory."""
+    need = n_estimate * BYTES_PER_PARTICLE
+    have = available_memory()
+    if have and need > 0.8 * have:
+        dx_min = dx * np.sqrt(need / (0.8 * have))
+        raise CaseError(
+            f"dx = {dx} m needs about {n_estimate:.3g} particles ({need / 2**30:.1f} GiB) but "
+            f"{have / 2**30:.1f} GiB are available; allowed range dx >= {dx_min:.3g} m on this machine")
+
+
+def check_t_end(t_end: float) -> None:
+    if not np.isfinite(t_end) or t_end <= 0.0:
+        raise CaseError(f"t_end = {t_end} s: must be > 0 (allowed range 0 < t_end)")
+
+
+def cpu_count() -> int:
+    return os.cpu_count() or 1

@@ -1,0 +1,86 @@
+"""Dam break: a 1 m wide x 2 m high water column in a 4 m wide tank.
+
+The Koshizuka & Oka (1996) experiment scaled up (their column is L x 2L with L = 0.146 m);
+the case DualSPHysics and PySPH ship. Measured: the surge front x from the left wall and the
+water height at the left wall, compared with the experiment in non-dimensional form
+Z = x/L against T = t sqrt(2g/L).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..physics.eos import TaitEOS
+from ..physics.viscosity import ArtificialViscosity
+from ..scheme import Scheme
+from ..state import FLUID
+from .case import Box, Case, check_memory, check_resolution, check_t_end
+from .tank import tank_particle_estimate, tank_with_water
+
+COLUMN_WIDTH = 1.0
+COLUMN_HEIGHT = 2.0
+TANK_WIDTH = 4.0
+TANK_WALL_HEIGHT = 3.0
+
+
+def contiguous_extent(values: np.ndarray, start: float, dx: float) -> float:
+    """Largest value reached from ``start`` by particles with no gap wider than 2 dx.
+
+    Spray and isolated droplets ahead of the front are not counted. Returns the far edge
+    (last particle + dx/2).
+    """
+    if values.size == 0:
+        return start
+    bins = np.floor((values - start) / dx).astype(np.int64)
+    bins = bins[bins >= 0]
+    if bins.size == 0:
+        return start
+    occupied = np.zeros(bins.max() + 3, bool)
+    occupied[bins] = True
+    gaps = np.flatnonzero(~occupied[:-1] & ~occupied[1:])
+    last = gaps[0] - 1 if gaps.size else bins.max()
+    return start + (last + 1) * dx
+
+
+def dam_break_series(p, case) -> dict:
+    """front_x: surge front from the column's left wall (m); wall_height: water height at
+    the left wall (m), both by :func:`contiguous_extent`."""
+    dx = case.dx
+    fluid = p.kind == FLUID
+    x, y = p.x[fluid], p.y[fluid]
+    low = y < 0.5 * COLUMN_WIDTH  # the front is the lower surge, not splashes above it
+    front = contiguous_extent(x[low], 0.0, dx)
+    wall = contiguous_extent(y[x < 2.0 * dx], 0.0, dx)
+    return {"front_x": front, "wall_height": wall}
+
+
+def dam_break_figures(series: dict, case, out_dir) -> list:
+    """The surge front against Koshizuka & Oka (1996)."""
+    from ..plotting import dam_break_front_figure
+    return [dam_break_front_figure(series, COLUMN_WIDTH, COLUMN_HEIGHT, case.dx,
+                                   out_dir / "front_vs_experiment.png", case.scheme.gravity)]
+
+
+def build(dx: float = 0.02, t_end: float = 0.62, scheme: Scheme | None = None,
+          c0: float | None = None) -> Case:
+    """dx (m), t_end (s); c0 (m/s) defaults to 10 x sqrt(2 g H), the free-fall speed from
+    the column height. The default scheme adds artificial viscosity alpha = 0.02 to the
+    paper's laminar + SPS viscosity (see DESIGN §6: without it the pressure is noisy)."""
+    check_resolution(dx, COLUMN_WIDTH, "water column width")
+    check_t_end(t_end)
+    check_memory(tank_particle_estimate(TANK_WIDTH, TANK_WALL_HEIGHT, COLUMN_WIDTH, COLUMN_HEIGHT, dx), dx)
+    scheme = scheme or Scheme(artificial=ArtificialViscosity(alpha=0.02))
+    g = scheme.gravity
+    eos = TaitEOS(c0=c0) if c0 else TaitEOS.for_speed(math.sqrt(2.0 * g * COLUMN_HEIGHT))
+    p = tank_with_water(TANK_WIDTH, TANK_WALL_HEIGHT, COLUMN_WIDTH, COLUMN_HEIGHT, dx, eos, g)
+    return Case(
+        name="dam-break",
+        description="1 m x 2 m water column collapsing in a 4 m wide tank (Koshizuka & Oka 1996, scaled)",
+        particles=p, dx=dx, eos=eos, scheme=scheme,
+        domain=Box(-dx, TANK_WIDTH + dx, -dx),
+        t_end=t_end, snapshot_interval=0.05, series_interval=0.005,
+        series=dam_break_series, reference_figures=dam_break_figures,
+        parameters={"column_width_m": COLUMN_WIDTH, "column_height_m": COLUMN_HEIGHT,
+                    "tank_width_m": TANK_WIDTH, "tank_wall_height_m": TANK_WALL_HEIGHT},
+    )

@@ -1,0 +1,51 @@
+"""Instability checks run after every step: NaN, particles through walls, dt collapse.
+
+Each failure raises :class:`InstabilityError` carrying the simulated time, the particle
+(original number ``pid``), its position and what went wrong; the simulation then writes the
+last good state before stopping.
+"""
+from __future__ import annotations
+
+import math
+
+from numba import njit, prange
+
+from .state import FLUID
+
+
+class InstabilityError(RuntimeError):
+    def __init__(self, what: str, t: float, pid: int = -1, x: float = math.nan, y: float = math.nan):
+        self.what, self.t, self.pid, self.x, self.y = what, t, pid, x, y
+        where = f" particle {pid} at (x={x:.4g} m, y={y:.4g} m)" if pid >= 0 else ""
+        super().__init__(f"{what} at t = {t:.6g} s{where}")
+
+    def as_dict(self) -> dict:
+        return {"what": self.what, "t": self.t, "pid": self.pid, "x": self.x, "y": self.y}
+
+
+@njit(parallel=True, cache=True)
+def first_bad(x, y, u, v, rho, kind, xmin, xmax, ymin, ymax):
+    """Return (index, code) of a bad particle, or (-1, 0): 1 = not finite, 2 = fluid outside
+    the domain (through a wall)."""
+    n = x.shape[0]
+    bad = n
+    for i in prange(n):
+        ok = math.isfinite(x[i] + y[i] + u[i] + v[i] + rho[i])
+        if ok and kind[i] == FLUID:
+            ok = xmin <= x[i] <= xmax and ymin <= y[i] <= ymax
+        if not ok:
+            bad = min(bad, i)
+    if bad == n:
+        return -1, 0
+    ok = math.isfinite(x[bad] + y[bad] + u[bad] + v[bad] + rho[bad])
+    return bad, 1 if not ok else 2
+
+
+def check_state(p, domain, t: float) -> None:
+    """Raise :class:`InstabilityError` if any particle is not finite or has left the domain."""
+    i, code = first_bad(p.x, p.y, p.u, p.v, p.rho, p.kind, domain.xmin, domain.xmax,
+                        domain.ymin, domain.ymax)
+    if i < 0:
+        return
+    what = "non-finite state (NaN/inf)" if code == 1 else "fluid particle escaped through a wall"
+    raise InstabilityError(what, t, int(p.pid[i]), float(p.x[i]), float(p.y[i]))

@@ -1,0 +1,72 @@
+"""Particle snapshots in one HDF5 file.
+
+Layout of ``snapshots.h5``::
+
+    /snapshots/000000  attrs: t (s), step
+        x, y (m), u, v (m/s), rho (kg/m^3), p (Pa), m (kg/m), kind (0 fluid, 1 wall), pid
+    attrs on the root: case, dx (m), h (m), c0 (m/s), rho0 (kg/m^3)
+
+Particles are stored in their original order (sorted by ``pid``), so a particle keeps its
+row from snapshot to snapshot while none leave.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+FIELDS = ("x", "y", "u", "v", "rho", "m", "kind", "pid")
+
+
+def state_arrays(p, eos) -> dict[str, np.ndarray]:
+    """The particle arrays in pid order, with the pressure (Pa) added."""
+    order = np.argsort(p.pid, kind="stable")
+    out = {k: getattr(p, k)[order] for k in FIELDS}
+    out["p"] = eos.pressure(out["rho"])
+    return out
+
+
+class SnapshotFile:
+    def __init__(self, path: Path, attrs: dict):
+        self.path = Path(path)
+        with h5py.File(self.path, "w") as f:
+            for k, v in attrs.items():
+                f.attrs[k] = v
+            f.create_group("snapshots")
+
+    def write(self, step: int, t: float, arrays: dict[str, np.ndarray]) -> str:
+        name = f"{step:09d}"
+        with h5py.File(self.path, "a") as f:
+            g = f["snapshots"].require_group(name)
+            g.attrs["t"] = t
+            g.attrs["step"] = step
+            for k, a in arrays.items():
+                if k in g:
+                    del g[k]
+                g.create_dataset(k, data=a, compression="gzip", compression_opts=1, shuffle=True)
+        return name
+
+
+def read_snapshots(path) -> list[tuple[float, dict[str, np.ndarray]]]:
+    """All snapshots of a file as (t, arrays), in time order."""
+    out = []
+    with h5py.File(path, "r") as f:
+        for name in sorted(f["snapshots"]):
+            g = f["snapshots"][name]
+            out.append((float(g.attrs["t"]), {k: g[k][()] for k in g}))
+    return out
+
+
+def write_state(path, p, t: float, step: int, attrs: dict) -> None:
+    """Write the full particle state (all arrays, current order) to ``path`` atomically."""
+    path = Path(path)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    with h5py.File(tmp, "w") as f:
+        f.attrs["t"] = t
+        f.attrs["step"] = step
+        for k, v in attrs.items():
+            f.attrs[k] = v
+        for k, a in p.arrays().items():
+            f.create_dataset(k, data=a)
+    tmp.replace(path)

@@ -1,0 +1,89 @@
+"""The SPH model: particles + scheme + equation of state + wall motions, and the one
+method the integrator needs, :meth:`Model.rates`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from .boundaries.motion import Motion
+from .neighbours import NeighbourList, chunk_bounds
+from .physics.eos import TaitEOS
+from .physics.filters import make_shepard
+from .physics.rates import make_rates
+from .scheme import Scheme
+from .state import Particles
+
+
+@dataclass
+class Rates:
+    """Time derivatives from one interaction pass (SI units).
+
+    ax, ay: acceleration (m/s^2); drho: density rate (kg/m^3/s); xu, xv: XSPH velocity
+    correction (m/s); visc: max_b |h u_ab.r_ab/(r^2+eta^2)| (m/s) for the time step.
+    """
+
+    ax: np.ndarray
+    ay: np.ndarray
+    drho: np.ndarray
+    xu: np.ndarray
+    xv: np.ndarray
+    visc: np.ndarray
+
+
+class Model:
+    def __init__(self, particles: Particles, scheme: Scheme, eos: TaitEOS, dx: float,
+                 motions: list[Motion] | None = None):
+        self.particles = particles
+        self.scheme = scheme
+        self.eos = eos
+        self.dx = dx
+        self.h = scheme.smoothing_length(dx)
+        self.motions = list(motions or [])
+        self.neighbours = NeighbourList(self.h)
+        self._rates_pass = make_rates(scheme.kernel, scheme.laminar, scheme.sps,
+                                      scheme.artificial, scheme.xsph, scheme.correction)
+        self._shepard = make_shepard(scheme.kernel) if scheme.shepard is not None else None
+        self._scratch_n = -1
+
+    def _scratch(self):
+        n = self.particles.n
+        if self._scratch_n != n:
+            self._rates = Rates(*(np.zeros(n) for _ in range(6)))
+            self._work = np.zeros((8, n))
+            self._scratch_n = n
+        return self._rates
+
+    def prepare_step(self, step: int) -> None:
+        """Rebuild the cell and neighbour lists (reordering particles), then apply the
+        Shepard filter if this step is one of its steps."""
+        self.neighbours.update(self.particles)
+        self._bounds = chunk_bounds(self.particles.n, self.neighbours.span, numba.get_num_threads())
+        self._scratch()
+        if self._shepard is not None and step > 0 and step % self.scheme.shepard.every == 0:
+            p = self.particles
+            self._shepard(p.x, p.y, p.rho, p.m, p.kind, *self.neighbours.lists, self.h,
+                          self._work[0], self._work[1])
+
+    def rates(self, t: float) -> Rates:
+        """One interaction pass at the current positions; updates the lagged SPS stress."""
+        p = self.particles
+        r = self._scratch()
+        self._rates_pass(p.x, p.y, p.u, p.v, p.rho, p.m, p.kind, p.sxx, p.sxy, p.syy,
+                         *self.neighbours.lists, self._bounds, self.h, self.dx, self.eos.c0,
+                         self.eos.rho0, self.eos.b, self.scheme.gravity, self._work,
+                         r.ax, r.ay, r.drho, r.xu, r.xv, r.visc)
+        return r
+
+    def wall_velocities(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(u, v) of each motion group at time t."""
+        vel = np.array([m.velocity(t) for m in self.motions] or [(0.0, 0.0)], dtype=np.float64)
+        return np.ascontiguousarray(vel[:, 0]), np.ascontiguousarray(vel[:, 1])
+
+    def pressure(self) -> np.ndarray:
+        return self.eos.pressure(self.particles.rho)
+
+    def __repr__(self) -> str:
+        return f"Model({self.particles!r}, dx={self.dx}, h={self.h:.4g}, c0={self.eos.c0:.4g})"

@@ -1,0 +1,153 @@
+"""Neighbour search: cell list by counting sort, particles reordered by cell, and a
+half neighbour list (each pair once, j > i) shared by every term of a time step.
+
+Cells are squares of side ``radius`` >= 2h laid over the particles' bounding box. A
+counting sort (O(N)) gives the cell order; every particle array is permuted into it, so the
+particles of a cell are contiguous. Because j > i, the pairs of particle i lie in its own
+cell and the next one along the row (one contiguous index range), and in the three cells of
+the next row (another). The list radius is 2h (1 + skin): the skin keeps the list valid for
+the predicted half-step positions; the kernels are zero beyond 2h.
+
+The list also reports its *span*, max (j - i): pair loops that scatter into j split the
+particles into chunks at least a span long and run alternate chunks in parallel, so no two
+threads write the same particle.
+"""
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+from numba import njit, prange
+
+from .state import Particles
+
+log = logging.getLogger(__name__)
+
+SKIN = 0.08  # list radius = 2h (1 + SKIN)
+
+
+@njit(cache=True)
+def cell_order(x, y, cell_size):
+    """Counting sort of particles by cell (row-major, rows along y).
+
+    Returns ``order`` (new[i] = old[order[i]]), ``cell_start`` (length ncells + 1),
+    the grid size ``ncx, ncy`` and the grid origin.
+    """
+    n = x.shape[0]
+    xmin = x.min() - 1e-9
+    ymin = y.min() - 1e-9
+    ncx = int((x.max() - xmin) / cell_size) + 1
+    ncy = int((y.max() - ymin) / cell_size) + 1
+    inv = 1.0 / cell_size
+    cell = np.empty(n, np.int64)
+    counts = np.zeros(ncx * ncy + 1, np.int64)
+    for i in range(n):
+        c = int((y[i] - ymin) * inv) * ncx + int((x[i] - xmin) * inv)
+        cell[i] = c
+        counts[c + 1] += 1
+    for c in range(ncx * ncy):
+        counts[c + 1] += counts[c]
+    cell_start = counts.copy()
+    order = np.empty(n, np.int64)
+    for i in range(n):
+        c = cell[i]
+        order[counts[c]] = i
+        counts[c] += 1
+    return order, cell_start, ncx, ncy, xmin, ymin
+
+
+@njit(parallel=True, cache=True, fastmath=True)
+def fill_half_list(x, y, cell_start, ncx, ncy, xmin, ymin, cell_size, radius, nbl, nbc):
+    """Write the neighbours j > i with |r_ij| < radius of each cell-sorted particle i.
+
+    Returns (largest count, span = max(j - i)); if the count exceeds the list width the
+    caller widens the list and calls again.
+    """
+    n = x.shape[0]
+    width = nbl.shape[1]
+    r2max = radius * radius
+    inv = 1.0 / cell_size
+    most = 0
+    span = 0
+    for i in prange(n):
+        xi = x[i]
+        yi = y[i]
+        cx = int((xi - xmin) * inv)
+        cy = int((yi - ymin) * inv)
+        count = 0
+        far = 0
+        # own row: the rest of the own cell and the next cell
+        stop = cell_start[cy * ncx + min(cx + 1, ncx - 1) + 1]
+        for j in range(i + 1, stop):
+            dx = xi - x[j]
+            dy = yi - y[j]
+            if dx * dx + dy * dy < r2max:
+                if count < width:
+                    nbl[i, count] = j
+                count += 1
+                far = j - i
+        if cy + 1 < ncy:
+            row = (cy + 1) * ncx
+            start = cell_start[row + max(cx - 1, 0)]
+            stop = cell_start[row + min(cx + 1, ncx - 1) + 1]
+            for j in range(start, stop):
+                dx = xi - x[j]
+                dy = yi - y[j]
+                if dx * dx + dy * dy < r2max:
+                    if count < width:
+                        nbl[i, count] = j
+                    count += 1
+                    far = j - i
+        nbc[i] = min(count, width)
+        most = max(most, count)
+        span = max(span, far)
+    return most, span
+
+
+def chunk_bounds(n: int, span: int, threads: int) -> np.ndarray:
+    """Boundaries of 2 x threads equal chunks (fewer if a chunk would be shorter than the
+    span), so that a chunk scatters only into itself and the next chunk."""
+    chunks = max(1, min(2 * threads, n // max(span + 1, 1)))
+    return np.linspace(0, n, chunks + 1).astype(np.int64)
+
+
+class NeighbourList:
+    """Cell list + half neighbour list, rebuilt once per step and used by every term.
+
+    ``update(particles)`` reorders the particles by cell (in place) and fills ``nbl``
+    (n x width, int32 indices j > i), ``nbc`` (counts) and ``span``.
+    """
+
+    def __init__(self, h: float, skin: float = SKIN, width: int = 24):
+        self.h = h
+        self.radius = 2.0 * h * (1.0 + skin)
+        self.width = width
+        self.nbl = np.empty((0, width), np.int32)
+        self.nbc = np.empty(0, np.int32)
+        self.span = 0
+
+    def update(self, p: Particles) -> None:
+        order, cell_start, ncx, ncy, xmin, ymin = cell_order(p.x, p.y, self.radius)
+        p.permute(order)
+        if self.nbl.shape[0] < p.n:
+            self.nbl = np.empty((p.n, self.width), np.int32)
+            self.nbc = np.empty(p.n, np.int32)
+        while True:
+            most, self.span = fill_half_list(p.x, p.y, cell_start, ncx, ncy, xmin, ymin,
+                                             self.radius, self.radius, self.nbl, self.nbc)
+            if most <= self.width:
+                return
+            self.width = int(most * 1.25) + 1
+            log.debug("neighbour list widened to %d", self.width)
+            self.nbl = np.empty((p.n, self.width), np.int32)
+
+    @property
+    def lists(self):
+        return self.nbl, self.nbc
+
+    def pairs(self) -> tuple[np.ndarray, np.ndarray]:
+        """All listed pairs (i, j), j > i, as two index arrays (for tests and analysis)."""
+        n = self.nbc.shape[0]
+        i = np.repeat(np.arange(n), self.nbc)
+        mask = np.arange(self.nbl.shape[1])[None, :] < self.nbc[:, None]
+        return i, self.nbl[:n][mask].astype(np.int64)

@@ -1,0 +1,63 @@
+"""Shepard density filter (Colagrossi & Landrini 2003; SPHysics), Gu et al. 2017 §2.
+
+Every ``every`` steps the fluid densities are re-initialised with a zeroth-order
+(Shepard) kernel average, self term included:
+
+    rho_a = sum_b m_b W_ab / sum_b (m_b / rho_b) W_ab
+
+It removes the high-frequency density noise that the continuity equation accumulates.
+Wall particles are neither filtered nor summed: their density is clamped to >= rho0 and
+does not carry the wall pressure (DESIGN §6), so including them would pull the first fluid
+layer's density towards rho0. The Shepard normalisation makes the truncated sum a
+consistent average of the fluid densities.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from numba import njit
+
+from ..kernels import Kernel
+from ..state import FLUID
+
+
+@dataclass(frozen=True)
+class ShepardFilter:
+    every: int = 30
+
+
+@lru_cache(maxsize=None)
+def make_shepard(kernel: Kernel):
+    """Compile the Shepard filter pass for ``kernel`` (serial over the half list: it runs
+    once every ``every`` steps, so its cost is small)."""
+    w_of = kernel.value
+
+    @njit(fastmath=True)
+    def shepard(x, y, rho, m, kind, nbl, nbc, h, num, den):
+        n = x.shape[0]
+        inv_h = 1.0 / h
+        w0 = w_of(0.0, h)
+        for i in range(n):
+            num[i] = m[i] * w0
+            den[i] = m[i] / rho[i] * w0
+        for i in range(n):
+            if kind[i] != FLUID:
+                continue
+            for k in range(nbc[i]):
+                j = nbl[i, k]
+                if kind[j] != FLUID:
+                    continue
+                dx = x[i] - x[j]
+                dy = y[i] - y[j]
+                w = w_of(np.sqrt(dx * dx + dy * dy) * inv_h, h)
+                num[i] += m[j] * w
+                den[i] += m[j] / rho[j] * w
+                num[j] += m[i] * w
+                den[j] += m[i] / rho[i] * w
+        for i in range(n):
+            if kind[i] == FLUID:
+                rho[i] = num[i] / den[i]
+
+    return shepard

@@ -1,0 +1,77 @@
+"""Figures (matplotlib, SI units): particle snapshots coloured by speed and by pressure,
+and the case's comparison with published data."""
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .io.hdf5 import state_arrays  # noqa: E402
+from .state import FLUID  # noqa: E402
+from .validation import (KOSHIZUKA_OKA_SOURCE, KOSHIZUKA_OKA_T, KOSHIZUKA_OKA_Z,  # noqa: E402
+                         dam_break_nondimensional, ritter_front)
+
+log = logging.getLogger(__name__)
+
+
+def snapshot_figure(arrays: dict, t: float, dx: float, path: Path, title: str) -> Path:
+    """Two panels: fluid particles coloured by speed (m/s) and by pressure (kPa); walls grey."""
+    fluid = arrays["kind"] == FLUID
+    x, y = arrays["x"], arrays["y"]
+    speed = np.hypot(arrays["u"], arrays["v"])
+    span_x = x.max() - x.min()
+    span_y = y.max() - y.min()
+    fig, axes = plt.subplots(1, 2, figsize=(12, max(3.0, 6.0 * span_y / max(span_x, 1e-9) * 0.9)),
+                             constrained_layout=True)
+    size = max(0.5, 3000.0 / max(fluid.sum(), 1) ** 0.8 * 20)
+    for ax, values, label, cmap in ((axes[0], speed, "speed (m/s)", "viridis"),
+                                    (axes[1], arrays["p"] / 1e3, "pressure (kPa)", "coolwarm")):
+        ax.scatter(x[~fluid], y[~fluid], s=size, c="0.6", marker="s", linewidths=0)
+        sc = ax.scatter(x[fluid], y[fluid], s=size, c=values[fluid], cmap=cmap, linewidths=0)
+        fig.colorbar(sc, ax=ax, label=label, shrink=0.8)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_title(f"{title}: {label.split(' ')[0]} at t = {t:.3f} s (dx = {dx} m)")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def dam_break_front_figure(series: dict, column_width: float, column_height: float, dx: float,
+                           path: Path, g: float = 9.81) -> Path:
+    """Surge front Z = x/L against T = t sqrt(2g/L): this run, Koshizuka & Oka (1996), Ritter."""
+    T, Z = dam_break_nondimensional(series["t"], series["front_x"], column_width, g)
+    fig, ax = plt.subplots(figsize=(6.5, 4.5), constrained_layout=True)
+    ax.plot(T, Z, "-", label=f"sphillway, dx = {dx} m")
+    ax.plot(KOSHIZUKA_OKA_T, KOSHIZUKA_OKA_Z, "ko", label="experiment, Koshizuka & Oka (1996)")
+    t = np.asarray(series["t"])
+    ax.plot(T, 1.0 + ritter_front(t, column_height, g) / column_width, "k:", lw=1,
+            label="Ritter (1892) dry-bed front")
+    ax.set_xlim(0, max(T.max(), 0.5))
+    ax.set_ylim(1.0, max(Z.max(), 1.2) * 1.1)
+    ax.set_xlabel(r"$T = t\sqrt{2g/L}$")
+    ax.set_ylabel(r"$Z = x_{front}/L$")
+    ax.set_title("Dam-break surge front")
+    ax.legend(fontsize=8)
+    ax.text(0.01, -0.16, KOSHIZUKA_OKA_SOURCE, transform=ax.transAxes, fontsize=6)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def run_figures(sim) -> list[str]:
+    """All figures of a finished (or stopped) run, written next to its results."""
+    out = Path(sim.out_dir)
+    arrays = state_arrays(sim.model.particles, sim.case.eos)
+    files = [snapshot_figure(arrays, sim.t, sim.case.dx, out / "snapshot_final.png", sim.case.name)]
+    if sim.case.reference_figures is not None and sim.series_rows:
+        series = {k: [r[k] for r in sim.series_rows] for k in sim.series_rows[0]}
+        files += sim.case.reference_figures(series, sim.case, out)
+    log.info("figures: %s", ", ".join(str(f) for f in files))
+    return [str(Path(f).name) for f in files]

@@ -1,0 +1,266 @@
+"""Simulation: runs a case to its end time, with outputs and checks on schedules.
+
+    sim = Simulation(case, out_dir="run1")
+    summary = sim.run()
+
+Every step: neighbour list (cells, reordering), integrator step, instability check (NaN,
+fluid through a wall, dt below the floor). Scheduled: HDF5 + VTK snapshots, the case's time
+series, progress lines. On instability the last good state is written to
+``last_good.h5`` (and as a final snapshot), the summary records the failure, and
+:class:`~sphillway.checks.InstabilityError` is raised.
+"""
+from __future__ import annotations
+
+import json
+import logging
+import math
+import resource
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+from .cases.case import Case
+from .checks import InstabilityError, check_state
+from .integrators import PredictorCorrector
+from .io.hdf5 import SnapshotFile, state_arrays, write_state
+from .io.series import write_series
+from .io.vtk import VTKSeries
+from .model import Model
+from .schedules import TimeInterval, WallTimeInterval
+from .timestep import stable_dt
+
+log = logging.getLogger(__name__)
+
+DT_FLOOR_FRACTION = 1e-3  # dt below this fraction of the initial acoustic dt = collapse
+
+
+def _fmt_duration(s: float) -> str:
+    if not math.isfinite(s):
+        return "?"
+    s = int(s)
+    return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else f"{s // 60}m{s % 60:02d}s"
+
+
+class Simulation:
+    def __init__(self, case: Case, out_dir: str | Path | None = None, t_end: float | None = None,
+                 snapshots: bool = True, figures: bool = True, progress_seconds: float = 5.0):
+        self.case = case
+        self.t_end = case.t_end if t_end is None else t_end
+        self.model = Model(case.particles, case.scheme, case.eos, case.dx, case.motions)
+        self.integrator = PredictorCorrector()
+        self.out_dir = Path(out_dir) if out_dir is not None else None
+        self.t = 0.0
+        self.step = 0
+        h = self.model.h
+        self.dt = case.scheme.cfl * h / case.eos.c0
+        self.dt_floor = DT_FLOOR_FRACTION * self.dt
+        self.mass_in = case.particles.fluid_mass()
+        self.mass_out = 0.0
+        self.series_rows: list[dict] = []
+        self.snapshots = snapshots
+        self.figures = figures
+        self._snapshot_schedule = TimeInterval(case.snapshot_interval)
+        self._series_schedule = TimeInterval(case.series_interval)
+        self._progress = WallTimeInterval(progress_seconds)
+        self._dts: list[float] = []
+        self.status = "created"
+        self.error: InstabilityError | None = None
+        self._snap = None
+        self._vtk = None
+        self.callbacks: list[tuple[object, object]] = []
+
+    def add_callback(self, schedule, fn) -> None:
+        """Call ``fn(sim)`` whenever ``schedule`` (see :mod:`sphillway.schedules`) is due."""
+        self.callbacks.append((schedule, fn))
+
+    # ----------------------------------------------------------------- outputs
+    def _attrs(self) -> dict:
+        return {"case": self.case.name, "dx": self.case.dx, "h": self.model.h,
+                "c0": self.case.eos.c0, "rho0": self.case.eos.rho0}
+
+    def _open_outputs(self) -> None:
+        if self.out_dir is None:
+            return
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        if self.snapshots:
+            self._snap = SnapshotFile(self.out_dir / "snapshots.h5", self._attrs())
+            self._vtk = VTKSeries(self.out_dir)
+
+    def write_snapshot(self) -> None:
+        if self._snap is None:
+            return
+        arrays = state_arrays(self.model.particles, self.case.eos)
+        self._snap.write(self.step, self.t, arrays)
+        self._vtk.write(self.step, self.t, arrays)
+
+    def sample_series(self) -> None:
+        if self.case.series is None:
+            return
+        row = {"t": self.t}
+        row.update(self.case.series(self.model.particles, self.case))
+        self.series_rows.append(row)
+
+    def _scheduled(self) -> None:
+        if self._series_schedule.due(self.step, self.t):
+            self.sample_series()
+        if self._snapshot_schedule.due(self.step, self.t):
+            self.write_snapshot()
+        for schedule, fn in self.callbacks:
+            if schedule.due(self.step, self.t):
+                fn(self)
+
+    # ----------------------------------------------------------------- stepping
+    def _next_dt(self) -> tuple[float, float | None]:
+        """The stable dt, shortened to land on t_end and on scheduled output times; a gap
+        between dt and 2 dt is split in two, so no step is much shorter than dt / 2.
+        Returns (dt, the time landed on or None)."""
+        dt, land = self.dt, None
+        schedules = [self._snapshot_schedule, self._series_schedule] + [s for s, _ in self.callbacks]
+        targets = [self.t_end] + [s.next_time(self.t) for s in schedules]
+        for target in sorted(targets):
+            gap = target - self.t
+            if gap <= 1e-9 * dt:
+                continue
+            if gap <= dt:
+                dt, land = gap, target
+            elif gap < 2.0 * dt:
+                dt = 0.5 * gap
+            break
+        return dt, land
+
+    def advance(self) -> None:
+        """One time step, then the checks."""
+        dt, land = self._next_dt()
+        m = self.model
+        m.prepare_step(self.step)
+        self.integrator.step(m, self.t, dt)
+        self.t = land if land is not None else self.t + dt
+        self.step += 1
+        self._dts.append(dt)
+        check_state(m.particles, self.case.domain, self.t)
+        r = m._rates
+        dt_next, where = stable_dt(r.ax, r.ay, r.visc, m.particles.kind, m.h, self.case.eos.c0,
+                                   self.case.scheme.cfl)
+        if dt_next < self.dt_floor:
+            p = m.particles
+            raise InstabilityError(f"time step collapsed to {dt_next:.3g} s (floor {self.dt_floor:.3g} s)",
+                                   self.t, int(p.pid[where]), float(p.x[where]), float(p.y[where]))
+        self.dt = dt_next
+
+    def run(self) -> dict:
+        """Run to t_end; returns the summary (also written to ``summary.json``)."""
+        self._open_outputs()
+        self._scheduled()
+        log.info("%s: %d particles (%d fluid), dx = %g m, h = %.4g m, c0 = %.4g m/s, t_end = %g s, %d threads",
+                 self.case.name, self.model.particles.n, self.model.particles.n_fluid, self.case.dx,
+                 self.model.h, self.case.eos.c0, self.t_end, numba.get_num_threads())
+        wall0 = time.perf_counter()
+        cpu_steps = 0.0
+        particle_steps = 0
+        startup = None
+        self.status = "running"
+        try:
+            while self.t < self.t_end * (1.0 - 1e-12):
+                c0, w0 = time.process_time(), time.perf_counter()
+                self.advance()
+                if startup is None:  # first step includes the JIT compilation
+                    startup = time.perf_counter() - w0
+                    measure_wall0, measure_t0 = time.perf_counter(), self.t
+                else:
+                    cpu_steps += time.process_time() - c0
+                    particle_steps += self.model.particles.n
+                self._scheduled()
+                if self._progress.due(self.step, self.t):
+                    self._log_progress(measure_wall0, measure_t0)
+            self.status = "finished"
+        except InstabilityError as e:
+            self.status = "unstable"
+            self.error = e
+            log.error("instability: %s; writing the last good state", e)
+            self._write_last_good()
+        except KeyboardInterrupt:
+            self.status = "interrupted"
+            log.warning("interrupted at t = %.6g s", self.t)
+        wall = time.perf_counter() - wall0
+        summary = self.summary(wall, startup or 0.0, cpu_steps, particle_steps)
+        self._finish(summary)
+        if self.error is not None:
+            raise self.error
+        return summary
+
+    def _log_progress(self, wall0: float, t0: float) -> None:
+        elapsed = time.perf_counter() - wall0
+        rate = (self.t - t0) / elapsed if elapsed > 0 else 0.0
+        eta = (self.t_end - self.t) / rate if rate > 0 else math.inf
+        log.info("step %d  t = %.4f s / %g s (%.0f%%)  dt = %.3g s  particles %d  fluid mass out %.4g kg/m  ETA %s",
+                 self.step, self.t, self.t_end, 100 * self.t / self.t_end, self.dt,
+                 self.model.particles.n, self.mass_out, _fmt_duration(eta))
+
+    def _write_last_good(self) -> None:
+        good = self.integrator.last_good(self.model)
+        t_good = self.t - (self._dts[-1] if self._dts else 0.0)
+        if self.out_dir is not None:
+            write_state(self.out_dir / "last_good.h5", good, t_good, self.step - 1, self._attrs())
+            if self._snap is not None:
+                arrays = state_arrays(good, self.case.eos)
+                self._snap.write(self.step - 1, t_good, arrays)
+                self._vtk.write(self.step - 1, t_good, arrays)
+
+    # ----------------------------------------------------------------- results
+    def summary(self, wall: float, startup: float, cpu_steps: float, particle_steps: int) -> dict:
+        p = self.model.particles
+        dts = np.array(self._dts) if self._dts else np.array([math.nan])
+        steps_measured = max(self.step - 1, 0)
+        mass_present = p.fluid_mass()
+        mean_particles = particle_steps / max(steps_measured, 1)
+        t_measured = self.t - (self._dts[0] if self._dts else 0.0)  # time covered by the timed steps
+        return {
+            "case": self.case.name,
+            "status": self.status,
+            "error": None if self.error is None else self.error.as_dict(),
+            "particles": p.n,
+            "fluid_particles": p.n_fluid,
+            "wall_particles": p.n - p.n_fluid,
+            "dx_m": self.case.dx,
+            "h_m": self.model.h,
+            "c0_m_per_s": self.case.eos.c0,
+            "steps": self.step,
+            "simulated_time_s": self.t,
+            "t_end_s": self.t_end,
+            "wall_s": wall,
+            "startup_wall_s": startup,
+            "cpu_s": cpu_steps,
+            "cpu_us_per_particle_step": 1e6 * cpu_steps / particle_steps if particle_steps else None,
+            "cpu_ms_per_particle_per_simulated_s": 1e3 * cpu_steps / mean_particles / t_measured
+            if particle_steps and t_measured > 0 else None,
+            "timing_note": "CPU time of the time steps after the first (which includes JIT compilation)",
+            "dt_min_s": float(dts.min()), "dt_mean_s": float(dts.mean()), "dt_max_s": float(dts.max()),
+            "mass_in_kg_per_m": self.mass_in,
+            "mass_present_kg_per_m": mass_present,
+            "mass_out_kg_per_m": self.mass_out,
+            "threads": numba.get_num_threads(),
+            "threading_layer": _threading_layer(),
+            "peak_memory_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+            "scheme": self.case.scheme.describe(),
+            "parameters": self.case.parameters,
+        }
+
+    def _finish(self, summary: dict) -> None:
+        if self.out_dir is None:
+            return
+        if self.series_rows:
+            write_series(self.out_dir / "series.csv", self.series_rows)
+        if self.figures:
+            from . import plotting
+            summary["figures"] = plotting.run_figures(self)
+        (self.out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+        log.info("results in %s", self.out_dir.resolve())
+
+
+def _threading_layer() -> str:
+    try:
+        return numba.threading_layer()
+    except ValueError:
+        return "not initialised"

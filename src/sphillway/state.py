@@ -1,0 +1,94 @@
+"""Particle state as a struct of float64 arrays.
+
+Kinds: ``FLUID`` particles obey continuity and momentum; ``WALL`` particles are the
+dynamic boundary particles of Dalrymple & Knio (2001): they obey continuity and the
+equation of state but not momentum; they stay fixed or follow a prescribed motion
+(``group`` >= 0 names the motion, -1 for a fixed wall).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+FLUID = 0
+WALL = 1
+
+
+@dataclass
+class Particles:
+    """Positions (m), velocities (m/s), density (kg/m^3), mass (kg per m of depth).
+
+    ``sxx, sxy, syy`` hold the SPS stress divided by rho^2 (m^2/s^2 / (kg/m^3)) from the
+    previous force evaluation (the SPS term is lagged by one evaluation).
+    ``pid`` is the original particle number; arrays are reordered by cell every step.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    rho: np.ndarray
+    m: np.ndarray
+    kind: np.ndarray
+    group: np.ndarray
+    pid: np.ndarray
+    sxx: np.ndarray
+    sxy: np.ndarray
+    syy: np.ndarray
+
+    @classmethod
+    def create(cls, x, y, rho, m, kind, group=None, u=None, v=None) -> "Particles":
+        """Build a particle set; velocities default to rest, groups to fixed (-1)."""
+        n = len(x)
+        f = lambda a, fill: np.full(n, fill, np.float64) if a is None else np.ascontiguousarray(a, np.float64)
+        return cls(
+            x=f(x, 0.0), y=f(y, 0.0), u=f(u, 0.0), v=f(v, 0.0),
+            rho=f(rho, 0.0), m=f(m, 0.0),
+            kind=np.ascontiguousarray(kind, np.int8),
+            group=np.full(n, -1, np.int32) if group is None else np.ascontiguousarray(group, np.int32),
+            pid=np.arange(n, dtype=np.int64),
+            sxx=np.zeros(n), sxy=np.zeros(n), syy=np.zeros(n),
+        )
+
+    @property
+    def n(self) -> int:
+        return len(self.x)
+
+    @property
+    def is_fluid(self) -> np.ndarray:
+        return self.kind == FLUID
+
+    @property
+    def n_fluid(self) -> int:
+        return int(np.count_nonzero(self.kind == FLUID))
+
+    def fluid_mass(self) -> float:
+        """Total fluid mass in kg per metre of depth (2D), summed exactly (math.fsum), so
+        the value does not depend on the particle order."""
+        return math.fsum(self.m[self.kind == FLUID])
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    def permute(self, order: np.ndarray) -> None:
+        """Reorder every array by ``order`` (new[i] = old[order[i]])."""
+        for name, a in self.arrays().items():
+            setattr(self, name, a[order])
+
+    def select(self, keep: np.ndarray) -> None:
+        """Keep only the particles where ``keep`` is true (used by outflow removal)."""
+        self.permute(np.flatnonzero(keep))
+
+    def copy(self) -> "Particles":
+        return Particles(**{k: a.copy() for k, a in self.arrays().items()})
+
+    @classmethod
+    def concatenate(cls, parts: list["Particles"]) -> "Particles":
+        out = cls(**{k: np.concatenate([getattr(p, k) for p in parts]) for k in parts[0].arrays()})
+        out.pid = np.arange(out.n, dtype=np.int64)
+        return out
+
+    def __repr__(self) -> str:
+        return f"Particles(n={self.n}, fluid={self.n_fluid}, wall={self.n - self.n_fluid})"

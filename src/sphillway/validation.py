@@ -1,0 +1,40 @@
+"""Published reference data used to validate runs, with their sources.
+
+Numbers are copied from ``shared/refdata/reference.json`` of the project, which records
+where each comes from and how sure we are of it.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: Koshizuka & Oka (1996), Nucl. Sci. Eng. 123:421-434, dam-break surge front.
+#: Secondary source: PySPH ``db_exp_data.py`` (ko_data). Z = x_front / L against
+#: T = t sqrt(2 g / L), column L x 2L.
+KOSHIZUKA_OKA_T = np.array([0.0, 0.381, 0.769, 1.153, 1.537, 1.935, 2.323, 2.719, 3.096])
+KOSHIZUKA_OKA_Z = np.array([1.0, 1.111, 1.252, 1.505, 1.892, 2.241, 2.615, 3.003, 3.624])
+KOSHIZUKA_OKA_SOURCE = ("Koshizuka, S. & Oka, Y. (1996) Nucl. Sci. Eng. 123:421-434 "
+                        "(numbers via PySPH db_exp_data.py)")
+
+
+def dam_break_nondimensional(t, front_x, column_width: float, g: float = 9.81):
+    """T = t sqrt(2 g / L), Z = x / L (Koshizuka & Oka 1996 axes)."""
+    t = np.asarray(t, float)
+    return t * math.sqrt(2.0 * g / column_width), np.asarray(front_x, float) / column_width
+
+
+def front_deviation(t, front_x, column_width: float, g: float = 9.81, t_max: float = 2.75):
+    """Relative deviation (Z_sph - Z_exp) / Z_exp at the experiment's times T <= t_max,
+    the simulated front interpolated linearly in time. Returns (T_exp, deviation)."""
+    T, Z = dam_break_nondimensional(t, front_x, column_width, g)
+    keep = (KOSHIZUKA_OKA_T > 0) & (KOSHIZUKA_OKA_T <= min(t_max, T.max()))
+    Te = KOSHIZUKA_OKA_T[keep]
+    Zs = np.interp(Te, T, Z)
+    return Te, (Zs - KOSHIZUKA_OKA_Z[keep]) / KOSHIZUKA_OKA_Z[keep]
+
+
+def ritter_front(t, h0: float, g: float = 9.81):
+    """Ritter (1892) dry-bed front position x = 2 sqrt(g h0) t from the dam (inviscid
+    shallow water; an upper bound the real front stays behind)."""
+    return 2.0 * math.sqrt(g * h0) * np.asarray(t, float)

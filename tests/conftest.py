@@ -1,0 +1,20 @@
+import numpy as np
+import pytest
+
+from sphillway.geometry import fill_rectangle
+from sphillway.state import FLUID, Particles
+
+
+@pytest.fixture
+def fluid_patch():
+    """An isolated 20 x 20 patch of fluid on a jittered lattice, random velocities."""
+    def make(dx=0.01, seed=1, rho0=1000.0):
+        rng = np.random.default_rng(seed)
+        x, y = fill_rectangle(0.0, 0.0, 20 * dx, 20 * dx, dx)
+        x = x + rng.uniform(-0.1, 0.1, x.size) * dx
+        y = y + rng.uniform(-0.1, 0.1, y.size) * dx
+        rho = rho0 * (1.0 + rng.uniform(-0.01, 0.01, x.size))
+        p = Particles.create(x, y, rho, rho0 * dx * dx * np.ones(x.size), np.full(x.size, FLUID),
+                             u=rng.normal(0, 1, x.size), v=rng.normal(0, 1, x.size))
+        return p
+    return make

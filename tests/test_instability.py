@@ -1,0 +1,63 @@
+"""NaN, a particle through a wall, or dt collapsing stop the run with the time, the
+particle and the place, and keep the last good state."""
+import h5py
+import numpy as np
+import pytest
+
+from sphillway.cases import build_preset
+from sphillway.checks import InstabilityError
+from sphillway.simulation import Simulation
+from sphillway.state import FLUID
+
+
+def _sim(tmp_path):
+    return Simulation(build_preset("dam-break", dx=0.05, t_end=0.05), out_dir=tmp_path, figures=False)
+
+
+def _break_after(sim, steps, spoil):
+    advance = sim.advance
+
+    def spoiled():
+        advance()
+        if sim.step == steps:
+            spoil(sim.model.particles)
+    sim.advance = spoiled
+
+
+def test_nan_stops_with_particle_and_last_good(tmp_path):
+    sim = _sim(tmp_path)
+    target = {}
+
+    def spoil(p):
+        i = int(np.flatnonzero(p.kind == FLUID)[7])
+        target["pid"] = int(p.pid[i])
+        p.u[i] = np.nan  # the next step spreads it; the check catches it there
+    _break_after(sim, 5, spoil)
+    with pytest.raises(InstabilityError, match=r"non-finite.*at t = .* s particle \d+ at \(x="):
+        sim.run()
+    with h5py.File(tmp_path / "last_good.h5") as f:
+        assert f.attrs["step"] == sim.step - 1
+        assert np.all(np.isfinite(f["x"][()])) and np.all(np.isfinite(f["rho"][()]))
+    summary = (tmp_path / "summary.json").read_text()
+    assert '"status": "unstable"' in summary and "non-finite" in summary
+
+
+def test_escape_through_wall_is_reported(tmp_path):
+    sim = _sim(tmp_path)
+
+    def spoil(p):
+        i = int(np.flatnonzero(p.kind == FLUID)[0])
+        p.x[i] = -0.5  # behind the left wall
+        p.u[i] = 0.0
+        p.pid[i] = 123456
+    _break_after(sim, 3, spoil)
+    with pytest.raises(InstabilityError, match=r"escaped through a wall.*particle 123456"):
+        sim.run()
+    assert (tmp_path / "last_good.h5").exists()
+
+
+def test_dt_collapse_is_reported(tmp_path):
+    sim = _sim(tmp_path)
+    sim.dt_floor = 1.0  # any dt is below this floor
+    with pytest.raises(InstabilityError, match=r"time step collapsed to .* \(floor 1 s\) at t = "):
+        sim.run()

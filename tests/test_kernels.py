@@ -1,0 +1,52 @@
+"""Kernel properties, for every registered kernel: normalisation, compact support,
+gradient consistent with the value, and lattice partition of unity at h = 1.3 dx."""
+import math
+
+import numpy as np
+import pytest
+
+from sphillway.kernels import KERNELS, SUPPORT
+
+
+@pytest.mark.parametrize("name", sorted(KERNELS))
+def test_normalised(name):
+    k = KERNELS[name]
+    h = 0.013
+    r = np.linspace(0.0, SUPPORT * h, 20001)
+    w = np.array([k.value(ri / h, h) for ri in r])
+    integral = np.trapezoid(2.0 * math.pi * r * w, r)
+    assert integral == pytest.approx(1.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("name", sorted(KERNELS))
+def test_compact_support(name):
+    k = KERNELS[name]
+    for q in (2.0, 2.01, 2.5, 4.0):
+        assert k.value(q, 0.1) == 0.0
+        assert k.grad_factor(q, 0.1) == 0.0
+
+
+@pytest.mark.parametrize("name", sorted(KERNELS))
+def test_gradient_matches_derivative(name):
+    k = KERNELS[name]
+    h = 0.02
+    for q in np.linspace(0.05, 1.95, 39):
+        r = q * h
+        e = 1e-7 * h
+        dwdr = (k.value((r + e) / h, h) - k.value((r - e) / h, h)) / (2 * e)
+        assert k.grad_factor(q, h) * r == pytest.approx(dwdr, rel=1e-5, abs=1e-6 * abs(dwdr) + 1e-9)
+
+
+@pytest.mark.parametrize("name", sorted(KERNELS))
+def test_lattice_partition_of_unity(name):
+    """sum_b dx^2 W_ab = 1 and sum_b dx^2 grad W_ab = 0 in the interior of a square lattice."""
+    k = KERNELS[name]
+    dx = 0.01
+    h = 1.3 * dx
+    idx = np.arange(-4, 5)
+    xx, yy = np.meshgrid(idx * dx, idx * dx)
+    r = np.hypot(xx, yy).ravel()
+    w = sum(k.value(ri / h, h) for ri in r) * dx * dx
+    gx = sum(k.grad_factor(ri / h, h) * xi for ri, xi in zip(r, xx.ravel())) * dx * dx
+    assert w == pytest.approx(1.0, abs=0.02)
+    assert abs(gx) < 1e-9

@@ -1,0 +1,92 @@
+"""Analytic and published-data checks: hydrostatic tank and dam break."""
+import math
+
+import numpy as np
+import pytest
+
+from sphillway.cases import build_preset
+from sphillway.schedules import TimeInterval
+from sphillway.simulation import Simulation
+from sphillway.state import FLUID
+from sphillway.validation import front_deviation, ritter_front
+
+
+SETTLE_S = 1.0  # start of the averaging window (s)
+
+
+@pytest.fixture(scope="module")
+def tank():
+    """Hydrostatic tank, dx = 0.02 m, to t = 3 s; the fluid pressure is sampled every
+    0.05 s after SETTLE_S, in horizontal layers one dx thick."""
+    case = build_preset("hydrostatic-tank", dx=0.02, t_end=3.0)
+    sim = Simulation(case)
+    samples = []
+
+    def sample(s):
+        if s.t < SETTLE_S:
+            return
+        p = s.model.particles
+        fluid = p.kind == FLUID
+        samples.append((p.x[fluid].copy(), p.y[fluid].copy(), case.eos.pressure(p.rho[fluid])))
+    sim.add_callback(TimeInterval(0.05), sample)
+    summary = sim.run()
+    return case, sim, summary, samples
+
+
+def test_hydrostatic_pressure(tank):
+    """After settling, p within 3 % of rho0 g (H - y) below the top three particle layers.
+
+    The settled pressure is the average over t = 1-3 s: a WCSPH tank keeps a slow
+    oscillation of the layer pressures of about +-5 % (0.05 % in density, the noise level of
+    the density field at c0 = 10 sqrt(gH)), period ~1.5 s, so a single instant is not a
+    settled state. Particles within two spacings of the side walls are excluded: there the
+    dynamic boundary particles make the first fluid layer oscillate (DESIGN §6)."""
+    case, sim, _, samples = tank
+    assert len(samples) >= 40
+    dx, g = case.dx, case.scheme.gravity
+    depth = case.parameters["water_depth_m"]
+    width = case.parameters["tank_width_m"]
+    layers = int(round(depth / dx)) - 3
+    p_sum = np.zeros(layers)
+    y_sum = np.zeros(layers)
+    count = np.zeros(layers)
+    for x, y, pres in samples:
+        k = np.floor(y / dx).astype(int)
+        sel = (x > 2 * dx) & (x < width - 2 * dx) & (k >= 0) & (k < layers)
+        np.add.at(p_sum, k[sel], pres[sel])
+        np.add.at(y_sum, k[sel], y[sel])
+        np.add.at(count, k[sel], 1)
+    assert np.all(count > 0)
+    expected = case.eos.rho0 * g * (depth - y_sum / count)
+    deviation = (p_sum / count - expected) / expected
+    assert np.max(np.abs(deviation)) < 0.03, f"layer deviations {np.round(100 * deviation, 2)} %"
+
+
+def test_hydrostatic_no_leak_and_exact_mass(tank):
+    case, sim, summary, _ = tank
+    p = sim.model.particles
+    fluid = p.kind == FLUID
+    width = case.parameters["tank_width_m"]
+    assert np.all(p.x[fluid] > 0.0) and np.all(p.x[fluid] < width) and np.all(p.y[fluid] > 0.0)
+    assert summary["mass_present_kg_per_m"] == summary["mass_in_kg_per_m"]
+    assert max(np.hypot(p.u[fluid], p.v[fluid])) < 0.05 * math.sqrt(9.81 * 0.5)  # at rest
+
+
+def test_dam_break_front_against_koshizuka_oka():
+    """Front Z = x/L against the experiment at T = t sqrt(2g/L) <= 2.72.
+
+    Bounds: WCSPH codes (ours, DualSPHysics, PySPH) match the experiment within ~1 % at
+    T < 0.4 and run 10-20 % ahead by T ~ 2-2.7 (DESIGN §6; the experiment's gate opening
+    and bed friction slow the real front). At dx = 0.02 m we assert |dev| <= 3 % at
+    T = 0.38, dev between -5 % and +25 % up to T = 2.72, and a front never ahead of
+    Ritter's inviscid dry-bed solution."""
+    case = build_preset("dam-break", dx=0.02, t_end=0.62)
+    sim = Simulation(case)
+    sim.run()
+    t = np.array([r["t"] for r in sim.series_rows])
+    front = np.array([r["front_x"] for r in sim.series_rows])
+    T, dev = front_deviation(t, front, 1.0)
+    assert T.max() > 2.7
+    assert abs(dev[0]) <= 0.03, dev
+    assert np.all(dev >= -0.05) and np.all(dev <= 0.25), dev
+    assert np.all(front - 1.0 <= ritter_front(t, 2.0) + 0.02)
