@@ -46,7 +46,7 @@ def test_hydrostatic_pressure(tank):
     dx, g = case.dx, case.scheme.gravity
     depth = case.parameters["water_depth_m"]
     width = case.parameters["tank_width_m"]
-    layers = int(round(depth / dx)) - 3
+    layers = int(round(depth / dx)) - 3  # the top three layers are left out
     p_sum = np.zeros(layers)
     y_sum = np.zeros(layers)
     count = np.zeros(layers)

@@ -42,6 +42,18 @@ class Scheme:
         if self.shepard is not None and self.shepard.every < 1:
             raise ValueError(f"scheme.shepard.every = {self.shepard.every}: allowed range >= 1 step")
 
+    @classmethod
+    def validated(cls, alpha: float) -> "Scheme":
+        """The scheme the presets run: the paper's, plus artificial viscosity ``alpha``,
+        without the Bonet-Lok correction.
+
+        Measured (hydrostatic tank, dx = 0.02 m, layer pressures averaged over t = 1-3 s):
+        with the correction the pressure 4-5 layers below the free surface is 5-7 % below
+        rho0 g (H - y); without it every layer but the top two is within 2.5 %. The dam-break
+        front is the same either way (within 1 %). Artificial viscosity: DESIGN §6 (laminar
+        + SPS alone leaves 2-4x more pressure noise)."""
+        return cls(artificial=ArtificialViscosity(alpha=alpha), correction=None)
+
     def smoothing_length(self, dx: float) -> float:
         """h = h_factor * dx (m); the paper uses h = 1.3 dx."""
         return self.h_factor * dx

@@ -12,7 +12,6 @@ import math
 import numpy as np
 
 from ..physics.eos import TaitEOS
-from ..physics.viscosity import ArtificialViscosity
 from ..scheme import Scheme
 from ..state import FLUID
 from .case import Box, Case, check_memory, check_resolution, check_t_end
@@ -65,12 +64,11 @@ def dam_break_figures(series: dict, case, out_dir) -> list:
 def build(dx: float = 0.02, t_end: float = 0.62, scheme: Scheme | None = None,
           c0: float | None = None) -> Case:
     """dx (m), t_end (s); c0 (m/s) defaults to 10 x sqrt(2 g H), the free-fall speed from
-    the column height. The default scheme adds artificial viscosity alpha = 0.02 to the
-    paper's laminar + SPS viscosity (see DESIGN §6: without it the pressure is noisy)."""
+    the column height. Scheme: :meth:`Scheme.validated` with artificial viscosity 0.02."""
     check_resolution(dx, COLUMN_WIDTH, "water column width")
     check_t_end(t_end)
     check_memory(tank_particle_estimate(TANK_WIDTH, TANK_WALL_HEIGHT, COLUMN_WIDTH, COLUMN_HEIGHT, dx), dx)
-    scheme = scheme or Scheme(artificial=ArtificialViscosity(alpha=0.02))
+    scheme = scheme or Scheme.validated(alpha=0.02)
     g = scheme.gravity
     eos = TaitEOS(c0=c0) if c0 else TaitEOS.for_speed(math.sqrt(2.0 * g * COLUMN_HEIGHT))
     p = tank_with_water(TANK_WIDTH, TANK_WALL_HEIGHT, COLUMN_WIDTH, COLUMN_HEIGHT, dx, eos, g)

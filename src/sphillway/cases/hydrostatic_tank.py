@@ -7,7 +7,6 @@ import math
 import numpy as np
 
 from ..physics.eos import TaitEOS
-from ..physics.viscosity import ArtificialViscosity
 from ..scheme import Scheme
 from ..state import FLUID
 from .case import Box, Case, check_memory, check_resolution, check_t_end
@@ -32,11 +31,12 @@ def tank_series(p, case) -> dict:
 def build(dx: float = 0.02, t_end: float = 2.0, scheme: Scheme | None = None,
           c0: float | None = None) -> Case:
     """dx (m), t_end (s); c0 (m/s) defaults to 10 sqrt(g H) (SPHysics rule for still water).
-    Artificial viscosity alpha = 0.1 damps the start-up acoustic waves."""
+    Scheme: :meth:`Scheme.validated` with artificial viscosity 0.1 to damp the start-up
+    acoustic waves."""
     check_resolution(dx, WATER_DEPTH, "water depth")
     check_t_end(t_end)
     check_memory(tank_particle_estimate(TANK_WIDTH, TANK_WALL_HEIGHT, TANK_WIDTH, WATER_DEPTH, dx), dx)
-    scheme = scheme or Scheme(artificial=ArtificialViscosity(alpha=0.1))
+    scheme = scheme or Scheme.validated(alpha=0.1)
     g = scheme.gravity
     eos = TaitEOS(c0=c0) if c0 else TaitEOS.for_speed(math.sqrt(g * WATER_DEPTH))
     p = tank_with_water(TANK_WIDTH, TANK_WALL_HEIGHT, TANK_WIDTH, WATER_DEPTH, dx, eos, g)
