@@ -3,7 +3,6 @@ PY      ?= python3
 VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
-export OMP_WAIT_POLICY ?= PASSIVE
 
 .PHONY: install run test test-slow bench clean
 
@@ -15,9 +14,9 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-# The built-in default case: the dam break at a coarse dx (a few minutes on 2 cores).
+# The built-in default case: the dam break, dx = 0.01 m, to T = t sqrt(2g/L) = 2.75 (about 2 minutes on 2 cores).
 run: install
-	$(BIN)/sphillway run dam-break --dx 0.02 --t-end 0.7 --out runs/dam-break
+	$(BIN)/sphillway run dam-break --dx 0.01 --t-end 0.62 --out runs/dam-break
 
 test: install
 	$(BIN)/python -m pytest -q

@@ -35,5 +35,5 @@ def test_cli_run_writes_everything(tmp_path, capsys):
     assert mesh.points.shape[0] == s["particles"]
     assert np.allclose(mesh.points[:, 0], snaps[-1][1]["x"])
     assert np.allclose(np.ravel(mesh.point_data["rho"]), snaps[-1][1]["rho"])
-    for png in ("snapshot_final.png", "front_vs_experiment.png"):
+    for png in ("snapshot_final.png", "snapshots.png", "front_vs_experiment.png"):
         assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -4,7 +4,6 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import os
 import sys
 from pathlib import Path
 
@@ -35,6 +34,7 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--dx", type=float, default=0.01)
     bench.add_argument("--t-end", type=float, default=0.25)
     bench.add_argument("--threads", type=_positive_int, nargs="+", default=[1, 2])
+    bench.add_argument("--repeat", type=_positive_int, default=2, help="interleaved repeats; the best is kept")
     return ap
 
 
@@ -79,13 +79,12 @@ def _cmd_run(args) -> int:
 
 def _cmd_bench(args) -> int:
     from .benchmark import run_benchmark
-    results = run_benchmark(args.dx, args.t_end, args.threads)
+    results = run_benchmark(args.dx, args.t_end, args.threads, args.repeat)
     print(json.dumps(results, indent=2))
     return 0
 
 
 def main(argv: list[str] | None = None) -> int:
-    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     args = _parser().parse_args(argv)
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
                         format="%(asctime)s %(levelname)s %(message)s", datefmt="%H:%M:%S")

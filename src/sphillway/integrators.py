@@ -42,6 +42,17 @@ def advance(x0, y0, u0, v0, rho0, pu, pv, ax, ay, drho, xu, xv, kind, group,
                 y[i] = y0[i] + c * wall_v[g]
 
 
+@njit(parallel=True, cache=True)
+def save_state(x, y, u, v, rho, x0, y0, u0, v0, rho0):
+    """Copy the state at the start of the step (phi^n)."""
+    for i in prange(x.shape[0]):
+        x0[i] = x[i]
+        y0[i] = y[i]
+        u0[i] = u[i]
+        v0[i] = v[i]
+        rho0[i] = rho[i]
+
+
 class PredictorCorrector:
     """Monaghan (1989) predictor-corrector; see the module docstring."""
 
@@ -57,11 +68,7 @@ class PredictorCorrector:
         if self._saved is None or self._saved[0].shape[0] != n:
             self._saved = [np.empty(n) for _ in range(5)]
         x0, y0, u0, v0, r0 = self._saved
-        x0[:] = p.x
-        y0[:] = p.y
-        u0[:] = p.u
-        v0[:] = p.v
-        r0[:] = p.rho
+        save_state(p.x, p.y, p.u, p.v, p.rho, x0, y0, u0, v0, r0)
         r = model.rates(t)
         wu, wv = model.wall_velocities(t + 0.5 * dt)
         advance(x0, y0, u0, v0, r0, u0, v0, r.ax, r.ay, r.drho, r.xu, r.xv, p.kind, p.group,

@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .io.hdf5 import state_arrays  # noqa: E402
+from .io.hdf5 import read_snapshots, state_arrays  # noqa: E402
 from .state import FLUID  # noqa: E402
 from .validation import (KOSHIZUKA_OKA_SOURCE, KOSHIZUKA_OKA_T, KOSHIZUKA_OKA_Z,  # noqa: E402
                          dam_break_nondimensional, ritter_front)
@@ -43,6 +43,38 @@ def snapshot_figure(arrays: dict, t: float, dx: float, path: Path, title: str) -
     return path
 
 
+def snapshot_sequence_figure(snapshots: list, dx: float, path: Path, title: str, panels: int = 4) -> Path:
+    """Up to ``panels`` snapshots in time order: speed (top row) and pressure (bottom row)."""
+    pick = np.unique(np.linspace(0, len(snapshots) - 1, min(panels, len(snapshots))).round().astype(int))
+    chosen = [snapshots[k] for k in pick]
+    x_all = np.concatenate([a["x"] for _, a in chosen])
+    y_all = np.concatenate([a["y"] for _, a in chosen])
+    aspect = (y_all.max() - y_all.min()) / max(x_all.max() - x_all.min(), 1e-9)
+    fig, axes = plt.subplots(2, len(chosen), figsize=(3.6 * len(chosen), 2 * 3.6 * aspect + 1.2),
+                             constrained_layout=True, squeeze=False)
+    vmax = max(float(np.hypot(a["u"], a["v"]).max()) for _, a in chosen) or 1.0
+    pmax = max(float(a["p"][a["kind"] == FLUID].max()) for _, a in chosen) / 1e3
+    for col, (t, a) in enumerate(chosen):
+        fluid = a["kind"] == FLUID
+        size = max(0.3, 2000.0 / max(fluid.sum(), 1) ** 0.8 * 10)
+        for row, (values, label, cmap, lim) in enumerate(
+                ((np.hypot(a["u"], a["v"]), "speed (m/s)", "viridis", (0, vmax)),
+                 (a["p"] / 1e3, "pressure (kPa)", "coolwarm", (-0.1 * pmax, pmax)))):
+            ax = axes[row, col]
+            ax.scatter(a["x"][~fluid], a["y"][~fluid], s=size, c="0.6", marker="s", linewidths=0)
+            sc = ax.scatter(a["x"][fluid], a["y"][fluid], s=size, c=values[fluid], cmap=cmap,
+                            vmin=lim[0], vmax=lim[1], linewidths=0)
+            ax.set_aspect("equal")
+            ax.set_title(f"t = {t:.3f} s", fontsize=9)
+            ax.tick_params(labelsize=7)
+            if col == len(chosen) - 1:
+                fig.colorbar(sc, ax=axes[row, :].tolist(), label=label, shrink=0.8)
+    fig.suptitle(f"{title}, dx = {dx} m: x, y in m")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def dam_break_front_figure(series: dict, column_width: float, column_height: float, dx: float,
                            path: Path, g: float = 9.81) -> Path:
     """Surge front Z = x/L against T = t sqrt(2g/L): this run, Koshizuka & Oka (1996), Ritter."""
@@ -70,6 +102,9 @@ def run_figures(sim) -> list[str]:
     out = Path(sim.out_dir)
     arrays = state_arrays(sim.model.particles, sim.case.eos)
     files = [snapshot_figure(arrays, sim.t, sim.case.dx, out / "snapshot_final.png", sim.case.name)]
+    if sim._snap is not None:
+        snaps = read_snapshots(sim._snap.path)
+        files.append(snapshot_sequence_figure(snaps, sim.case.dx, out / "snapshots.png", sim.case.name))
     if sim.case.reference_figures is not None and sim.series_rows:
         series = {k: [r[k] for r in sim.series_rows] for k in sim.series_rows[0]}
         files += sim.case.reference_figures(series, sim.case, out)

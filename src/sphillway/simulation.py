@@ -29,7 +29,7 @@ from .io.series import write_series
 from .io.vtk import VTKSeries
 from .model import Model
 from .schedules import TimeInterval, WallTimeInterval
-from .timestep import stable_dt
+from .timestep import limiting_particle, stable_dt
 
 log = logging.getLogger(__name__)
 
@@ -141,9 +141,10 @@ class Simulation:
         self._dts.append(dt)
         check_state(m.particles, self.case.domain, self.t)
         r = m._rates
-        dt_next, where = stable_dt(r.ax, r.ay, r.visc, m.particles.kind, m.h, self.case.eos.c0,
-                                   self.case.scheme.cfl)
+        args = (r.ax, r.ay, r.visc, m.particles.kind, m.h, self.case.eos.c0, self.case.scheme.cfl)
+        dt_next = stable_dt(*args)
         if dt_next < self.dt_floor:
+            _, where = limiting_particle(*args)
             p = m.particles
             raise InstabilityError(f"time step collapsed to {dt_next:.3g} s (floor {self.dt_floor:.3g} s)",
                                    self.t, int(p.pid[where]), float(p.x[where]), float(p.y[where]))
@@ -158,6 +159,7 @@ class Simulation:
                  self.model.h, self.case.eos.c0, self.t_end, numba.get_num_threads())
         wall0 = time.perf_counter()
         cpu_steps = 0.0
+        wall_steps = 0.0
         particle_steps = 0
         startup = None
         self.status = "running"
@@ -170,6 +172,7 @@ class Simulation:
                     measure_wall0, measure_t0 = time.perf_counter(), self.t
                 else:
                     cpu_steps += time.process_time() - c0
+                    wall_steps += time.perf_counter() - w0
                     particle_steps += self.model.particles.n
                 self._scheduled()
                 if self._progress.due(self.step, self.t):
@@ -184,7 +187,7 @@ class Simulation:
             self.status = "interrupted"
             log.warning("interrupted at t = %.6g s", self.t)
         wall = time.perf_counter() - wall0
-        summary = self.summary(wall, startup or 0.0, cpu_steps, particle_steps)
+        summary = self.summary(wall, startup or 0.0, cpu_steps, wall_steps, particle_steps)
         self._finish(summary)
         if self.error is not None:
             raise self.error
@@ -209,7 +212,8 @@ class Simulation:
                 self._vtk.write(self.step - 1, t_good, arrays)
 
     # ----------------------------------------------------------------- results
-    def summary(self, wall: float, startup: float, cpu_steps: float, particle_steps: int) -> dict:
+    def summary(self, wall: float, startup: float, cpu_steps: float, wall_steps: float,
+                particle_steps: int) -> dict:
         p = self.model.particles
         dts = np.array(self._dts) if self._dts else np.array([math.nan])
         steps_measured = max(self.step - 1, 0)
@@ -232,10 +236,13 @@ class Simulation:
             "wall_s": wall,
             "startup_wall_s": startup,
             "cpu_s": cpu_steps,
+            "step_wall_s": wall_steps,
             "cpu_us_per_particle_step": 1e6 * cpu_steps / particle_steps if particle_steps else None,
             "cpu_ms_per_particle_per_simulated_s": 1e3 * cpu_steps / mean_particles / t_measured
             if particle_steps and t_measured > 0 else None,
-            "timing_note": "CPU time of the time steps after the first (which includes JIT compilation)",
+            "wall_us_per_particle_step": 1e6 * wall_steps / particle_steps if particle_steps else None,
+            "timing_note": "cpu_s and step_wall_s: the time steps after the first (which includes JIT "
+                           "compilation); wall_s: the whole run with outputs",
             "dt_min_s": float(dts.min()), "dt_mean_s": float(dts.mean()), "dt_max_s": float(dts.max()),
             "mass_in_kg_per_m": self.mass_in,
             "mass_present_kg_per_m": mass_present,

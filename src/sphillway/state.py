@@ -11,9 +11,29 @@ import math
 from dataclasses import dataclass, fields
 
 import numpy as np
+from numba import njit, prange
 
 FLUID = 0
 WALL = 1
+
+
+@njit(parallel=True, cache=True)
+def _gather_all(order, f, kind, group, pid):
+    """Rows of the float block ``f`` and the integer arrays, reordered in one parallel pass."""
+    n = order.shape[0]
+    nf = f.shape[0]
+    out = np.empty((nf, n))
+    k2 = np.empty(n, kind.dtype)
+    g2 = np.empty(n, group.dtype)
+    p2 = np.empty(n, pid.dtype)
+    for i in prange(n):
+        o = order[i]
+        for r in range(nf):
+            out[r, i] = f[r, o]
+        k2[i] = kind[o]
+        g2[i] = group[o]
+        p2[i] = pid[o]
+    return out, k2, g2, p2
 
 
 @dataclass
@@ -72,10 +92,14 @@ class Particles:
     def arrays(self) -> dict[str, np.ndarray]:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
+    FLOAT_FIELDS = ("x", "y", "u", "v", "rho", "m", "sxx", "sxy", "syy")
+
     def permute(self, order: np.ndarray) -> None:
         """Reorder every array by ``order`` (new[i] = old[order[i]])."""
-        for name, a in self.arrays().items():
-            setattr(self, name, a[order])
+        block = np.stack([getattr(self, k) for k in self.FLOAT_FIELDS])
+        out, self.kind, self.group, self.pid = _gather_all(order, block, self.kind, self.group, self.pid)
+        for r, k in enumerate(self.FLOAT_FIELDS):
+            setattr(self, k, out[r])
 
     def select(self, keep: np.ndarray) -> None:
         """Keep only the particles where ``keep`` is true (used by outflow removal)."""

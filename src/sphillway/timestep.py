@@ -9,14 +9,25 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from numba import njit, prange
 
 from .state import FLUID
 
 
-@njit(cache=True)
+@njit(parallel=True, cache=True, fastmath=True)
 def stable_dt(ax, ay, visc, kind, h, c0, cfl):
-    """Return (dt, index of the limiting particle)."""
+    """Return dt (s), a parallel min over the particles."""
+    best = 1e30
+    for i in prange(ax.shape[0]):
+        fa = math.sqrt(ax[i] * ax[i] + ay[i] * ay[i]) if kind[i] == FLUID else 0.0
+        df = math.sqrt(h / fa) if fa > 0.0 else 1e30
+        best = min(best, min(h / (c0 + visc[i]), df))
+    return cfl * best
+
+
+@njit(cache=True)
+def limiting_particle(ax, ay, visc, kind, h, c0, cfl):
+    """Return (dt, index of the particle that limits it); serial, for reports."""
     best = 1e30
     where = -1
     for i in range(ax.shape[0]):
