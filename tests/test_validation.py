@@ -90,3 +90,19 @@ def test_dam_break_front_against_koshizuka_oka():
     assert abs(dev[0]) <= 0.03, dev
     assert np.all(dev >= -0.05) and np.all(dev <= 0.25), dev
     assert np.all(front - 1.0 <= ritter_front(t, 2.0) + 0.02)
+
+
+@pytest.mark.slow
+def test_dam_break_front_refinement():
+    """dx = 0.02 -> 0.01 m: the front at the experiment's times moves by less than 2 % of
+    Z (DESIGN §6 measured < 0.5 % for peers), and stays within the bounds above."""
+    fronts = {}
+    for dx in (0.02, 0.01):
+        sim = Simulation(build_preset("dam-break", dx=dx, t_end=0.62))
+        sim.run()
+        t = np.array([r["t"] for r in sim.series_rows])
+        front = np.array([r["front_x"] for r in sim.series_rows])
+        T, dev = front_deviation(t, front, 1.0)
+        assert abs(dev[0]) <= 0.03 and np.all(dev >= -0.05) and np.all(dev <= 0.25), (dx, dev)
+        fronts[dx] = dev
+    assert np.max(np.abs(fronts[0.02] - fronts[0.01])) < 0.02, fronts

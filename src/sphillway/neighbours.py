@@ -56,6 +56,21 @@ def cell_order(x, y, cell_size):
     return order, cell_start, ncx, ncy, xmin, ymin
 
 
+@njit(cache=True, fastmath=True, inline="always")
+def _scan(i, xi, yi, start, stop, x, y, r2max, nbl, count, far):
+    """Append to row i of the list the j in [start, stop) closer than sqrt(r2max)."""
+    width = nbl.shape[1]
+    for j in range(start, stop):
+        dx = xi - x[j]
+        dy = yi - y[j]
+        if dx * dx + dy * dy < r2max:
+            if count < width:
+                nbl[i, count] = j
+            count += 1
+            far = j - i
+    return count, far
+
+
 @njit(parallel=True, cache=True, fastmath=True)
 def fill_half_list(x, y, cell_start, ncx, ncy, xmin, ymin, cell_size, radius, nbl, nbc):
     """Write the neighbours j > i with |r_ij| < radius of each cell-sorted particle i.
@@ -74,30 +89,13 @@ def fill_half_list(x, y, cell_start, ncx, ncy, xmin, ymin, cell_size, radius, nb
         yi = y[i]
         cx = int((xi - xmin) * inv)
         cy = int((yi - ymin) * inv)
-        count = 0
-        far = 0
         # own row: the rest of the own cell and the next cell
         stop = cell_start[cy * ncx + min(cx + 1, ncx - 1) + 1]
-        for j in range(i + 1, stop):
-            dx = xi - x[j]
-            dy = yi - y[j]
-            if dx * dx + dy * dy < r2max:
-                if count < width:
-                    nbl[i, count] = j
-                count += 1
-                far = j - i
-        if cy + 1 < ncy:
+        count, far = _scan(i, xi, yi, i + 1, stop, x, y, r2max, nbl, 0, 0)
+        if cy + 1 < ncy:  # next row: the three cells above
             row = (cy + 1) * ncx
-            start = cell_start[row + max(cx - 1, 0)]
-            stop = cell_start[row + min(cx + 1, ncx - 1) + 1]
-            for j in range(start, stop):
-                dx = xi - x[j]
-                dy = yi - y[j]
-                if dx * dx + dy * dy < r2max:
-                    if count < width:
-                        nbl[i, count] = j
-                    count += 1
-                    far = j - i
+            count, far = _scan(i, xi, yi, cell_start[row + max(cx - 1, 0)],
+                               cell_start[row + min(cx + 1, ncx - 1) + 1], x, y, r2max, nbl, count, far)
         nbc[i] = min(count, width)
         most = max(most, count)
         span = max(span, far)

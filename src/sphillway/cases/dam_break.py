@@ -11,16 +11,16 @@ import math
 
 import numpy as np
 
-from ..physics.eos import TaitEOS
 from ..scheme import Scheme
 from ..state import FLUID
-from .case import Box, Case, check_memory, check_resolution, check_t_end
-from .tank import tank_particle_estimate, tank_with_water
+from .case import Case
+from .tank import Tank, tank_case
 
 COLUMN_WIDTH = 1.0
 COLUMN_HEIGHT = 2.0
 TANK_WIDTH = 4.0
 TANK_WALL_HEIGHT = 3.0
+TANK = Tank(TANK_WIDTH, TANK_WALL_HEIGHT, COLUMN_WIDTH, COLUMN_HEIGHT)
 
 
 def contiguous_extent(values: np.ndarray, start: float, dx: float) -> float:
@@ -65,19 +65,14 @@ def build(dx: float = 0.02, t_end: float = 0.62, scheme: Scheme | None = None,
           c0: float | None = None) -> Case:
     """dx (m), t_end (s); c0 (m/s) defaults to 10 x sqrt(2 g H), the free-fall speed from
     the column height. Scheme: :meth:`Scheme.validated` with artificial viscosity 0.02."""
-    check_resolution(dx, COLUMN_WIDTH, "water column width")
-    check_t_end(t_end)
-    check_memory(tank_particle_estimate(TANK_WIDTH, TANK_WALL_HEIGHT, COLUMN_WIDTH, COLUMN_HEIGHT, dx), dx)
     scheme = scheme or Scheme.validated(alpha=0.02)
-    g = scheme.gravity
-    eos = TaitEOS(c0=c0) if c0 else TaitEOS.for_speed(math.sqrt(2.0 * g * COLUMN_HEIGHT))
-    p = tank_with_water(TANK_WIDTH, TANK_WALL_HEIGHT, COLUMN_WIDTH, COLUMN_HEIGHT, dx, eos, g)
-    return Case(
+    return tank_case(
+        TANK, dx=dx, t_end=t_end, scheme=scheme, c0=c0,
+        max_speed=math.sqrt(2.0 * scheme.gravity * COLUMN_HEIGHT),
+        smallest=COLUMN_WIDTH, what="water column width",
         name="dam-break",
         description="1 m x 2 m water column collapsing in a 4 m wide tank (Koshizuka & Oka 1996, scaled)",
-        particles=p, dx=dx, eos=eos, scheme=scheme,
-        domain=Box(-dx, TANK_WIDTH + dx, -dx),
-        t_end=t_end, snapshot_interval=0.05, series_interval=0.005,
+        snapshot_interval=0.05, series_interval=0.005,
         series=dam_break_series, reference_figures=dam_break_figures,
         parameters={"column_width_m": COLUMN_WIDTH, "column_height_m": COLUMN_HEIGHT,
                     "tank_width_m": TANK_WIDTH, "tank_wall_height_m": TANK_WALL_HEIGHT},

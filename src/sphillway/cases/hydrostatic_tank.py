@@ -6,15 +6,15 @@ import math
 
 import numpy as np
 
-from ..physics.eos import TaitEOS
 from ..scheme import Scheme
 from ..state import FLUID
-from .case import Box, Case, check_memory, check_resolution, check_t_end
-from .tank import tank_particle_estimate, tank_with_water
+from .case import Case
+from .tank import Tank, tank_case
 
 TANK_WIDTH = 1.0
 WATER_DEPTH = 0.5
 TANK_WALL_HEIGHT = 0.7
+TANK = Tank(TANK_WIDTH, TANK_WALL_HEIGHT, TANK_WIDTH, WATER_DEPTH)
 
 
 def tank_series(p, case) -> dict:
@@ -33,19 +33,13 @@ def build(dx: float = 0.02, t_end: float = 2.0, scheme: Scheme | None = None,
     """dx (m), t_end (s); c0 (m/s) defaults to 10 sqrt(g H) (SPHysics rule for still water).
     Scheme: :meth:`Scheme.validated` with artificial viscosity 0.1 to damp the start-up
     acoustic waves."""
-    check_resolution(dx, WATER_DEPTH, "water depth")
-    check_t_end(t_end)
-    check_memory(tank_particle_estimate(TANK_WIDTH, TANK_WALL_HEIGHT, TANK_WIDTH, WATER_DEPTH, dx), dx)
     scheme = scheme or Scheme.validated(alpha=0.1)
-    g = scheme.gravity
-    eos = TaitEOS(c0=c0) if c0 else TaitEOS.for_speed(math.sqrt(g * WATER_DEPTH))
-    p = tank_with_water(TANK_WIDTH, TANK_WALL_HEIGHT, TANK_WIDTH, WATER_DEPTH, dx, eos, g)
-    return Case(
+    return tank_case(
+        TANK, dx=dx, t_end=t_end, scheme=scheme, c0=c0,
+        max_speed=math.sqrt(scheme.gravity * WATER_DEPTH),
+        smallest=WATER_DEPTH, what="water depth",
         name="hydrostatic-tank",
         description="still water 0.5 m deep in a 1 m wide tank; p must match rho g (H - y)",
-        particles=p, dx=dx, eos=eos, scheme=scheme,
-        domain=Box(-dx, TANK_WIDTH + dx, -dx),
-        t_end=t_end, snapshot_interval=0.25, series_interval=0.01,
-        series=tank_series,
+        snapshot_interval=0.25, series_interval=0.01, series=tank_series,
         parameters={"tank_width_m": TANK_WIDTH, "water_depth_m": WATER_DEPTH},
     )

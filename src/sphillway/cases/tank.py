@@ -1,28 +1,53 @@
 """Shared construction of a rectangular open tank with a block of still water in it."""
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..geometry import fill_rectangle, hydrostatic_density, wall_layers
 from ..physics.eos import TaitEOS
+from ..scheme import Scheme
 from ..state import FLUID, WALL, Particles
+from .case import Box, Case, check_memory, check_resolution, check_t_end
 
 
-def tank_with_water(width: float, wall_height: float, water_width: float, water_height: float,
-                    dx: float, eos: TaitEOS, gravity: float) -> Particles:
-    """An open tank [0, width] x [0, wall_height] (wall surfaces) holding water in
-    [0, water_width] x [0, water_height] at hydrostatic density. Mass m = rho dx^2."""
-    wx, wy = wall_layers([(0.0, wall_height), (0.0, 0.0), (width, 0.0), (width, wall_height)], dx)
-    fx, fy = fill_rectangle(0.0, 0.0, water_width, water_height, dx)
-    frho = hydrostatic_density(fy, water_height, eos, gravity)
-    x = np.concatenate([fx, wx])
-    y = np.concatenate([fy, wy])
-    rho = np.concatenate([frho, np.full(wx.size, eos.rho0)])
-    kind = np.concatenate([np.full(fx.size, FLUID), np.full(wx.size, WALL)])
-    return Particles.create(x, y, rho, rho * dx * dx, kind)
+@dataclass(frozen=True)
+class Tank:
+    """An open tank [0, width] x [0, wall_height] (wall surfaces, m) holding water in
+    [0, water_width] x [0, water_height]."""
+
+    width: float
+    wall_height: float
+    water_width: float
+    water_height: float
+
+    def particle_estimate(self, dx: float) -> float:
+        """Particle count of :meth:`particles`, before building them (memory check)."""
+        return self.water_width * self.water_height / dx ** 2 + 2.0 * (self.width + 2 * self.wall_height) / dx
+
+    def particles(self, dx: float, eos: TaitEOS, gravity: float) -> Particles:
+        """Walls as a staggered double layer; water at hydrostatic density, m = rho dx^2."""
+        wx, wy = wall_layers([(0.0, self.wall_height), (0.0, 0.0), (self.width, 0.0),
+                              (self.width, self.wall_height)], dx)
+        fx, fy = fill_rectangle(0.0, 0.0, self.water_width, self.water_height, dx)
+        frho = hydrostatic_density(fy, self.water_height, eos, gravity)
+        x = np.concatenate([fx, wx])
+        y = np.concatenate([fy, wy])
+        rho = np.concatenate([frho, np.full(wx.size, eos.rho0)])
+        kind = np.concatenate([np.full(fx.size, FLUID), np.full(wx.size, WALL)])
+        return Particles.create(x, y, rho, rho * dx * dx, kind)
 
 
-def tank_particle_estimate(width: float, wall_height: float, water_width: float,
-                           water_height: float, dx: float) -> float:
-    """Particle count of :func:`tank_with_water` before building it (for the memory check)."""
-    return water_width * water_height / dx ** 2 + 2.0 * (width + 2 * wall_height) / dx
+def tank_case(tank: Tank, *, dx: float, t_end: float, scheme: Scheme, c0: float | None,
+              max_speed: float, smallest: float, what: str, **fields) -> Case:
+    """Validate dx, t_end and memory (before building anything), then build the case.
+
+    c0 defaults to 10 x ``max_speed`` (m/s); ``smallest`` (m) is the length that needs
+    ten particles across, named ``what`` in the error message."""
+    check_resolution(dx, smallest, what)
+    check_t_end(t_end)
+    check_memory(tank.particle_estimate(dx), dx)
+    eos = TaitEOS(c0=c0) if c0 else TaitEOS.for_speed(max_speed)
+    return Case(particles=tank.particles(dx, eos, scheme.gravity), dx=dx, eos=eos, scheme=scheme,
+                domain=Box(-dx, tank.width + dx, -dx), t_end=t_end, **fields)
