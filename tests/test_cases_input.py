@@ -50,3 +50,46 @@ def test_every_preset_runs_a_few_steps(name):
     s = sim.run()
     assert s["status"] == "finished" and s["steps"] >= 5
     assert s["mass_present_kg_per_m"] == s["mass_in_kg_per_m"]
+
+
+def test_c0_follows_the_ten_times_rule_and_can_be_overridden(capsys):
+    import math
+    case = build_preset("dam-break", dx=0.05)
+    assert case.eos.c0 == pytest.approx(10 * math.sqrt(2 * 9.81 * 2.0))
+    assert build_preset("dam-break", dx=0.05, c0=30.0).eos.c0 == 30.0
+
+
+@pytest.mark.parametrize("kernel", ["wendland", "cubic"])
+def test_every_kernel_runs_the_tank(kernel):
+    import numpy as np
+
+    from sphillway.scheme import Scheme
+    from sphillway.simulation import Simulation
+    scheme = Scheme.validated(0.1).with_(kernel=Scheme.kernel_named(kernel))
+    case = build_preset("hydrostatic-tank", dx=0.05, t_end=0.05, scheme=scheme)
+    s = Simulation(case).run()
+    assert s["status"] == "finished" and s["scheme"]["kernel"] == kernel
+    assert np.all(np.isfinite(case.particles.rho))
+
+
+def test_scheme_rejects_out_of_range_values():
+    from sphillway.physics.viscosity import ArtificialViscosity
+    from sphillway.scheme import Scheme
+    with pytest.raises(ValueError, match=r"scheme.cfl = 0.9: allowed range \(0, 0.5\]"):
+        Scheme(cfl=0.9)
+    with pytest.raises(ValueError, match=r"scheme.artificial.alpha = 2.0: allowed range \[0, 1\]"):
+        Scheme(artificial=ArtificialViscosity(alpha=2.0))
+    with pytest.raises(ValueError, match=r"kernel = 'gauss': allowed \['cubic', 'wendland'\]"):
+        Scheme.kernel_named("gauss")
+
+
+def test_cli_scheme_options(tmp_path, capsys):
+    import json
+    out = tmp_path / "t"
+    assert main(["run", "hydrostatic-tank", "--dx", "0.05", "--t-end", "0.01", "--kernel", "cubic",
+                 "--alpha", "0.2", "--c0", "30", "--no-snapshots", "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["scheme"]["kernel"] == "cubic" and s["scheme"]["artificial"] == {"alpha": 0.2}
+    assert s["c0_m_per_s"] == 30.0
+    assert main(["run", "hydrostatic-tank", "--alpha", "3", "--out", str(out)]) == 2
+    assert "scheme.artificial.alpha = 3.0: allowed range [0, 1]" in capsys.readouterr().err

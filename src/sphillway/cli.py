@@ -26,6 +26,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--dx", type=float, help="particle spacing (m)")
     run.add_argument("--t-end", type=float, help="end time (s)")
     run.add_argument("--c0", type=float, help="numerical sound speed (m/s); default 10 x max expected speed")
+    run.add_argument("--kernel", choices=["wendland", "cubic"], help="smoothing kernel (default wendland)")
+    run.add_argument("--alpha", type=float, help="artificial viscosity alpha (0 to 1); default: the preset's")
     run.add_argument("--out", type=Path, default=None, help="output folder (default runs/CASE)")
     run.add_argument("--threads", type=_positive_int, default=None, help="threads (default: all cores)")
     run.add_argument("--no-snapshots", action="store_true", help="skip HDF5/VTK particle snapshots")
@@ -53,13 +55,25 @@ def _set_threads(n: int | None) -> None:
         numba.set_num_threads(n)
 
 
+def _scheme(args):
+    """The preset's validated scheme with the kernel / alpha given on the command line."""
+    if args.kernel is None and args.alpha is None:
+        return None
+    from .cases import PRESET_ALPHA
+    from .scheme import Scheme
+    alpha = PRESET_ALPHA.get(args.case, 0.02) if args.alpha is None else args.alpha
+    scheme = Scheme.validated(alpha)
+    return scheme.with_(kernel=Scheme.kernel_named(args.kernel)) if args.kernel else scheme
+
+
 def _cmd_run(args) -> int:
     from .cases import CaseError, build_preset
     from .checks import InstabilityError
     from .simulation import Simulation
     try:
-        case = build_preset(args.case, dx=args.dx, t_end=args.t_end, c0=args.c0)
-    except CaseError as e:
+        scheme = _scheme(args)
+        case = build_preset(args.case, dx=args.dx, t_end=args.t_end, c0=args.c0, scheme=scheme)
+    except (CaseError, ValueError) as e:
         print(f"sphillway: error: {e}", file=sys.stderr)
         return 2
     _set_threads(args.threads)

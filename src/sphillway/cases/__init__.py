@@ -11,6 +11,9 @@ PRESETS = {
     "hydrostatic-tank": hydrostatic_tank.build,
 }
 
+#: artificial viscosity of each preset's validated scheme (Scheme.validated)
+PRESET_ALPHA = {"dam-break": dam_break.ALPHA, "hydrostatic-tank": hydrostatic_tank.ALPHA}
+
 DESCRIPTIONS = {
     "dam-break": "1 m x 2 m water column collapsing in a 4 m wide tank (Koshizuka & Oka 1996)",
     "hydrostatic-tank": "still water 0.5 m deep in a 1 m wide tank (p = rho g (H - y))",
@@ -26,4 +29,4 @@ def build_preset(name: str, **kwargs) -> Case:
     return PRESETS[name](**{k: v for k, v in kwargs.items() if v is not None})
 
 
-__all__ = ["PRESETS", "DESCRIPTIONS", "build_preset", "Case", "CaseError", "Box"]
+__all__ = ["PRESETS", "PRESET_ALPHA", "DESCRIPTIONS", "build_preset", "Case", "CaseError", "Box"]

@@ -20,6 +20,7 @@ COLUMN_WIDTH = 1.0
 COLUMN_HEIGHT = 2.0
 TANK_WIDTH = 4.0
 TANK_WALL_HEIGHT = 3.0
+ALPHA = 0.02  # artificial viscosity of the preset's scheme
 TANK = Tank(TANK_WIDTH, TANK_WALL_HEIGHT, COLUMN_WIDTH, COLUMN_HEIGHT)
 
 
@@ -64,8 +65,8 @@ def dam_break_figures(series: dict, case, out_dir) -> list:
 def build(dx: float = 0.02, t_end: float = 0.62, scheme: Scheme | None = None,
           c0: float | None = None) -> Case:
     """dx (m), t_end (s); c0 (m/s) defaults to 10 x sqrt(2 g H), the free-fall speed from
-    the column height. Scheme: :meth:`Scheme.validated` with artificial viscosity 0.02."""
-    scheme = scheme or Scheme.validated(alpha=0.02)
+    the column height. Scheme: :meth:`Scheme.validated` with artificial viscosity ALPHA."""
+    scheme = scheme or Scheme.validated(alpha=ALPHA)
     return tank_case(
         TANK, dx=dx, t_end=t_end, scheme=scheme, c0=c0,
         max_speed=math.sqrt(2.0 * scheme.gravity * COLUMN_HEIGHT),

@@ -14,6 +14,7 @@ from .tank import Tank, tank_case
 TANK_WIDTH = 1.0
 WATER_DEPTH = 0.5
 TANK_WALL_HEIGHT = 0.7
+ALPHA = 0.1  # artificial viscosity of the preset's scheme
 TANK = Tank(TANK_WIDTH, TANK_WALL_HEIGHT, TANK_WIDTH, WATER_DEPTH)
 
 
@@ -31,9 +32,9 @@ def tank_series(p, case) -> dict:
 def build(dx: float = 0.02, t_end: float = 2.0, scheme: Scheme | None = None,
           c0: float | None = None) -> Case:
     """dx (m), t_end (s); c0 (m/s) defaults to 10 sqrt(g H) (SPHysics rule for still water).
-    Scheme: :meth:`Scheme.validated` with artificial viscosity 0.1 to damp the start-up
+    Scheme: :meth:`Scheme.validated` with artificial viscosity ALPHA to damp the start-up
     acoustic waves."""
-    scheme = scheme or Scheme.validated(alpha=0.1)
+    scheme = scheme or Scheme.validated(alpha=ALPHA)
     return tank_case(
         TANK, dx=dx, t_end=t_end, scheme=scheme, c0=c0,
         max_speed=math.sqrt(scheme.gravity * WATER_DEPTH),
