@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit, prange
 
 from .state import FLUID
@@ -24,15 +25,17 @@ class InstabilityError(RuntimeError):
 
 
 @njit(parallel=True, cache=True)
-def first_bad(x, y, u, v, rho, kind, xmin, xmax, ymin, ymax):
+def first_bad(x, y, u, v, rho, kind, xmin, xmax, ymin, ymax, floor_x, floor_y, depth):
     """Return (index, code) of a bad particle, or (-1, 0): 1 = not finite, 2 = fluid outside
-    the domain (through a wall)."""
+    the domain box or more than ``depth`` below the floor profile (through a wall)."""
     n = x.shape[0]
     bad = n
     for i in prange(n):
         ok = math.isfinite(x[i] + y[i] + u[i] + v[i] + rho[i])
         if ok and kind[i] == FLUID:
             ok = xmin <= x[i] <= xmax and ymin <= y[i] <= ymax
+            if ok and floor_x.shape[0] > 1:
+                ok = y[i] >= np.interp(x[i], floor_x, floor_y) - depth
         if not ok:
             bad = min(bad, i)
     if bad == n:
@@ -41,10 +44,12 @@ def first_bad(x, y, u, v, rho, kind, xmin, xmax, ymin, ymax):
     return bad, 1 if not ok else 2
 
 
-def check_state(p, domain, t: float) -> None:
-    """Raise :class:`InstabilityError` if any particle is not finite or has left the domain."""
+def check_state(p, domain, floor, dx: float, t: float) -> None:
+    """Raise :class:`InstabilityError` if any particle is not finite, has left the domain
+    box, or lies more than one dx below the floor profile ``floor`` = (xs, ys)."""
+    fx, fy = floor
     i, code = first_bad(p.x, p.y, p.u, p.v, p.rho, p.kind, domain.xmin, domain.xmax,
-                        domain.ymin, domain.ymax)
+                        domain.ymin, domain.ymax, fx, fy, dx)
     if i < 0:
         return
     what = "non-finite state (NaN/inf)" if code == 1 else "fluid particle escaped through a wall"

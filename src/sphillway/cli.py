@@ -1,4 +1,4 @@
-"""Command line: ``sphillway run | cases | bench``."""
+"""Command line: ``sphillway run | resume | cases | bench``."""
 from __future__ import annotations
 
 import argparse
@@ -6,6 +6,8 @@ import json
 import logging
 import sys
 from pathlib import Path
+
+from .schedules import WallTimeInterval
 
 log = logging.getLogger("sphillway")
 
@@ -31,6 +33,13 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=Path, default=None, help="output folder (default runs/CASE)")
     run.add_argument("--threads", type=_positive_int, default=None, help="threads (default: all cores)")
     run.add_argument("--no-snapshots", action="store_true", help="skip HDF5/VTK particle snapshots")
+    run.add_argument("--checkpoint-every", type=float, default=120.0,
+                     help="wall seconds between checkpoints (default 120)")
+    resume = sub.add_parser("resume", help="continue a run from its checkpoint")
+    resume.add_argument("out", type=Path, help="the run's output folder")
+    resume.add_argument("--t-end", type=float, help="new end time (s); default the run's")
+    resume.add_argument("--threads", type=_positive_int, default=None)
+    resume.add_argument("--checkpoint-every", type=float, default=120.0)
     sub.add_parser("cases", help="list the preset cases")
     bench = sub.add_parser("bench", help="dam-break benchmark, 1 and 2 threads")
     bench.add_argument("--dx", type=float, default=0.01)
@@ -68,7 +77,6 @@ def _scheme(args):
 
 def _cmd_run(args) -> int:
     from .cases import CaseError, build_preset
-    from .checks import InstabilityError
     from .simulation import Simulation
     try:
         scheme = _scheme(args)
@@ -78,17 +86,40 @@ def _cmd_run(args) -> int:
         return 2
     _set_threads(args.threads)
     out = args.out or Path("runs") / case.name
-    sim = Simulation(case, out_dir=out, snapshots=not args.no_snapshots)
+    sim = Simulation(case, out_dir=out, snapshots=not args.no_snapshots,
+                     checkpoint_every=WallTimeInterval(args.checkpoint_every))
+    return _finish_run(sim, out)
+
+
+def _finish_run(sim, out: Path) -> int:
+    from .checks import InstabilityError
     try:
         summary = sim.run()
     except InstabilityError as e:
         print(f"sphillway: run stopped: {e}; last good state in {out / 'last_good.h5'}", file=sys.stderr)
         return 3
-    print(f"{case.name}: {summary['steps']} steps to t = {summary['simulated_time_s']:.4g} s, "
-          f"{summary['particles']} particles, {summary['cpu_us_per_particle_step']:.3f} CPU-us per "
+    if summary["status"] != "finished":
+        print(f"sphillway: run {summary['status']} at t = {summary['simulated_time_s']:.6g} s; "
+              f"continue with: sphillway resume {out}", file=sys.stderr)
+        return 130
+    per = summary["cpu_us_per_particle_step"]
+    print(f"{sim.case.name}: {summary['steps']} steps to t = {summary['simulated_time_s']:.4g} s, "
+          f"{summary['particles']} particles, {per if per is None else round(per, 3)} CPU-us per "
           f"particle-step, {summary['wall_s']:.1f} s wall")
     print(f"results and figures in {out.resolve()}")
-    return 0 if summary["status"] == "finished" else 1
+    return 0
+
+
+def _cmd_resume(args) -> int:
+    from .simulation import Simulation
+    _set_threads(args.threads)
+    try:
+        sim = Simulation.resume(args.out, t_end=args.t_end,
+                                checkpoint_every=WallTimeInterval(args.checkpoint_every))
+    except (FileNotFoundError, ValueError) as e:
+        print(f"sphillway: error: {e}", file=sys.stderr)
+        return 2
+    return _finish_run(sim, args.out)
 
 
 def _cmd_bench(args) -> int:
@@ -104,7 +135,8 @@ def main(argv: list[str] | None = None) -> int:
                         format="%(asctime)s %(levelname)s %(message)s", datefmt="%H:%M:%S")
     logging.getLogger("numba").setLevel(logging.WARNING)
     logging.getLogger("matplotlib").setLevel(logging.WARNING)
-    return {"run": _cmd_run, "cases": _cmd_cases, "bench": _cmd_bench}[args.command](args)
+    commands = {"run": _cmd_run, "resume": _cmd_resume, "cases": _cmd_cases, "bench": _cmd_bench}
+    return commands[args.command](args)
 
 
 if __name__ == "__main__":

@@ -36,10 +36,9 @@ class TimeInterval:
     def next_time(self, t: float) -> float:
         return self._next
 
-    def reset(self, t: float) -> None:
-        """Resume: next due time after t."""
-        k = int(t / self.interval + 1e-9) + 1
-        self._next = k * self.interval
+    def set_next(self, t_next: float) -> None:
+        """Resume: the next due time, as saved in a checkpoint."""
+        self._next = t_next
 
 
 @dataclass

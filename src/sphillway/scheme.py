@@ -67,6 +67,15 @@ class Scheme:
             raise ValueError(f"kernel = {name!r}: allowed {sorted(KERNELS)}")
         return KERNELS[name]
 
+    @classmethod
+    def from_dict(cls, d: dict) -> "Scheme":
+        """Inverse of :meth:`describe` (used to rebuild a case on resume)."""
+        opts = {"laminar": LaminarViscosity, "sps": SPSTurbulence, "artificial": ArtificialViscosity,
+                "xsph": XSPH, "shepard": ShepardFilter, "correction": KernelCorrection}
+        kw = {k: (None if d.get(k) is None else c(**d[k])) for k, c in opts.items()}
+        return cls(kernel=cls.kernel_named(d["kernel"]), h_factor=d["h_factor"], cfl=d["cfl"],
+                   gravity=d["gravity"], **kw)
+
     def describe(self) -> dict:
         """The scheme as plain values (for summary.json)."""
         opt = lambda o: None if o is None else {k: getattr(o, k) for k in o.__dataclass_fields__}

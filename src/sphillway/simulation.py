@@ -24,6 +24,7 @@ import numpy as np
 from .cases.case import Case
 from .checks import InstabilityError, check_state
 from .integrators import PredictorCorrector
+from .io.checkpoint import read_checkpoint, write_checkpoint
 from .io.hdf5 import SnapshotFile, state_arrays, write_state
 from .io.series import write_series
 from .io.vtk import VTKSeries
@@ -34,6 +35,7 @@ from .timestep import limiting_particle, stable_dt
 log = logging.getLogger(__name__)
 
 DT_FLOOR_FRACTION = 1e-3  # dt below this fraction of the initial acoustic dt = collapse
+DEFAULT_CHECKPOINT_S = 120.0  # wall seconds between checkpoints
 
 
 def _fmt_duration(s: float) -> str:
@@ -45,7 +47,8 @@ def _fmt_duration(s: float) -> str:
 
 class Simulation:
     def __init__(self, case: Case, out_dir: str | Path | None = None, t_end: float | None = None,
-                 snapshots: bool = True, figures: bool = True, progress_seconds: float = 5.0):
+                 snapshots: bool = True, figures: bool = True, progress_seconds: float = 5.0,
+                 checkpoint_every=None):
         self.case = case
         self.t_end = case.t_end if t_end is None else t_end
         self.model = Model(case.particles, case.scheme, case.eos, case.dx, case.motions)
@@ -70,6 +73,11 @@ class Simulation:
         self._snap = None
         self._vtk = None
         self.callbacks: list[tuple[object, object]] = []
+        self.outflow_rows: list[dict] = []
+        self._floor = case.floor_profile()
+        self._checkpoints = checkpoint_every or WallTimeInterval(DEFAULT_CHECKPOINT_S)
+        self._stop_requested = False
+        self._resumed = False
 
     def add_callback(self, schedule, fn) -> None:
         """Call ``fn(sim)`` whenever ``schedule`` (see :mod:`sphillway.schedules`) is due."""
@@ -85,8 +93,9 @@ class Simulation:
             return
         self.out_dir.mkdir(parents=True, exist_ok=True)
         if self.snapshots:
-            self._snap = SnapshotFile(self.out_dir / "snapshots.h5", self._attrs())
-            self._vtk = VTKSeries(self.out_dir)
+            self._snap = SnapshotFile(self.out_dir / "snapshots.h5", self._attrs(), keep=self._resumed,
+                                      after=self.t)
+            self._vtk = VTKSeries(self.out_dir, keep_until=self.t if self._resumed else None)
 
     def write_snapshot(self) -> None:
         if self._snap is None:
@@ -139,7 +148,13 @@ class Simulation:
         self.t = land if land is not None else self.t + dt
         self.step += 1
         self._dts.append(dt)
-        check_state(m.particles, self.case.domain, self.t)
+        if self.case.outlet is not None:
+            count, mass = self.case.outlet.remove(m.particles)
+            if count:
+                self.mass_out += mass
+                self.outflow_rows.append({"t": self.t, "particles": count, "mass_kg_per_m": mass,
+                                          "cumulative_kg_per_m": self.mass_out})
+        check_state(m.particles, self.case.domain, self._floor, self.case.dx, self.t)
         r = m._rates
         args = (r.ax, r.ay, r.visc, m.particles.kind, m.h, self.case.eos.c0, self.case.scheme.cfl)
         dt_next = stable_dt(*args)
@@ -150,21 +165,29 @@ class Simulation:
                                    self.t, int(p.pid[where]), float(p.x[where]), float(p.y[where]))
         self.dt = dt_next
 
-    def run(self) -> dict:
-        """Run to t_end; returns the summary (also written to ``summary.json``)."""
+    def run(self, stop_step: int | None = None) -> dict:
+        """Run to t_end (or to step ``stop_step``, leaving a checkpoint); returns the summary
+        (also written to ``summary.json``). Ctrl-C (SIGINT) or SIGTERM finishes the step in
+        progress, writes a checkpoint and returns with status "interrupted"."""
         self._open_outputs()
-        self._scheduled()
-        log.info("%s: %d particles (%d fluid), dx = %g m, h = %.4g m, c0 = %.4g m/s, t_end = %g s, %d threads",
+        if not self._resumed:
+            self._scheduled()
+        log.info("%s: %d particles (%d fluid), dx = %g m, h = %.4g m, c0 = %.4g m/s, t = %g s -> %g s, %d threads",
                  self.case.name, self.model.particles.n, self.model.particles.n_fluid, self.case.dx,
-                 self.model.h, self.case.eos.c0, self.t_end, numba.get_num_threads())
+                 self.model.h, self.case.eos.c0, self.t, self.t_end, numba.get_num_threads())
         wall0 = time.perf_counter()
         cpu_steps = 0.0
         wall_steps = 0.0
         particle_steps = 0
         startup = None
+        measure_wall0, measure_t0 = wall0, self.t
         self.status = "running"
+        restore = self._catch_signals()
         try:
             while self.t < self.t_end * (1.0 - 1e-12):
+                if self._stop_requested or (stop_step is not None and self.step >= stop_step):
+                    self.status = "interrupted" if self._stop_requested else "paused"
+                    break
                 c0, w0 = time.process_time(), time.perf_counter()
                 self.advance()
                 if startup is None:  # first step includes the JIT compilation
@@ -175,17 +198,23 @@ class Simulation:
                     wall_steps += time.perf_counter() - w0
                     particle_steps += self.model.particles.n
                 self._scheduled()
+                if self.out_dir is not None and self._checkpoints.due(self.step, self.t):
+                    self.write_checkpoint()
                 if self._progress.due(self.step, self.t):
                     self._log_progress(measure_wall0, measure_t0)
-            self.status = "finished"
+            else:
+                self.status = "finished"
         except InstabilityError as e:
             self.status = "unstable"
             self.error = e
             log.error("instability: %s; writing the last good state", e)
             self._write_last_good()
-        except KeyboardInterrupt:
-            self.status = "interrupted"
-            log.warning("interrupted at t = %.6g s", self.t)
+        finally:
+            restore()
+        if self.status in ("interrupted", "paused") and self.out_dir is not None:
+            self.write_checkpoint()
+            log.warning("%s at t = %.6g s (step %d); continue with: sphillway resume %s",
+                        self.status, self.t, self.step, self.out_dir)
         wall = time.perf_counter() - wall0
         summary = self.summary(wall, startup or 0.0, cpu_steps, wall_steps, particle_steps)
         self._finish(summary)
@@ -193,13 +222,62 @@ class Simulation:
             raise self.error
         return summary
 
+    def _catch_signals(self):
+        """Turn SIGINT/SIGTERM into a clean stop after the current step (main thread only)."""
+        import signal
+        import threading
+        if threading.current_thread() is not threading.main_thread():
+            return lambda: None
+
+        def request_stop(signum, frame):
+            log.warning("signal %d: stopping after this step", signum)
+            self._stop_requested = True
+        old = {sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+        return lambda: [signal.signal(sig, h) for sig, h in old.items()]
+
+    # ----------------------------------------------------------------- checkpoints
+    def write_checkpoint(self) -> Path:
+        """Write ``checkpoint.h5`` atomically (see :mod:`sphillway.io.checkpoint`)."""
+        state = {"t": self.t, "step": self.step, "dt": self.dt, "t_end": self.t_end,
+                 "mass_in": self.mass_in, "mass_out": self.mass_out, "dts": list(self._dts),
+                 "series_rows": self.series_rows, "outflow_rows": self.outflow_rows,
+                 "snapshot_next": self._snapshot_schedule.next_time(self.t),
+                 "series_next": self._series_schedule.next_time(self.t),
+                 "snapshots": self.snapshots, "spec": self.case.spec}
+        path = write_checkpoint(self.out_dir, self.model.particles, state)
+        log.debug("checkpoint at t = %.6g s: %s", self.t, path)
+        return path
+
+    @classmethod
+    def resume(cls, out_dir: str | Path, t_end: float | None = None, **kwargs) -> "Simulation":
+        """A simulation continuing from ``out_dir/checkpoint.h5``; call :meth:`run`."""
+        from .cases import rebuild
+        particles, state = read_checkpoint(Path(out_dir))
+        if not state.get("spec"):
+            raise ValueError(f"the checkpoint in {out_dir} has no case spec: it cannot be rebuilt")
+        case = rebuild(state["spec"])
+        case.particles = particles
+        sim = cls(case, out_dir=out_dir, t_end=t_end or state["t_end"],
+                  snapshots=state["snapshots"], **kwargs)
+        sim.t, sim.step, sim.dt = state["t"], state["step"], state["dt"]
+        sim.mass_in, sim.mass_out = state["mass_in"], state["mass_out"]
+        sim._dts = list(state["dts"])
+        sim.series_rows = state["series_rows"]
+        sim.outflow_rows = state["outflow_rows"]
+        sim._snapshot_schedule.set_next(state["snapshot_next"])
+        sim._series_schedule.set_next(state["series_next"])
+        sim._resumed = True
+        log.info("resuming %s at t = %.6g s, step %d", case.name, sim.t, sim.step)
+        return sim
+
     def _log_progress(self, wall0: float, t0: float) -> None:
         elapsed = time.perf_counter() - wall0
         rate = (self.t - t0) / elapsed if elapsed > 0 else 0.0
         eta = (self.t_end - self.t) / rate if rate > 0 else math.inf
-        log.info("step %d  t = %.4f s / %g s (%.0f%%)  dt = %.3g s  particles %d  fluid mass out %.4g kg/m  ETA %s",
-                 self.step, self.t, self.t_end, 100 * self.t / self.t_end, self.dt,
-                 self.model.particles.n, self.mass_out, _fmt_duration(eta))
+        p = self.model.particles
+        log.info("step %d  t = %.4f s / %g s (%.0f%%)  dt = %.3g s  fluid particles %d  out %d (%.4g kg/m)  ETA %s",
+                 self.step, self.t, self.t_end, 100 * self.t / self.t_end, self.dt, p.n_fluid,
+                 sum(r["particles"] for r in self.outflow_rows), self.mass_out, _fmt_duration(eta))
 
     def _write_last_good(self) -> None:
         good = self.integrator.last_good(self.model)
@@ -247,6 +325,8 @@ class Simulation:
             "mass_in_kg_per_m": self.mass_in,
             "mass_present_kg_per_m": mass_present,
             "mass_out_kg_per_m": self.mass_out,
+            "mass_balance_error_kg_per_m": self.mass_in - mass_present - self.mass_out,
+            "particles_out": sum(r["particles"] for r in self.outflow_rows),
             "threads": numba.get_num_threads(),
             "threading_layer": _threading_layer(),
             "peak_memory_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
@@ -259,6 +339,8 @@ class Simulation:
             return
         if self.series_rows:
             write_series(self.out_dir / "series.csv", self.series_rows)
+        if self.outflow_rows:
+            write_series(self.out_dir / "outflow.csv", self.outflow_rows)
         if self.figures:
             from . import plotting
             summary["figures"] = plotting.run_figures(self)

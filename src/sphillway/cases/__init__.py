@@ -26,7 +26,16 @@ def build_preset(name: str, **kwargs) -> Case:
         near = difflib.get_close_matches(name, PRESETS, n=1)
         hint = f" (did you mean {near[0]!r}?)" if near else ""
         raise CaseError(f"case = {name!r} is not a preset{hint}; allowed: {', '.join(sorted(PRESETS))}")
-    return PRESETS[name](**{k: v for k, v in kwargs.items() if v is not None})
+    options = {k: v for k, v in kwargs.items() if v is not None and k != "scheme"}
+    case = PRESETS[name](**{k: v for k, v in kwargs.items() if v is not None})
+    case.spec = {"preset": name, "options": options, "scheme": case.scheme.describe()}
+    return case
 
 
-__all__ = ["PRESETS", "PRESET_ALPHA", "DESCRIPTIONS", "build_preset", "Case", "CaseError", "Box"]
+def rebuild(spec: dict) -> Case:
+    """The case a spec (``Case.spec``) describes: a preset with its options and scheme."""
+    from ..scheme import Scheme
+    return build_preset(spec["preset"], scheme=Scheme.from_dict(spec["scheme"]), **spec["options"])
+
+
+__all__ = ["rebuild", "PRESETS", "PRESET_ALPHA", "DESCRIPTIONS", "build_preset", "Case", "CaseError", "Box"]

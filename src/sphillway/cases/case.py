@@ -9,6 +9,7 @@ from typing import Callable
 import numpy as np
 
 from ..boundaries.motion import Motion
+from ..boundaries.outflow import Outlet
 from ..physics.eos import TaitEOS
 from ..scheme import Scheme
 from ..state import Particles
@@ -46,9 +47,23 @@ class Case:
     snapshot_interval: float
     series_interval: float
     motions: list[Motion] = field(default_factory=list)
+    outlet: Outlet | None = None
+    floor: list | None = None  # wall-surface profile [(x, y), ...] fluid must stay above
+    spec: dict = field(default_factory=dict)  # how to rebuild the case (for resume)
     series: Callable[[Particles, "Case"], dict] | None = None
     reference_figures: Callable | None = None
     parameters: dict = field(default_factory=dict)
+
+    def floor_profile(self) -> tuple[np.ndarray, np.ndarray]:
+        """The floor as (xs, ys) with strictly increasing xs (risers nudged by 1e-9 m), for
+        interpolation; empty arrays when the case has no floor profile."""
+        if not self.floor:
+            return np.zeros(0), np.zeros(0)
+        pts = np.asarray(self.floor, float)
+        xs = pts[:, 0].copy()
+        for k in range(1, xs.size):
+            xs[k] = max(xs[k], xs[k - 1] + 1e-9)
+        return xs, pts[:, 1].copy()
 
     def __repr__(self) -> str:
         return f"Case({self.name!r}, dx={self.dx} m, {self.particles!r}, t_end={self.t_end} s)"

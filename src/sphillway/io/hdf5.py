@@ -28,8 +28,17 @@ def state_arrays(p, eos) -> dict[str, np.ndarray]:
 
 
 class SnapshotFile:
-    def __init__(self, path: Path, attrs: dict):
+    """Appends snapshots; with ``keep`` (a resumed run) the file is kept and snapshots
+    later than ``after`` (written by the interrupted run past its checkpoint) are dropped."""
+
+    def __init__(self, path: Path, attrs: dict, keep: bool = False, after: float = 0.0):
         self.path = Path(path)
+        if keep and self.path.exists():
+            with h5py.File(self.path, "a") as f:
+                for name in list(f["snapshots"]):
+                    if f["snapshots"][name].attrs["t"] > after + 1e-12:
+                        del f["snapshots"][name]
+            return
         with h5py.File(self.path, "w") as f:
             for k, v in attrs.items():
                 f.attrs[k] = v

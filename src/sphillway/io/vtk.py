@@ -48,11 +48,17 @@ def write_vtu(path: Path, arrays: dict[str, np.ndarray]) -> None:
 class VTKSeries:
     """Snapshots ``vtk/particles_NNNNNN.vtu`` and the index ``particles.pvd``."""
 
-    def __init__(self, out_dir: Path):
+    def __init__(self, out_dir: Path, keep_until: float | None = None):
+        """``keep_until``: a resumed run keeps the index entries up to this time."""
         self.dir = Path(out_dir) / "vtk"
         self.dir.mkdir(parents=True, exist_ok=True)
         self.pvd = Path(out_dir) / "particles.pvd"
         self.entries: list[tuple[float, str]] = []
+        if keep_until is not None and self.pvd.exists():
+            import xml.etree.ElementTree as ET
+            for d in ET.parse(self.pvd).getroot().iter("DataSet"):
+                if float(d.get("timestep")) <= keep_until + 1e-12:
+                    self.entries.append((float(d.get("timestep")), d.get("file")))
 
     def write(self, step: int, t: float, arrays: dict[str, np.ndarray]) -> None:
         name = f"particles_{step:09d}.vtu"

@@ -1,0 +1,105 @@
+"""Long runs never lose work: checkpoints, resume, Ctrl-C, kill -9. A resumed run matches
+an uninterrupted one bitwise with one thread."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numba
+import numpy as np
+import pytest
+
+from sphillway.cases import build_preset
+from sphillway.schedules import IterationInterval
+from sphillway.simulation import Simulation
+
+ARGS = ["run", "hydrostatic-tank", "--dx", "0.05", "--t-end", "0.4", "--threads", "1"]
+
+
+def _final(sim):
+    p = sim.model.particles
+    order = np.argsort(p.pid)
+    return {k: a[order] for k, a in p.arrays().items()}
+
+
+@pytest.fixture
+def one_thread():
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(before)
+
+
+def test_paused_and_resumed_run_is_bitwise_identical(tmp_path, one_thread):
+    ref = Simulation(build_preset("dam-break", dx=0.05, t_end=0.1), figures=False)
+    ref.run()
+    a = Simulation(build_preset("dam-break", dx=0.05, t_end=0.1), out_dir=tmp_path, figures=False,
+                   checkpoint_every=IterationInterval(25))
+    assert a.run(stop_step=137)["status"] == "paused"
+    b = Simulation.resume(tmp_path, figures=False)
+    assert b.step == 137
+    summary = b.run()
+    assert summary["status"] == "finished" and b.step == ref.step
+    got, want = _final(b), _final(ref)
+    for k in want:
+        assert np.array_equal(got[k], want[k]), k
+    assert [r["t"] for r in b.series_rows] == [r["t"] for r in ref.series_rows]
+    assert b.series_rows == ref.series_rows
+
+
+def _wait_for(path, timeout=120.0):
+    t0 = time.time()
+    while not path.exists():
+        assert time.time() - t0 < timeout, f"{path} never appeared"
+        time.sleep(0.2)
+
+
+def _cli(args, **kw):
+    return subprocess.run([sys.executable, "-m", "sphillway.cli", *args], capture_output=True, text=True, **kw)
+
+
+def test_kill_9_then_resume_matches_uninterrupted(tmp_path):
+    ref_dir, run_dir = tmp_path / "ref", tmp_path / "killed"
+    r = _cli(ARGS + ["--no-snapshots", "--out", str(ref_dir)])
+    assert r.returncode == 0, r.stderr
+    proc = subprocess.Popen([sys.executable, "-m", "sphillway.cli", *ARGS, "--no-snapshots",
+                             "--checkpoint-every", "0.3", "--out", str(run_dir)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _wait_for(run_dir / "checkpoint.h5")
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    with h5py.File(run_dir / "checkpoint.h5") as f:  # the kill left a usable checkpoint
+        t_killed = json.loads(f.attrs["state"])["t"]
+    assert 0.0 < t_killed < 0.4
+    r = _cli(["resume", str(run_dir), "--threads", "1"])
+    assert r.returncode == 0, r.stderr
+    ref = json.loads((ref_dir / "summary.json").read_text())
+    got = json.loads((run_dir / "summary.json").read_text())
+    assert got["steps"] == ref["steps"] and got["simulated_time_s"] == ref["simulated_time_s"]
+    assert (run_dir / "series.csv").read_text() == (ref_dir / "series.csv").read_text()
+
+
+def test_ctrl_c_writes_checkpoint_and_exits_cleanly(tmp_path):
+    out = tmp_path / "c"
+    proc = subprocess.Popen([sys.executable, "-m", "sphillway.cli", "run", "hydrostatic-tank", "--dx", "0.05",
+                             "--t-end", "50", "--no-snapshots", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _wait_for(out)  # the folder appears when the run starts
+    time.sleep(8.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "continue with: sphillway resume" in err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "interrupted" and s["simulated_time_s"] > 0
+    assert (out / "checkpoint.h5").exists()
+
+
+def test_resume_without_checkpoint_is_a_clear_error(tmp_path, capsys):
+    from sphillway.cli import main
+    assert main(["resume", str(tmp_path)]) == 2
+    assert "no checkpoint.h5" in capsys.readouterr().err
