@@ -44,9 +44,10 @@ def test_cli_lists_cases(capsys):
 
 @pytest.mark.parametrize("name", sorted(PRESETS))
 def test_every_preset_runs_a_few_steps(name):
+    from sphillway.cases import COARSEST_DX
     from sphillway.simulation import Simulation
-    case = build_preset(name, dx=0.05)
-    sim = Simulation(case, t_end=10 * case.scheme.cfl * 1.3 * 0.05 / case.eos.c0)
+    case = build_preset(name, dx=COARSEST_DX[name])
+    sim = Simulation(case, t_end=10 * case.scheme.cfl * case.scheme.h_factor * case.dx / case.eos.c0)
     s = sim.run()
     assert s["status"] == "finished" and s["steps"] >= 5
     assert s["mass_present_kg_per_m"] == s["mass_in_kg_per_m"]

@@ -24,18 +24,33 @@ class InstabilityError(RuntimeError):
         return {"what": self.what, "t": self.t, "pid": self.pid, "x": self.x, "y": self.y}
 
 
+@njit(cache=True, inline="always")
+def _distance_to_polyline(px, py, sx, sy):
+    best = 1e300
+    for k in range(sx.shape[0] - 1):
+        ex = sx[k + 1] - sx[k]
+        ey = sy[k + 1] - sy[k]
+        ll = ex * ex + ey * ey
+        s = 0.0 if ll == 0.0 else min(1.0, max(0.0, ((px - sx[k]) * ex + (py - sy[k]) * ey) / ll))
+        dx = px - sx[k] - s * ex
+        dy = py - sy[k] - s * ey
+        best = min(best, dx * dx + dy * dy)
+    return math.sqrt(best)
+
+
 @njit(parallel=True, cache=True)
 def first_bad(x, y, u, v, rho, kind, xmin, xmax, ymin, ymax, floor_x, floor_y, depth):
     """Return (index, code) of a bad particle, or (-1, 0): 1 = not finite, 2 = fluid outside
-    the domain box or more than ``depth`` below the floor profile (through a wall)."""
+    the domain box, or under the floor profile and more than ``depth`` from it (inside the
+    solid, through a wall)."""
     n = x.shape[0]
     bad = n
     for i in prange(n):
         ok = math.isfinite(x[i] + y[i] + u[i] + v[i] + rho[i])
         if ok and kind[i] == FLUID:
             ok = xmin <= x[i] <= xmax and ymin <= y[i] <= ymax
-            if ok and floor_x.shape[0] > 1:
-                ok = y[i] >= np.interp(x[i], floor_x, floor_y) - depth
+            if ok and floor_x.shape[0] > 1 and y[i] < np.interp(x[i], floor_x, floor_y):
+                ok = _distance_to_polyline(x[i], y[i], floor_x, floor_y) <= depth
         if not ok:
             bad = min(bad, i)
     if bad == n:
@@ -46,7 +61,7 @@ def first_bad(x, y, u, v, rho, kind, xmin, xmax, ymin, ymax, floor_x, floor_y, d
 
 def check_state(p, domain, floor, dx: float, t: float) -> None:
     """Raise :class:`InstabilityError` if any particle is not finite, has left the domain
-    box, or lies more than one dx below the floor profile ``floor`` = (xs, ys)."""
+    box, or lies under the floor profile ``floor`` = (xs, ys) more than one dx from it."""
     fx, fy = floor
     i, code = first_bad(p.x, p.y, p.u, p.v, p.rho, p.kind, domain.xmin, domain.xmax,
                         domain.ymin, domain.ymax, fx, fy, dx)

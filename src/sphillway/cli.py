@@ -1,4 +1,4 @@
-"""Command line: ``sphillway run | resume | cases | bench``."""
+"""Command line: ``sphillway run | resume | cases | new | bench``."""
 from __future__ import annotations
 
 import argparse
@@ -24,10 +24,12 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("-v", "--verbose", action="store_true", help="debug logging")
     sub = ap.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run a preset case")
-    run.add_argument("case", help="preset name (see 'sphillway cases')")
+    run.add_argument("case", help="preset name (see 'sphillway cases') or a TOML case file")
     run.add_argument("--dx", type=float, help="particle spacing (m)")
     run.add_argument("--t-end", type=float, help="end time (s)")
     run.add_argument("--c0", type=float, help="numerical sound speed (m/s); default 10 x max expected speed")
+    run.add_argument("--hc", type=float, help="meireles-matos: critical depth h_c (m)")
+    run.add_argument("--q", type=float, help="meireles-matos: unit discharge (m^2/s)")
     run.add_argument("--kernel", choices=["wendland", "cubic"], help="smoothing kernel (default wendland)")
     run.add_argument("--alpha", type=float, help="artificial viscosity alpha (0 to 1); default: the preset's")
     run.add_argument("--out", type=Path, default=None, help="output folder (default runs/CASE)")
@@ -41,6 +43,8 @@ def _parser() -> argparse.ArgumentParser:
     resume.add_argument("--threads", type=_positive_int, default=None)
     resume.add_argument("--checkpoint-every", type=float, default=120.0)
     sub.add_parser("cases", help="list the preset cases")
+    new = sub.add_parser("new", help="print a preset as a commented TOML case file")
+    new.add_argument("preset")
     bench = sub.add_parser("bench", help="dam-break benchmark, 1 and 2 threads")
     bench.add_argument("--dx", type=float, default=0.01)
     bench.add_argument("--t-end", type=float, default=0.25)
@@ -78,10 +82,17 @@ def _scheme(args):
 def _cmd_run(args) -> int:
     from .cases import CaseError, build_preset
     from .simulation import Simulation
+    extra = {k: getattr(args, k) for k in ("hc", "q") if getattr(args, k) is not None}
     try:
-        scheme = _scheme(args)
-        case = build_preset(args.case, dx=args.dx, t_end=args.t_end, c0=args.c0, scheme=scheme)
-    except (CaseError, ValueError) as e:
+        if args.case.endswith(".toml") or Path(args.case).is_file():
+            from .cases.casefile import load_case_file
+            if args.kernel or args.alpha is not None:
+                raise CaseError("--kernel/--alpha apply to presets; set them in the case file's [scheme]")
+            case = load_case_file(args.case, dx=args.dx, t_end=args.t_end, c0=args.c0, **extra)
+        else:
+            scheme = _scheme(args)
+            case = build_preset(args.case, dx=args.dx, t_end=args.t_end, c0=args.c0, scheme=scheme, **extra)
+    except (CaseError, ValueError, OSError) as e:
         print(f"sphillway: error: {e}", file=sys.stderr)
         return 2
     _set_threads(args.threads)
@@ -122,6 +133,17 @@ def _cmd_resume(args) -> int:
     return _finish_run(sim, args.out)
 
 
+def _cmd_new(args) -> int:
+    from .cases import CaseError
+    from .cases.casefile import case_template
+    try:
+        sys.stdout.write(case_template(args.preset))
+    except CaseError as e:
+        print(f"sphillway: error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
 def _cmd_bench(args) -> int:
     from .benchmark import run_benchmark
     results = run_benchmark(args.dx, args.t_end, args.threads, args.repeat)
@@ -135,7 +157,8 @@ def main(argv: list[str] | None = None) -> int:
                         format="%(asctime)s %(levelname)s %(message)s", datefmt="%H:%M:%S")
     logging.getLogger("numba").setLevel(logging.WARNING)
     logging.getLogger("matplotlib").setLevel(logging.WARNING)
-    commands = {"run": _cmd_run, "resume": _cmd_resume, "cases": _cmd_cases, "bench": _cmd_bench}
+    commands = {"run": _cmd_run, "resume": _cmd_resume, "cases": _cmd_cases, "new": _cmd_new,
+                "bench": _cmd_bench}
     return commands[args.command](args)
 
 

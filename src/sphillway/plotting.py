@@ -26,8 +26,10 @@ def snapshot_figure(arrays: dict, t: float, dx: float, path: Path, title: str) -
     speed = np.hypot(arrays["u"], arrays["v"])
     span_x = x.max() - x.min()
     span_y = y.max() - y.min()
-    fig, axes = plt.subplots(1, 2, figsize=(12, max(3.0, 6.0 * span_y / max(span_x, 1e-9) * 0.9)),
-                             constrained_layout=True)
+    wide = span_x > 2.5 * span_y
+    shape = (2, 1) if wide else (1, 2)
+    size_in = (12, 2 * max(2.0, 12 * span_y / span_x) + 1) if wide else (12, max(3.0, 5.4 * span_y / max(span_x, 1e-9)))
+    fig, axes = plt.subplots(*shape, figsize=size_in, constrained_layout=True)
     size = max(0.5, 3000.0 / max(fluid.sum(), 1) ** 0.8 * 20)
     for ax, values, label, cmap in ((axes[0], speed, "speed (m/s)", "viridis"),
                                     (axes[1], arrays["p"] / 1e3, "pressure (kPa)", "coolwarm")):
@@ -92,6 +94,29 @@ def dam_break_front_figure(series: dict, column_width: float, column_height: flo
     ax.set_title("Dam-break surge front")
     ax.legend(fontsize=8)
     ax.text(0.01, -0.16, KOSHIZUKA_OKA_SOURCE, transform=ax.transAxes, fontsize=6)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def discharge_figure(series: dict, outflow: dict | None, q_target: float, dx: float, path: Path,
+                     rho0: float = 1000.0) -> Path:
+    """Unit discharge against time: depth-integrated velocity at the crest, the outlet's
+    mass rate (0.5 s windows), and the target q."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.2), constrained_layout=True)
+    ax.plot(series["t"], series["q_crest"], lw=0.8, label="crest: integral of u over the depth")
+    if outflow and len(outflow.get("t", [])) > 1:
+        t = np.asarray(outflow["t"])
+        cum = np.asarray(outflow["cumulative_kg_per_m"])
+        edges = np.arange(0.0, t.max() + 0.5, 0.5)
+        m_at = np.interp(edges, t, cum, left=0.0)
+        ax.step(edges[1:], np.diff(m_at) / rho0 / 0.5, where="pre", label="outlet: mass rate / rho0 (0.5 s)")
+    ax.axhline(q_target, color="k", ls="--", lw=1, label=f"target q = {q_target:.4f} m$^2$/s")
+    ax.axhspan(0.95 * q_target, 1.05 * q_target, color="0.9", zorder=0, label="+-5 %")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("q (m$^2$/s)")
+    ax.set_title(f"Discharge hydrograph, dx = {dx} m")
+    ax.legend(fontsize=8)
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path

@@ -330,8 +330,9 @@ class Simulation:
             "threads": numba.get_num_threads(),
             "threading_layer": _threading_layer(),
             "peak_memory_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+            "results": self.case.results(self) if self.case.results is not None else None,
             "scheme": self.case.scheme.describe(),
-            "parameters": self.case.parameters,
+            "parameters": {k: v for k, v in self.case.parameters.items() if not k.startswith("_")},
         }
 
     def _finish(self, summary: dict) -> None:

@@ -3,20 +3,36 @@ from __future__ import annotations
 
 import difflib
 
-from . import dam_break, hydrostatic_tank
+from . import dahua, dam_break, hydrostatic_tank, meireles_matos
 from .case import Box, Case, CaseError
 
 PRESETS = {
     "dam-break": dam_break.build,
     "hydrostatic-tank": hydrostatic_tank.build,
+    "meireles-matos": meireles_matos.build,
+    **dahua.BUILDERS,
 }
 
 #: artificial viscosity of each preset's validated scheme (Scheme.validated)
-PRESET_ALPHA = {"dam-break": dam_break.ALPHA, "hydrostatic-tank": hydrostatic_tank.ALPHA}
+PRESET_ALPHA = {"dam-break": dam_break.ALPHA, "hydrostatic-tank": hydrostatic_tank.ALPHA,
+                "meireles-matos": meireles_matos.ALPHA, **{k: dahua.ALPHA for k in dahua.BUILDERS}}
+
+#: the parameters (meaning, unit, default, range) each preset accepts
+PRESET_PARAMETERS = {"dam-break": dam_break.PARAMETERS, "hydrostatic-tank": hydrostatic_tank.PARAMETERS,
+                     "meireles-matos": meireles_matos.PARAMETERS,
+                     **{k: dahua.PARAMETERS for k in dahua.BUILDERS}}
+
+#: the coarsest dx (m) each preset accepts: 10 particles across the column/depth, 2 per step height
+COARSEST_DX = {"dam-break": 0.1, "hydrostatic-tank": 0.05, "meireles-matos": meireles_matos.STEP_HEIGHT / 2,
+               **{f"dahua-{n}": riser / 2 for n, (_, riser) in dahua.STEPS.items()}}
 
 DESCRIPTIONS = {
     "dam-break": "1 m x 2 m water column collapsing in a 4 m wide tank (Koshizuka & Oka 1996)",
     "hydrostatic-tank": "still water 0.5 m deep in a 1 m wide tank (p = rho g (H - y))",
+    "meireles-matos": "stepped spillway, 10 steps 0.05 x 0.10 m, push-paddle inflow (Gu et al. 2017 §4)",
+    "dahua-62": "Dahua 1:10 model, WES ogee, 62 steps 9 x 6 cm, q = 0.181 m^2/s (Gu et al. 2017 §5)",
+    "dahua-45": "Dahua 1:10 model, WES ogee, 45 steps 12.4 x 8.28 cm, q = 0.181 m^2/s",
+    "dahua-31": "Dahua 1:10 model, WES ogee, 31 steps 18 x 12 cm, q = 0.181 m^2/s",
 }
 
 
@@ -38,4 +54,4 @@ def rebuild(spec: dict) -> Case:
     return build_preset(spec["preset"], scheme=Scheme.from_dict(spec["scheme"]), **spec["options"])
 
 
-__all__ = ["rebuild", "PRESETS", "PRESET_ALPHA", "DESCRIPTIONS", "build_preset", "Case", "CaseError", "Box"]
+__all__ = ["rebuild", "COARSEST_DX", "PRESETS", "PRESET_PARAMETERS", "PRESET_ALPHA", "DESCRIPTIONS", "build_preset", "Case", "CaseError", "Box"]

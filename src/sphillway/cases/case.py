@@ -52,6 +52,7 @@ class Case:
     spec: dict = field(default_factory=dict)  # how to rebuild the case (for resume)
     series: Callable[[Particles, "Case"], dict] | None = None
     reference_figures: Callable | None = None
+    results: Callable | None = None  # results(sim) -> dict added to summary.json
     parameters: dict = field(default_factory=dict)
 
     def floor_profile(self) -> tuple[np.ndarray, np.ndarray]:

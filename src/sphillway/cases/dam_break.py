@@ -14,6 +14,7 @@ import numpy as np
 from ..scheme import Scheme
 from ..state import FLUID
 from .case import Case
+from .params import common, check_params
 from .tank import Tank, tank_case
 
 COLUMN_WIDTH = 1.0
@@ -21,6 +22,7 @@ COLUMN_HEIGHT = 2.0
 TANK_WIDTH = 4.0
 TANK_WALL_HEIGHT = 3.0
 ALPHA = 0.02  # artificial viscosity of the preset's scheme
+PARAMETERS = common(dx=0.02, t_end=0.62)
 TANK = Tank(TANK_WIDTH, TANK_WALL_HEIGHT, COLUMN_WIDTH, COLUMN_HEIGHT)
 
 
@@ -66,6 +68,7 @@ def build(dx: float = 0.02, t_end: float = 0.62, scheme: Scheme | None = None,
           c0: float | None = None) -> Case:
     """dx (m), t_end (s); c0 (m/s) defaults to 10 x sqrt(2 g H), the free-fall speed from
     the column height. Scheme: :meth:`Scheme.validated` with artificial viscosity ALPHA."""
+    check_params(PARAMETERS, {"dx": dx, "t_end": t_end, "c0": c0}, "dam-break")
     scheme = scheme or Scheme.validated(alpha=ALPHA)
     return tank_case(
         TANK, dx=dx, t_end=t_end, scheme=scheme, c0=c0,

@@ -9,12 +9,14 @@ import numpy as np
 from ..scheme import Scheme
 from ..state import FLUID
 from .case import Case
+from .params import common, check_params
 from .tank import Tank, tank_case
 
 TANK_WIDTH = 1.0
 WATER_DEPTH = 0.5
 TANK_WALL_HEIGHT = 0.7
 ALPHA = 0.1  # artificial viscosity of the preset's scheme
+PARAMETERS = common(dx=0.02, t_end=2.0)
 TANK = Tank(TANK_WIDTH, TANK_WALL_HEIGHT, TANK_WIDTH, WATER_DEPTH)
 
 
@@ -34,6 +36,7 @@ def build(dx: float = 0.02, t_end: float = 2.0, scheme: Scheme | None = None,
     """dx (m), t_end (s); c0 (m/s) defaults to 10 sqrt(g H) (SPHysics rule for still water).
     Scheme: :meth:`Scheme.validated` with artificial viscosity ALPHA to damp the start-up
     acoustic waves."""
+    check_params(PARAMETERS, {"dx": dx, "t_end": t_end, "c0": c0}, "hydrostatic-tank")
     scheme = scheme or Scheme.validated(alpha=ALPHA)
     return tank_case(
         TANK, dx=dx, t_end=t_end, scheme=scheme, c0=c0,

@@ -1,5 +1,7 @@
-"""Geometry: wall polylines filled with boundary particles, and fluid regions."""
+"""Geometry: wall polylines filled with boundary particles, structure profiles, fluid regions."""
 from .fill import fill_rectangle, hydrostatic_density
+from .profiles import broad_crested_weir, fill_above, join, stepped_chute, wes_ogee
 from .walls import wall_layers
 
-__all__ = ["wall_layers", "fill_rectangle", "hydrostatic_density"]
+__all__ = ["wall_layers", "fill_rectangle", "hydrostatic_density", "broad_crested_weir",
+           "stepped_chute", "wes_ogee", "join", "fill_above"]

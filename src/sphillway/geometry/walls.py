@@ -37,55 +37,109 @@ def offset_polyline(points, d: float) -> np.ndarray:
     return out
 
 
+SHARP_TURN_DEG = 25.0  # a vertex turning more than this is a corner; less is a smooth curve
+
+
+def _turn_deg(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
+    u, v = b - a, c - b
+    return abs(np.degrees(np.arctan2(u[0] * v[1] - u[1] * v[0], u @ v)))
+
+
+def _simplify(pts: np.ndarray, min_len: float) -> np.ndarray:
+    """Drop the smooth-curve vertices closer than ``min_len`` to the last kept one (sharp
+    corners and the ends stay), so that offsetting a finely sampled curve by dx/2 cannot
+    fold its short segments back."""
+    kept = [pts[0]]
+    for k in range(1, len(pts) - 1):
+        sharp = _turn_deg(pts[k - 1], pts[k], pts[k + 1]) > SHARP_TURN_DEG
+        if sharp or np.hypot(*(pts[k] - kept[-1])) >= min_len:
+            kept.append(pts[k])
+    if len(kept) > 1 and np.hypot(*(pts[-1] - kept[-1])) < min_len and \
+            _turn_deg(pts[-3] if len(pts) > 2 else pts[0], pts[-2], pts[-1]) <= SHARP_TURN_DEG:
+        kept[-1] = pts[-1]
+    else:
+        kept.append(pts[-1])
+    return np.array(kept)
+
+
+def _runs(pts: np.ndarray) -> list[np.ndarray]:
+    """Split the polyline at its sharp corners into smooth runs (shared end vertices)."""
+    seg = np.diff(pts, axis=0)
+    ang = np.arctan2(seg[:, 1], seg[:, 0])
+    runs, start = [], 0
+    for k in range(1, len(seg)):
+        turn = abs((ang[k] - ang[k - 1] + np.pi) % (2 * np.pi) - np.pi)
+        if np.degrees(turn) > SHARP_TURN_DEG:
+            runs.append(pts[start:k + 1])
+            start = k
+    runs.append(pts[start:])
+    return runs
+
+
+def _along(run: np.ndarray, s: np.ndarray):
+    """Points at arc lengths ``s`` along ``run`` and the back normals (right of travel) there."""
+    seg = np.diff(run, axis=0)
+    length = np.hypot(seg[:, 0], seg[:, 1])
+    cum = np.concatenate([[0.0], np.cumsum(length)])
+    k = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(seg) - 1)
+    frac = (s - cum[k]) / length[k]
+    pos = run[k] + frac[:, None] * seg[k]
+    t = seg[k] / length[k][:, None]
+    return pos, np.column_stack([t[:, 1], -t[:, 0]])
+
+
+def _thin(points: np.ndarray, keep_first: int, min_dist: float) -> np.ndarray:
+    """Drop points (after the first ``keep_first``, which are all kept) closer than
+    ``min_dist`` to an earlier kept one; a spatial hash keeps it O(n)."""
+    cell = min_dist
+    grid: dict[tuple[int, int], list[int]] = {}
+    kept = []
+    for i, (x, y) in enumerate(points):
+        cx, cy = int(np.floor(x / cell)), int(np.floor(y / cell))
+        if i >= keep_first:
+            close = any(np.hypot(*(points[j] - (x, y))) < min_dist
+                        for ox in (-1, 0, 1) for oy in (-1, 0, 1) for j in grid.get((cx + ox, cy + oy), ()))
+            if close:
+                continue
+        grid.setdefault((cx, cy), []).append(i)
+        kept.append(i)
+    return points[kept]
+
+
 def wall_layers(points, dx: float, surface: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Return x, y of the wall particles for the polyline ``points`` [(x0, y0), ...].
 
     With ``surface`` (the default) the polyline is the wall surface the fluid touches: the
     front layer is put dx/2 behind it, so a fluid particle a dx/2 from the surface is a dx
-    from the first wall particle, as on the fluid lattice.
+    from the first wall particle, as on the fluid lattice. Particles are spaced by arc
+    length along each smooth run (curves such as an ogee crest), so short segments do not
+    crowd them.
     """
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[0] < 2:
         raise ValueError("wall polyline needs at least two points")
+    pts = _simplify(pts, 0.5 * dx)
     if surface:
         pts = offset_polyline(pts, 0.5 * dx)
-    front, back = [], []
-    normals = []
-    for k in range(len(pts) - 1):
-        a, b = pts[k], pts[k + 1]
-        seg = b - a
-        length = float(np.hypot(*seg))
-        if length <= 0.0:
-            continue
-        t = seg / length
-        nrm_back = np.array([t[1], -t[0]])  # right of travel = away from the fluid
-        normals.append(nrm_back)
+    runs = _runs(pts)
+    front, back, ends = [], [], []
+    for r, run in enumerate(runs):
+        length = float(np.sum(np.hypot(*np.diff(run, axis=0).T)))
         n = max(1, int(round(length / dx)))
-        s = np.arange(n) / n
-        last = k == len(pts) - 2
-        if last:
-            s = np.append(s, 1.0)
-        front.append(a + np.outer(s, seg))
-        sb = (np.arange(n) + 0.5) / n
-        back.append(a + np.outer(sb, seg) + 0.5 * dx * nrm_back)
-    # corner fills for the back layer
-    for k in range(1, len(normals)):
-        n1, n2 = normals[k - 1], normals[k]
-        cross = n1[0] * n2[1] - n1[1] * n2[0]
+        s = np.arange(n + (1 if r == len(runs) - 1 else 0)) * (length / n)
+        pos, _ = _along(run, np.minimum(s, length))
+        front.append(pos)
+        bpos, bn = _along(run, (np.arange(n) + 0.5) * (length / n))
+        back.append(bpos + 0.5 * dx * bn)
+        ends.append((_along(run, np.array([0.0]))[1][0], _along(run, np.array([length]))[1][0]))
+    # corner fills for the back layer where it opens out (the next run turns towards the fluid)
+    for r in range(1, len(runs)):
+        n1, n2 = ends[r - 1][1], ends[r][0]
         t1 = np.array([-n1[1], n1[0]])
-        opens = np.dot(t1, n2) > 1e-12  # next segment turns towards the fluid: back layer opens
-        if opens and abs(cross) > 1e-12:
-            corner = pts[k]
-            bis = n1 + n2
-            bis /= np.linalg.norm(bis)
-            back.append((corner + 0.5 * dx * np.sqrt(2.0) * bis)[None, :])
+        if np.dot(t1, n2) > 1e-12 and np.dot(n1, n2) > -0.5:  # opens, by less than 120 deg
+            bis = (n1 + n2) / np.linalg.norm(n1 + n2)
+            half_angle = 0.5 * np.arccos(np.clip(np.dot(n1, n2), -1.0, 1.0))
+            back.append((runs[r][0] + 0.5 * dx / np.cos(half_angle) * bis)[None, :])
     fx = np.concatenate(front)
-    bx = np.concatenate(back)
-    keep = []
-    for i, q in enumerate(bx):
-        near_front = np.min(np.hypot(*(fx - q).T)) < 0.45 * dx
-        near_back = any(np.hypot(*(bx[j] - q)) < 0.45 * dx for j in keep)
-        if not (near_front or near_back):
-            keep.append(i)
-    allp = np.concatenate([fx, bx[keep]])
+    allp = _thin(np.concatenate([fx, np.concatenate(back)]), 0, 0.45 * dx)
     return allp[:, 0].copy(), allp[:, 1].copy()

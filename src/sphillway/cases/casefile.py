@@ -1,0 +1,114 @@
+"""Case files: a preset and its parameters as a commented TOML file.
+
+    sphillway new meireles-matos > case.toml     # every key with meaning, unit, default
+    sphillway run case.toml --out runs/mm        # --dx / --t-end override the file
+
+Layout::
+
+    [case]
+    preset = "meireles-matos"
+    dx = 0.02            # particle spacing (m) ...
+    [scheme]
+    alpha = 0.05         # artificial viscosity ...
+
+A key the preset does not know is rejected with the nearest valid name; a value out of
+range with the allowed range; all before anything is built. The Python API does the
+same: ``build_preset(name, scheme=scheme_from_values({...}), **case_values)``.
+"""
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+from ..physics.correction import KernelCorrection
+from ..physics.filters import ShepardFilter
+from ..physics.sps import SPSTurbulence
+from ..physics.viscosity import ArtificialViscosity, LaminarViscosity
+from ..physics.xsph import XSPH
+from ..scheme import Scheme
+from . import PRESET_ALPHA, PRESET_PARAMETERS, build_preset
+from .case import Case, CaseError
+from .params import Param, check_params, unknown_key
+
+
+def scheme_parameters(alpha: float) -> list[Param]:
+    return [
+        Param("kernel", "wendland", "-", "smoothing kernel", allowed_text='"wendland" or "cubic"'),
+        Param("h_factor", 1.3, "-", "smoothing length h = h_factor * dx (the paper: 1.3)", 0.5, 2.5),
+        Param("cfl", 0.2, "-", "Courant number of the variable time step", 0.01, 0.5),
+        Param("alpha", alpha, "-", "Monaghan artificial viscosity alpha (0 = off)", 0.0, 1.0),
+        Param("nu0", 1e-6, "m^2/s", "laminar kinematic viscosity, Lo & Shao 2002 (0 = off)", 0.0, 1.0),
+        Param("sps", True, "-", "SPS turbulence closure, C_s 0.12, C_I 0.0066"),
+        Param("xsph_eps", 0.5, "-", "XSPH velocity correction epsilon (0 = off)", 0.0, 1.0),
+        Param("shepard_every", 30, "steps", "Shepard density filter period (0 = off)", 0, 10000),
+        Param("kernel_correction", False, "-", "Bonet-Lok constant kernel correction (see Scheme.validated)"),
+    ]
+
+
+def scheme_from_values(values: dict, alpha: float = 0.0) -> Scheme:
+    """A Scheme from [scheme] values; missing keys take the defaults above."""
+    params = scheme_parameters(alpha)
+    check_params(params, values, "[scheme]")
+    v = {p.name: p.default for p in params} | values
+    if v["kernel"] not in ("wendland", "cubic"):
+        raise CaseError(f"kernel = {v['kernel']!r}: allowed \"wendland\" or \"cubic\"")
+    return Scheme(
+        kernel=Scheme.kernel_named(v["kernel"]), h_factor=float(v["h_factor"]), cfl=float(v["cfl"]),
+        artificial=ArtificialViscosity(float(v["alpha"])) if v["alpha"] > 0 else None,
+        laminar=LaminarViscosity(float(v["nu0"])) if v["nu0"] > 0 else None,
+        sps=SPSTurbulence() if v["sps"] else None,
+        xsph=XSPH(float(v["xsph_eps"])) if v["xsph_eps"] > 0 else None,
+        shepard=ShepardFilter(int(v["shepard_every"])) if v["shepard_every"] > 0 else None,
+        correction=KernelCorrection() if v["kernel_correction"] else None,
+    )
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return f'"{v}"'
+    return repr(v)
+
+
+def _lines(params: list[Param]) -> list[str]:
+    out = []
+    for p in params:
+        comment = f"# {p.meaning} ({p.unit}); allowed: {p.allowed()}; default: {_toml_value(p.default) if p.default is not None else 'automatic'}"
+        out.append(comment)
+        out.append(f"{p.name} = {_toml_value(p.default)}" if p.default is not None else f"# {p.name} =")
+    return out
+
+
+def case_template(name: str) -> str:
+    """The preset ``name`` as a commented TOML case file."""
+    if name not in PRESET_PARAMETERS:
+        raise unknown_key(name, PRESET_PARAMETERS, "presets")
+    lines = [f"# sphillway case file: preset {name!r}. SI units.",
+             "# Run with: sphillway run THIS_FILE.toml --out DIR (--dx / --t-end override).", "",
+             "[case]", f'preset = "{name}"']
+    lines += _lines(PRESET_PARAMETERS[name])
+    lines += ["", "[scheme]"] + _lines(scheme_parameters(PRESET_ALPHA[name]))
+    return "\n".join(lines) + "\n"
+
+
+def load_case_file(path, **overrides) -> Case:
+    """Build the case a TOML case file describes; ``overrides`` (dx, t_end) win."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as e:
+        raise CaseError(f"{path}: not valid TOML: {e}") from None
+    for section in data:
+        if section not in ("case", "scheme"):
+            raise unknown_key(section, ["case", "scheme"], f"{path} (sections)")
+    case_values = dict(data.get("case", {}))
+    name = case_values.pop("preset", None)
+    if name is None:
+        raise CaseError(f"{path}: [case] needs preset = one of {', '.join(sorted(PRESET_PARAMETERS))}")
+    if name not in PRESET_PARAMETERS:
+        raise unknown_key(name, PRESET_PARAMETERS, f"{path} [case] preset")
+    check_params(PRESET_PARAMETERS[name], case_values, f"{path} [case]")
+    scheme = scheme_from_values(data.get("scheme", {}), PRESET_ALPHA[name])
+    case_values.update({k: v for k, v in overrides.items() if v is not None})
+    return build_preset(name, scheme=scheme, **case_values)

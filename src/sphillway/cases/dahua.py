@@ -1,0 +1,81 @@
+"""Dahua stepped spillways, 1:10 numerical model (Gu et al. 2017 §5; DESIGN §2).
+
+WES ogee crest (design head H_d = 0.22 m, the head over the crest), chute slope 33.69 deg
+(1V:1.5H), all three variants dropping 3.72 m:
+
+=========  =====  ============  ============
+preset     steps  tread l (m)   riser h (m)
+=========  =====  ============  ============
+dahua-62   62     0.090         0.060
+dahua-45   45     0.124         0.0828
+dahua-31   31     0.180         0.120
+=========  =====  ============  ============
+
+q = 0.181 m^2/s, 20 s; discharge gauge at x = 7.9 m, just upstream of the weir (the paper's
+Fig. 7). The paper is silent on the weir height, the reservoir and tank sizes: the weir's
+vertical upstream face is at x = 8.0 m with the crest P = 0.6 m above the reservoir floor;
+the paddle starts at x = 2.4 m, so that the reservoir holds the 3.6 m^2 the paddle pushes
+out in 20 s; the stilling tank is a horizontal floor ``tank_length`` long at the toe, with
+the outlet at its end. All are parameters.
+"""
+from __future__ import annotations
+
+import math
+from functools import partial
+
+from ..geometry import join, stepped_chute, wes_ogee
+from ..scheme import Scheme
+from .case import Case, check_resolution
+from .params import Param, check_params, common
+from .spillway import Spillway, spillway_case
+
+STEPS = {62: (0.090, 0.060), 45: (0.124, 0.0828), 31: (0.180, 0.120)}
+SLOPE = 1.0 / 1.5  # tan(33.69 deg)
+DESIGN_HEAD = 0.22
+X_FACE = 8.0
+X_PADDLE = 2.4
+ALPHA = 0.05
+
+PARAMETERS = common(dx=0.03, t_end=20.0) + [
+    Param("q", 0.181, "m^2/s", "target unit discharge (the paper: 0.181)", 0.01, 0.5),
+    Param("weir_height", 0.6, "m", "crest height P above the reservoir floor", 0.2, 2.0),
+    Param("prefill_head", DESIGN_HEAD, "m", "initial water level above the crest (the paper's head: 0.22)", 0.02, 0.6),
+    Param("paddle_ramp", 0.5, "s", "time for the paddle to reach U_p = q / (P + H)", 0.0, 5.0),
+    Param("tank_length", 2.0, "m", "length of the stilling tank floor at the chute toe", 0.5, 10.0),
+]
+
+
+def geometry(steps: int, weir_height: float, tank_length: float) -> Spillway:
+    tread, riser = STEPS[steps]
+    x_apex = X_FACE + 0.282 * DESIGN_HEAD
+    crest = wes_ogee(x_apex, weir_height, DESIGN_HEAD, SLOPE)
+    x_t, y_t = crest[-1]
+    chute = stepped_chute(x_t, y_t, steps, riser, tread)
+    x_toe, y_toe = chute[-1]
+    x_outlet = x_toe + tank_length
+    profile = join([(X_PADDLE - 0.4, 0.0), (X_FACE, 0.0)], crest, chute, [(x_outlet + 0.2, y_toe)])
+    return Spillway(profile, X_PADDLE, X_FACE, weir_height, 7.9, x_outlet)
+
+
+def build(steps: int, dx: float = 0.03, t_end: float = 20.0, q: float = 0.181, weir_height: float = 0.6,
+          prefill_head: float = DESIGN_HEAD, paddle_ramp: float = 0.5, tank_length: float = 2.0,
+          scheme: Scheme | None = None, c0: float | None = None) -> Case:
+    """Dahua spillway with ``steps`` in {62, 45, 31}; see the module docstring."""
+    name = f"dahua-{steps}"
+    check_params(PARAMETERS, {"dx": dx, "t_end": t_end, "c0": c0, "q": q, "weir_height": weir_height,
+                              "prefill_head": prefill_head, "paddle_ramp": paddle_ramp,
+                              "tank_length": tank_length}, name)
+    tread, riser = STEPS[steps]
+    check_resolution(dx, riser, "step height", min_particles=2)
+    return spillway_case(
+        geometry(steps, weir_height, tank_length), name=name,
+        description=f"Dahua 1:10 model, {steps} steps {tread * 100:.3g} x {riser * 100:.3g} cm, WES ogee, "
+                    f"q = {q} m^2/s",
+        q=q, head=prefill_head, dx=dx, t_end=t_end, scheme=scheme or Scheme.validated(alpha=ALPHA),
+        c0=c0, paddle_ramp=paddle_ramp, snapshot_interval=1.0,
+        parameters={"steps": steps, "tread_m": tread, "riser_m": riser, "weir_height_m": weir_height,
+                    "design_head_m": DESIGN_HEAD, "slope_deg": math.degrees(math.atan(SLOPE)),
+                    "tank_length_m": tank_length})
+
+
+BUILDERS = {f"dahua-{n}": partial(build, n) for n in STEPS}

@@ -1,0 +1,73 @@
+"""Meireles & Matos stepped spillway with the push-paddle inflow of Gu et al. (2017) §4.
+
+Geometry (DESIGN §2; Gu et al. 2017 Fig. 3): reservoir floor y = 0; paddle at x = 3.5 m;
+water from the paddle to the weir at x = 7.0 m; broad-crested weir 0.5 m long, crest at
+y = P; 10 steps 0.05 m high x 0.10 m long (1V:2H, 0.5 m drop) from x = 7.5 m; a
+horizontal floor at the chute toe; fluid leaves beyond x = 8.9 m. The discharge gauge is at
+mid-crest (x = 7.25 m). The paper is silent on the weir height P, the prefill and the paddle
+ramp: they are parameters (P = 0.5 m puts the chute toe at the reservoir floor).
+
+The reservoir is prefilled to the head the weir needs (DESIGN §6) from the broad-crested
+weir relation with C_d = ``weir_cd`` (coarse SPH passes water less readily than a real
+crest: C_d 0.4 at dx 0.02, 0.6 at dx 0.01 in the DESIGN §6 prototype).
+"""
+from __future__ import annotations
+
+import math
+
+from ..geometry import broad_crested_weir, join, stepped_chute
+from ..scheme import Scheme
+from .case import Case, CaseError, check_resolution
+from .params import Param, check_params, common
+from .spillway import Spillway, spillway_case, weir_head
+
+X_PADDLE = 3.5
+X_WEIR = 7.0
+CREST_LENGTH = 0.5
+STEPS = 10
+STEP_HEIGHT = 0.05
+STEP_LENGTH = 0.10
+X_OUTLET = 8.9
+ALPHA = 0.05  # artificial viscosity of the preset's scheme (DESIGN §6 prototype)
+G = 9.81
+
+PARAMETERS = common(dx=0.02, t_end=12.0) + [
+    Param("hc", 0.0716, "m", "critical depth h_c; q = sqrt(g h_c^3) (give hc or q)", 0.02, 0.15),
+    Param("q", None, "m^2/s", "target unit discharge (give hc or q)", 0.005, 0.18),
+    Param("weir_height", 0.5, "m", "height P of the broad crest above the reservoir floor", 0.2, 1.5),
+    Param("weir_cd", 0.7, "-", "discharge coefficient used to choose the prefill head", 0.3, 1.2),
+    Param("prefill_head", None, "m", "initial water level above the crest; default from weir_cd", 0.01, 0.5),
+    Param("paddle_ramp", 0.5, "s", "time for the paddle to reach its speed U_p = q / (P + H)", 0.0, 5.0),
+]
+
+
+def geometry(weir_height: float) -> Spillway:
+    toe = weir_height - STEPS * STEP_HEIGHT
+    x_toe = X_WEIR + CREST_LENGTH + STEPS * STEP_LENGTH
+    profile = join([(X_PADDLE - 0.4, 0.0)], broad_crested_weir(X_WEIR, 0.0, weir_height, CREST_LENGTH),
+                   stepped_chute(X_WEIR + CREST_LENGTH, weir_height, STEPS, STEP_HEIGHT, STEP_LENGTH),
+                   [(x_toe, toe), (X_OUTLET + 0.2, toe)])
+    return Spillway(profile, X_PADDLE, X_WEIR, weir_height, X_WEIR + 0.5 * CREST_LENGTH, X_OUTLET)
+
+
+def build(dx: float = 0.02, t_end: float = 12.0, hc: float | None = None, q: float | None = None,
+          weir_height: float = 0.5, weir_cd: float = 0.7, prefill_head: float | None = None,
+          paddle_ramp: float = 0.5, scheme: Scheme | None = None, c0: float | None = None) -> Case:
+    """hc: critical depth (m, default 0.0716) or q: unit discharge (m^2/s); weir_height P
+    (m); weir_cd: discharge coefficient for the prefill head; prefill_head (m); paddle_ramp (s)."""
+    check_params(PARAMETERS, {"dx": dx, "t_end": t_end, "c0": c0, "hc": hc, "q": q,
+                              "weir_height": weir_height, "weir_cd": weir_cd,
+                              "prefill_head": prefill_head, "paddle_ramp": paddle_ramp}, "meireles-matos")
+    if hc is not None and q is not None:
+        raise CaseError("give either hc (critical depth, m) or q (unit discharge, m^2/s), not both "
+                        "(a case file from `sphillway new` sets hc: remove it to use q)")
+    q = math.sqrt(G * (0.0716 if hc is None else hc) ** 3) if q is None else q
+    hc = (q * q / G) ** (1.0 / 3.0)
+    check_resolution(dx, STEP_HEIGHT, "step height", min_particles=2)
+    head = weir_head(q, weir_cd) if prefill_head is None else prefill_head
+    return spillway_case(
+        geometry(weir_height), name="meireles-matos",
+        description=f"stepped spillway, 10 steps 0.05 x 0.10 m, h_c = {hc:.4g} m, q = {q:.4g} m^2/s",
+        q=q, head=head, dx=dx, t_end=t_end, scheme=scheme or Scheme.validated(alpha=ALPHA), c0=c0,
+        paddle_ramp=paddle_ramp, snapshot_interval=0.5,
+        parameters={"hc_m": hc, "weir_height_m": weir_height, "weir_cd_for_prefill": weir_cd})

@@ -1,0 +1,159 @@
+"""Stepped-spillway cases: geometry, paddle, outflow, case files (issue 3)."""
+import math
+
+import numpy as np
+import pytest
+
+from sphillway.boundaries import Outlet
+from sphillway.cases import CaseError, build_preset
+from sphillway.cases.case import Box, Case
+from sphillway.cases.casefile import case_template, load_case_file
+from sphillway.checks import InstabilityError, check_state
+from sphillway.geometry import fill_rectangle, wall_layers
+from sphillway.physics.eos import TaitEOS
+from sphillway.scheme import Scheme
+from sphillway.simulation import Simulation
+from sphillway.state import FLUID, WALL, Particles
+
+
+@pytest.fixture(scope="module")
+def mm():
+    return build_preset("meireles-matos", dx=0.025, t_end=0.05)
+
+
+def test_meireles_matos_geometry(mm):
+    p = mm.particles
+    wall = p.kind == WALL
+    fixed = wall & (p.group < 0)
+    pts = np.column_stack([p.x[fixed], p.y[fixed]])
+    d = np.hypot(pts[:, None, 0] - pts[None, :, 0], pts[:, None, 1] - pts[None, :, 1])
+    np.fill_diagonal(d, np.inf)
+    nearest = d.min(axis=1)
+    # the staggered double layer along steps (convex edges, concave nooks): no gaps, no overlaps
+    assert nearest.min() > 0.6 * mm.dx and nearest.max() < 0.8 * mm.dx
+    fluid = p.kind == FLUID
+    gap = np.hypot(p.x[fluid][:, None] - p.x[wall][None, :], p.y[fluid][:, None] - p.y[wall][None, :]).min()
+    assert gap >= mm.dx - 1e-9  # fluid never overlaps walls
+    assert p.x[fluid].min() > 3.5 and p.x[fluid].max() < 7.0
+    # 10 steps of 0.05 x 0.10 m: the floor profile has the treads at the right heights
+    xs, ys = mm.floor_profile()
+    treads = sorted({round(y, 6) for y in ys if y < 0.5})
+    assert treads == [round(0.5 - 0.05 * k, 6) for k in range(10, 0, -1)]
+
+
+def test_paddle_speed_and_target_discharge(mm):
+    q = math.sqrt(9.81 * 0.0716 ** 3)
+    par = mm.parameters
+    assert par["q_target_m2_per_s"] == pytest.approx(q) == pytest.approx(0.0601, abs=1e-4)
+    assert par["paddle_speed_m_per_s"] == pytest.approx(q / par["upstream_depth_m"])
+    assert mm.motions[0].velocity(10.0)[0] == pytest.approx(par["paddle_speed_m_per_s"])
+    q_case = build_preset("meireles-matos", dx=0.025, q=0.05)
+    assert q_case.parameters["hc_m"] == pytest.approx((0.05 ** 2 / 9.81) ** (1 / 3))
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"hc": 0.5}, r"hc = 0.5 m: allowed range 0.02 to 0.15 m"),
+    ({"hc": 0.07, "q": 0.05}, "give either hc"),
+    ({"dx": 0.04}, r"too coarse.*step height"),
+    ({"weir_cd": 3.0}, r"weir_cd = 3.0: allowed range 0.3 to 1.2"),
+])
+def test_meireles_matos_bad_input(kwargs, match):
+    with pytest.raises(CaseError, match=match):
+        build_preset("meireles-matos", **kwargs)
+
+
+def test_case_file_round_trip(tmp_path):
+    path = tmp_path / "case.toml"
+    path.write_text(case_template("meireles-matos").replace("paddle_ramp = 0.5", "paddle_ramp = 1.0"))
+    case = load_case_file(path, dx=0.025)
+    assert case.dx == 0.025 and case.parameters["paddle_ramp_s"] == 1.0
+    assert case.scheme == build_preset("meireles-matos", dx=0.025).scheme
+    path.write_text(case_template("meireles-matos").replace("paddle_ramp =", "paddle_rmp ="))
+    with pytest.raises(CaseError, match=r"unknown key 'paddle_rmp'.*did you mean 'paddle_ramp'"):
+        load_case_file(path)
+    path.write_text(case_template("dam-break").replace("cfl = 0.2", "cfl = 0.9"))
+    with pytest.raises(CaseError, match=r"cfl = 0.9: allowed range 0.01 to 0.5"):
+        load_case_file(path)
+
+
+def test_cli_new_and_run_case_file(tmp_path, capsys):
+    from sphillway.cli import main
+    assert main(["new", "hydrostatic-tank"]) == 0
+    text = capsys.readouterr().out
+    assert 'preset = "hydrostatic-tank"' in text and "# particle spacing (m)" in text
+    path = tmp_path / "tank.toml"
+    path.write_text(text)
+    assert main(["run", str(path), "--dx", "0.05", "--t-end", "0.01", "--no-snapshots",
+                 "--out", str(tmp_path / "o")]) == 0
+
+
+def _stream(dx=0.02):
+    """Water moving at 2 m/s towards an outlet region in the right half of a tank."""
+    eos = TaitEOS(c0=40.0)
+    wx, wy = wall_layers([(0.0, 0.4), (0.0, 0.0), (1.0, 0.0), (1.0, 0.4)], dx)
+    fx, fy = fill_rectangle(0.0, 0.0, 0.4, 0.1, dx)
+    x, y = np.concatenate([fx, wx]), np.concatenate([fy, wy])
+    kind = np.concatenate([np.full(fx.size, FLUID), np.full(wx.size, WALL)])
+    rho = np.full(x.size, 1000.0)
+    p = Particles.create(x, y, rho, rho * dx * dx, kind, u=np.where(kind == FLUID, 2.0, 0.0))
+    return Case("stream", "test", p, dx, eos, Scheme.validated(0.05), Box(-dx, 1.0 + dx, -dx),
+                t_end=0.25, snapshot_interval=1.0, series_interval=1.0, outlet=Outlet(0.7),
+                floor=[(-1.0, 0.0), (2.0, 0.0)])
+
+
+def test_outflow_is_removed_and_counted(tmp_path):
+    sim = Simulation(_stream(), out_dir=tmp_path, figures=False, snapshots=False)
+    s = sim.run()
+    assert s["particles_out"] > 0 and s["mass_out_kg_per_m"] > 0
+    assert s["mass_in_kg_per_m"] == pytest.approx(s["mass_present_kg_per_m"] + s["mass_out_kg_per_m"],
+                                                   rel=1e-14, abs=1e-12)
+    assert np.all(sim.model.particles.x[sim.model.particles.kind == FLUID] < 0.7)
+    rows = (tmp_path / "outflow.csv").read_text().splitlines()
+    assert rows[0] == "t,particles,mass_kg_per_m,cumulative_kg_per_m" and len(rows) > 2
+
+
+def test_fluid_below_the_floor_profile_is_a_leak(mm):
+    p = mm.particles.copy()
+    i = int(np.flatnonzero(p.kind == FLUID)[0])
+    p.x[i], p.y[i] = 8.05, 0.0  # under step 6's tread (y = 0.2), inside the chute body
+    with pytest.raises(InstabilityError, match=r"escaped through a wall.*x=8.05"):
+        check_state(p, mm.domain, mm.floor_profile(), mm.dx, 1.0)
+
+
+def test_meireles_matos_resumes_bitwise(tmp_path):
+    import numba
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        ref = Simulation(build_preset("meireles-matos", dx=0.025, t_end=0.02, hc=0.0635), figures=False)
+        ref.run()
+        a = Simulation(build_preset("meireles-matos", dx=0.025, t_end=0.02, hc=0.0635), out_dir=tmp_path,
+                       figures=False)
+        a.run(stop_step=40)
+        b = Simulation.resume(tmp_path, figures=False)
+        b.run()
+    finally:
+        numba.set_num_threads(before)
+    pa, pb = ref.model.particles, b.model.particles
+    oa, ob = np.argsort(pa.pid), np.argsort(pb.pid)
+    for k in ("x", "y", "u", "v", "rho"):
+        assert np.array_equal(getattr(pa, k)[oa], getattr(pb, k)[ob]), k
+    assert b.case.parameters["hc_m"] == pytest.approx(0.0635)
+
+
+@pytest.mark.parametrize("steps, riser", [(62, 0.06), (45, 0.0828), (31, 0.12)])
+def test_dahua_geometry(steps, riser):
+    case = build_preset(f"dahua-{steps}", dx=0.03)
+    xs, ys = case.floor_profile()
+    risers = [ys[k] - ys[k + 1] for k in range(len(ys) - 1) if abs(xs[k + 1] - xs[k]) < 1e-6]
+    chute = [r for r in risers if abs(r - riser) < 1e-9]
+    assert len(chute) == steps and sum(chute) == pytest.approx(3.72, abs=0.01)
+    p = case.particles
+    fixed = (p.kind == WALL) & (p.group < 0)
+    pts = np.column_stack([p.x[fixed], p.y[fixed]])
+    d = np.hypot(pts[:, None, 0] - pts[None, :, 0], pts[:, None, 1] - pts[None, :, 1])
+    np.fill_diagonal(d, np.inf)
+    assert d.min() > 0.4 * case.dx and d.min(axis=1).max() < 0.8 * case.dx
+    assert case.parameters["paddle_speed_m_per_s"] == pytest.approx(0.181 / (0.6 + 0.22))
+    # the paddle never reaches the gauge in 20 s
+    assert case.parameters["x_paddle_m"] + 20 * case.parameters["paddle_speed_m_per_s"] < 7.9
