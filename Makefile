@@ -4,7 +4,7 @@ VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 
-.PHONY: install run test test-slow bench clean
+.PHONY: install run run-dam-break test test-slow bench clean
 
 install: $(STAMP)
 
@@ -14,8 +14,14 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-# The built-in default case: the dam break, dx = 0.01 m, to T = t sqrt(2g/L) = 2.75 (about 2 minutes on 2 cores).
+# The built-in default case: the Meireles-Matos stepped spillway, h_c = 0.0716 m, at a coarse
+# dx = 0.02 m for the paper's 12 s (about 5 minutes on 2 cores). Writes summary.json with the
+# discharge, series/outflow CSVs, snapshots (HDF5, VTK) and figures to runs/meireles-matos.
 run: install
+	$(BIN)/sphillway run meireles-matos --dx 0.02 --t-end 12 --out runs/meireles-matos
+
+# The dam-break validation run (about 2 minutes on 2 cores).
+run-dam-break: install
 	$(BIN)/sphillway run dam-break --dx 0.01 --t-end 0.62 --out runs/dam-break
 
 test: install

@@ -157,3 +157,20 @@ def test_dahua_geometry(steps, riser):
     assert case.parameters["paddle_speed_m_per_s"] == pytest.approx(0.181 / (0.6 + 0.22))
     # the paddle never reaches the gauge in 20 s
     assert case.parameters["x_paddle_m"] + 20 * case.parameters["paddle_speed_m_per_s"] < 7.9
+
+
+def test_cli_spillway_run_writes_discharge_and_figures(tmp_path, capsys):
+    import json
+
+    from sphillway.cli import main
+    out = tmp_path / "mm"
+    assert main(["run", "meireles-matos", "--dx", "0.025", "--t-end", "0.1", "--hc", "0.0635",
+                 "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["parameters"]["hc_m"] == pytest.approx(0.0635)
+    assert s["results"]["q_target_m2_per_s"] == pytest.approx(math.sqrt(9.81 * 0.0635 ** 3))
+    assert "q_method" in s["results"] and "_geometry" not in s["parameters"]
+    for png in ("discharge.png", "cavities.png", "snapshots.png"):
+        assert (out / png).exists(), png
+    header = (out / "series.csv").read_text().splitlines()[0]
+    assert header == "t,q_gauge,head,paddle_x"

@@ -99,12 +99,42 @@ def dam_break_front_figure(series: dict, column_width: float, column_height: flo
     return path
 
 
+def cavity_figure(arrays: dict, t: float, dx: float, xlim, ylim, path: Path, title: str) -> Path:
+    """Zoom on step cavities: fluid particles coloured by speed with velocity arrows (the
+    arrows show skimming flow over the step edges and the recirculating eddies in the
+    cavities); walls grey."""
+    x, y, u, v = arrays["x"], arrays["y"], arrays["u"], arrays["v"]
+    fluid = arrays["kind"] == FLUID
+    inside = (x >= xlim[0]) & (x <= xlim[1]) & (y >= ylim[0]) & (y <= ylim[1])
+    fig, ax = plt.subplots(figsize=(9, 9 * (ylim[1] - ylim[0]) / (xlim[1] - xlim[0]) + 0.8),
+                           constrained_layout=True)
+    w = inside & ~fluid
+    f = inside & fluid
+    size = (72.0 * 9 / (xlim[1] - xlim[0]) * dx) ** 2 * 0.5
+    ax.scatter(x[w], y[w], s=size, c="0.6", marker="s", linewidths=0)
+    speed = np.hypot(u, v)
+    sc = ax.scatter(x[f], y[f], s=size, c=speed[f], cmap="viridis", linewidths=0)
+    if f.any():
+        ax.quiver(x[f], y[f], u[f] / np.maximum(speed[f], 1e-9), v[f] / np.maximum(speed[f], 1e-9),
+                  color="w", scale=1.0 / (0.8 * dx), scale_units="x", width=0.0015, alpha=0.8)
+    fig.colorbar(sc, ax=ax, label="speed (m/s)", shrink=0.8)
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"{title}: step cavities at t = {t:.2f} s (dx = {dx} m; arrows: flow direction)")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def discharge_figure(series: dict, outflow: dict | None, q_target: float, dx: float, path: Path,
                      rho0: float = 1000.0) -> Path:
     """Unit discharge against time: depth-integrated velocity at the crest, the outlet's
     mass rate (0.5 s windows), and the target q."""
     fig, ax = plt.subplots(figsize=(7.5, 4.2), constrained_layout=True)
-    ax.plot(series["t"], series["q_crest"], lw=0.8, label="crest: integral of u over the depth")
+    ax.plot(series["t"], series["q_gauge"], lw=0.8, label="gauge: integral of u over the depth")
     if outflow and len(outflow.get("t", [])) > 1:
         t = np.asarray(outflow["t"])
         cum = np.asarray(outflow["cumulative_kg_per_m"])

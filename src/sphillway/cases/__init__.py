@@ -55,3 +55,4 @@ def rebuild(spec: dict) -> Case:
 
 
 __all__ = ["rebuild", "COARSEST_DX", "PRESETS", "PRESET_PARAMETERS", "PRESET_ALPHA", "DESCRIPTIONS", "build_preset", "Case", "CaseError", "Box"]
+from . import casefile  # noqa: E402  (after the registries it reads)

@@ -76,13 +76,20 @@ def steady_discharge(sim) -> dict:
     return out
 
 
-def discharge_figures(series: dict, case, out_dir) -> list:
-    """The hydrograph at the gauge and the outlet against the target q."""
+def spillway_figures(series: dict, case, out_dir) -> list:
+    """The hydrograph at the gauge and the outlet against the target q, and a zoom on the
+    cavities of the middle steps of the chute at the end of the run."""
+    from ..io.hdf5 import state_arrays
     from ..io.series import read_series
-    from ..plotting import discharge_figure
+    from ..plotting import cavity_figure, discharge_figure
     outflow = read_series(out_dir / "outflow.csv") if (out_dir / "outflow.csv").exists() else None
-    return [discharge_figure(series, outflow, case.parameters["q_target_m2_per_s"], case.dx,
-                             out_dir / "discharge.png", case.eos.rho0)]
+    files = [discharge_figure(series, outflow, case.parameters["q_target_m2_per_s"], case.dx,
+                              out_dir / "discharge.png", case.eos.rho0)]
+    x0, y0, x1, y1 = case.parameters["_cavity_window"]
+    t = series["t"][-1] if series.get("t") else 0.0
+    files.append(cavity_figure(state_arrays(case.particles, case.eos), t, case.dx, (x0, x1), (y0, y1),
+                               out_dir / "cavities.png", case.name))
+    return files
 
 
 def spillway_case(sp: Spillway, *, name: str, description: str, q: float, head: float, dx: float,
@@ -110,14 +117,19 @@ def spillway_case(sp: Spillway, *, name: str, description: str, q: float, head: 
     particles = Particles.create(x, y, rho, rho * dx * dx, kind, group=group)
     u_p = q / depth
     xs = [px_ for px_, _ in sp.profile]
+    edges = [pt for pt in sp.profile if sp.x_weir < pt[0] < sp.x_outlet and pt[1] < sp.crest_y]
+    mid = edges[len(edges) // 2] if edges else (sp.x_weir, sp.crest_y)
+    span = max(0.3, 12 * dx)
+    window = (mid[0] - span / 2, mid[1] - span / 3, mid[0] + span / 2, mid[1] + span / 3)
     return Case(
         name=name, description=description, particles=particles, dx=dx, eos=eos, scheme=scheme,
         domain=Box(min(xs), max(xs) + dx, min(y for _, y in sp.profile) - 2 * dx),
         t_end=t_end, snapshot_interval=snapshot_interval, series_interval=0.02,
         motions=[LinearMotion(u=u_p, ramp=paddle_ramp)], outlet=Outlet(sp.x_outlet), floor=sp.profile,
-        series=gauge_series, results=steady_discharge, reference_figures=discharge_figures,
+        series=gauge_series, results=steady_discharge, reference_figures=spillway_figures,
         parameters=parameters | {"q_target_m2_per_s": q, "prefill_head_m": head, "upstream_depth_m": depth,
                                  "paddle_speed_m_per_s": u_p, "paddle_ramp_s": paddle_ramp,
                                  "x_paddle_m": sp.x_paddle, "x_weir_m": sp.x_weir,
-                                 "x_gauge_m": sp.x_gauge, "x_outlet_m": sp.x_outlet, "_geometry": sp},
+                                 "x_gauge_m": sp.x_gauge, "x_outlet_m": sp.x_outlet, "_geometry": sp,
+                                 "_cavity_window": window},
     )
