@@ -19,6 +19,23 @@ from .validation import (KOSHIZUKA_OKA_SOURCE, KOSHIZUKA_OKA_T, KOSHIZUKA_OKA_Z,
 log = logging.getLogger(__name__)
 
 
+def _particles(ax, x, y, fluid, values, size, cmap, lim=(None, None)):
+    """Walls as grey squares, fluid coloured by ``values``; equal axes in m."""
+    ax.scatter(x[~fluid], y[~fluid], s=size, c="0.6", marker="s", linewidths=0)
+    sc = ax.scatter(x[fluid], y[fluid], s=size, c=values[fluid], cmap=cmap, vmin=lim[0], vmax=lim[1],
+                    linewidths=0)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    return sc
+
+
+def _save(fig, path: Path) -> Path:
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def snapshot_figure(arrays: dict, t: float, dx: float, path: Path, title: str) -> Path:
     """Two panels: fluid particles coloured by speed (m/s) and by pressure (kPa); walls grey."""
     fluid = arrays["kind"] == FLUID
@@ -33,16 +50,10 @@ def snapshot_figure(arrays: dict, t: float, dx: float, path: Path, title: str) -
     size = max(0.5, 3000.0 / max(fluid.sum(), 1) ** 0.8 * 20)
     for ax, values, label, cmap in ((axes[0], speed, "speed (m/s)", "viridis"),
                                     (axes[1], arrays["p"] / 1e3, "pressure (kPa)", "coolwarm")):
-        ax.scatter(x[~fluid], y[~fluid], s=size, c="0.6", marker="s", linewidths=0)
-        sc = ax.scatter(x[fluid], y[fluid], s=size, c=values[fluid], cmap=cmap, linewidths=0)
+        sc = _particles(ax, x, y, fluid, values, size, cmap)
         fig.colorbar(sc, ax=ax, label=label, shrink=0.8)
-        ax.set_aspect("equal")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
         ax.set_title(f"{title}: {label.split(' ')[0]} at t = {t:.3f} s (dx = {dx} m)")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def snapshot_sequence_figure(snapshots: list, dx: float, path: Path, title: str, panels: int = 4) -> Path:
@@ -63,10 +74,7 @@ def snapshot_sequence_figure(snapshots: list, dx: float, path: Path, title: str,
                 ((np.hypot(a["u"], a["v"]), "speed (m/s)", "viridis", (0, vmax)),
                  (a["p"] / 1e3, "pressure (kPa)", "coolwarm", (-0.1 * pmax, pmax)))):
             ax = axes[row, col]
-            ax.scatter(a["x"][~fluid], a["y"][~fluid], s=size, c="0.6", marker="s", linewidths=0)
-            sc = ax.scatter(a["x"][fluid], a["y"][fluid], s=size, c=values[fluid], cmap=cmap,
-                            vmin=lim[0], vmax=lim[1], linewidths=0)
-            ax.set_aspect("equal")
+            sc = _particles(ax, a["x"], a["y"], fluid, values, size, cmap, lim)
             ax.set_title(f"t = {t:.3f} s", fontsize=9)
             ax.tick_params(labelsize=7)
             if col == len(chosen) - 1:
@@ -94,9 +102,7 @@ def dam_break_front_figure(series: dict, column_width: float, column_height: flo
     ax.set_title("Dam-break surge front")
     ax.legend(fontsize=8)
     ax.text(0.01, -0.16, KOSHIZUKA_OKA_SOURCE, transform=ax.transAxes, fontsize=6)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def cavity_figure(arrays: dict, t: float, dx: float, xlim, ylim, path: Path, title: str) -> Path:
@@ -108,25 +114,18 @@ def cavity_figure(arrays: dict, t: float, dx: float, xlim, ylim, path: Path, tit
     inside = (x >= xlim[0]) & (x <= xlim[1]) & (y >= ylim[0]) & (y <= ylim[1])
     fig, ax = plt.subplots(figsize=(9, 9 * (ylim[1] - ylim[0]) / (xlim[1] - xlim[0]) + 0.8),
                            constrained_layout=True)
-    w = inside & ~fluid
     f = inside & fluid
     size = (72.0 * 9 / (xlim[1] - xlim[0]) * dx) ** 2 * 0.5
-    ax.scatter(x[w], y[w], s=size, c="0.6", marker="s", linewidths=0)
     speed = np.hypot(u, v)
-    sc = ax.scatter(x[f], y[f], s=size, c=speed[f], cmap="viridis", linewidths=0)
+    sc = _particles(ax, x[inside], y[inside], fluid[inside], speed[inside], size, "viridis")
     if f.any():
         ax.quiver(x[f], y[f], u[f] / np.maximum(speed[f], 1e-9), v[f] / np.maximum(speed[f], 1e-9),
                   color="w", scale=1.0 / (0.8 * dx), scale_units="x", width=0.0015, alpha=0.8)
     fig.colorbar(sc, ax=ax, label="speed (m/s)", shrink=0.8)
     ax.set_xlim(*xlim)
     ax.set_ylim(*ylim)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
     ax.set_title(f"{title}: step cavities at t = {t:.2f} s (dx = {dx} m; arrows: flow direction)")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def discharge_figure(series: dict, outflow: dict | None, q_target: float, dx: float, path: Path,
@@ -147,9 +146,7 @@ def discharge_figure(series: dict, outflow: dict | None, q_target: float, dx: fl
     ax.set_ylabel("q (m$^2$/s)")
     ax.set_title(f"Discharge hydrograph, dx = {dx} m")
     ax.legend(fontsize=8)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def run_figures(sim) -> list[str]:
