@@ -5,6 +5,7 @@ from sphillway.neighbours import NeighbourList, chunk_bounds
 
 def test_half_list_matches_brute_force(fluid_patch):
     p = fluid_patch()
+    p.kind[::3] = 1  # some wall particles: wall-wall pairs are left out
     nl = NeighbourList(h=0.013)
     before = dict(zip(p.pid, zip(p.x, p.y)))
     nl.update(p)
@@ -14,7 +15,8 @@ def test_half_list_matches_brute_force(fluid_patch):
     assert np.all(j > i)
     got = set(zip(i.tolist(), j.tolist()))
     d = np.hypot(p.x[:, None] - p.x[None, :], p.y[:, None] - p.y[None, :])
-    bi, bj = np.nonzero(np.triu(d < nl.radius, k=1))
+    both_walls = (p.kind[:, None] != 0) & (p.kind[None, :] != 0)
+    bi, bj = np.nonzero(np.triu((d < nl.radius) & ~both_walls, k=1))
     assert got == set(zip(bi.tolist(), bj.tolist()))
     assert nl.span == max(j - i)
 

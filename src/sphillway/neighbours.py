@@ -6,7 +6,8 @@ counting sort (O(N)) gives the cell order; every particle array is permuted into
 particles of a cell are contiguous. Because j > i, the pairs of particle i lie in its own
 cell and the next one along the row (one contiguous index range), and in the three cells of
 the next row (another). The list radius is 2h (1 + skin): the skin keeps the list valid for
-the predicted half-step positions; the kernels are zero beyond 2h.
+the predicted half-step positions; the kernels are zero beyond 2h. Pairs of two wall
+particles are not listed: dynamic boundary particles interact with fluid only.
 
 The list also reports its *span*, max (j - i): pair loops that scatter into j split the
 particles into chunks at least a span long and run alternate chunks in parallel, so no two
@@ -19,7 +20,7 @@ import logging
 import numpy as np
 from numba import njit, prange
 
-from .state import Particles
+from .state import FLUID, Particles
 
 log = logging.getLogger(__name__)
 
@@ -57,10 +58,13 @@ def cell_order(x, y, cell_size):
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def _scan(i, xi, yi, start, stop, x, y, r2max, nbl, count, far):
-    """Append to row i of the list the j in [start, stop) closer than sqrt(r2max)."""
+def _scan(i, xi, yi, wall_i, start, stop, x, y, kind, r2max, nbl, count, far):
+    """Append to row i of the list the j in [start, stop) closer than sqrt(r2max); pairs
+    of two wall particles are left out (no term uses them)."""
     width = nbl.shape[1]
     for j in range(start, stop):
+        if wall_i and kind[j] != FLUID:
+            continue
         dx = xi - x[j]
         dy = yi - y[j]
         if dx * dx + dy * dy < r2max:
@@ -72,8 +76,9 @@ def _scan(i, xi, yi, start, stop, x, y, r2max, nbl, count, far):
 
 
 @njit(parallel=True, cache=True, fastmath=True)
-def fill_half_list(x, y, cell_start, ncx, ncy, xmin, ymin, cell_size, radius, nbl, nbc):
-    """Write the neighbours j > i with |r_ij| < radius of each cell-sorted particle i.
+def fill_half_list(x, y, kind, cell_start, ncx, ncy, xmin, ymin, cell_size, radius, nbl, nbc):
+    """Write the neighbours j > i with |r_ij| < radius of each cell-sorted particle i
+    (wall-wall pairs excluded).
 
     Returns (largest count, span = max(j - i)); if the count exceeds the list width the
     caller widens the list and calls again.
@@ -89,13 +94,15 @@ def fill_half_list(x, y, cell_start, ncx, ncy, xmin, ymin, cell_size, radius, nb
         yi = y[i]
         cx = int((xi - xmin) * inv)
         cy = int((yi - ymin) * inv)
+        wall_i = kind[i] != FLUID
         # own row: the rest of the own cell and the next cell
         stop = cell_start[cy * ncx + min(cx + 1, ncx - 1) + 1]
-        count, far = _scan(i, xi, yi, i + 1, stop, x, y, r2max, nbl, 0, 0)
+        count, far = _scan(i, xi, yi, wall_i, i + 1, stop, x, y, kind, r2max, nbl, 0, 0)
         if cy + 1 < ncy:  # next row: the three cells above
             row = (cy + 1) * ncx
-            count, far = _scan(i, xi, yi, cell_start[row + max(cx - 1, 0)],
-                               cell_start[row + min(cx + 1, ncx - 1) + 1], x, y, r2max, nbl, count, far)
+            count, far = _scan(i, xi, yi, wall_i, cell_start[row + max(cx - 1, 0)],
+                               cell_start[row + min(cx + 1, ncx - 1) + 1], x, y, kind, r2max, nbl,
+                               count, far)
         nbc[i] = min(count, width)
         most = max(most, count)
         span = max(span, far)
@@ -131,7 +138,7 @@ class NeighbourList:
             self.nbl = np.empty((p.n, self.width), np.int32)
             self.nbc = np.empty(p.n, np.int32)
         while True:
-            most, self.span = fill_half_list(p.x, p.y, cell_start, ncx, ncy, xmin, ymin,
+            most, self.span = fill_half_list(p.x, p.y, p.kind, cell_start, ncx, ncy, xmin, ymin,
                                              self.radius, self.radius, self.nbl, self.nbc)
             if most <= self.width:
                 return
