@@ -16,7 +16,7 @@ from sphillway.cases import build_preset
 from sphillway.schedules import IterationInterval
 from sphillway.simulation import Simulation
 
-ARGS = ["run", "hydrostatic-tank", "--dx", "0.05", "--t-end", "0.4", "--threads", "1"]
+ARGS = ["run", "hydrostatic-tank", "--dx", "0.05", "--t-end", "3.0", "--threads", "1"]
 
 
 def _final(sim):
@@ -74,7 +74,7 @@ def test_kill_9_then_resume_matches_uninterrupted(tmp_path):
     proc.wait()
     with h5py.File(run_dir / "checkpoint.h5") as f:  # the kill left a usable checkpoint
         t_killed = json.loads(f.attrs["state"])["t"]
-    assert 0.0 < t_killed < 0.4
+    assert 0.0 < t_killed < 3.0
     r = _cli(["resume", str(run_dir), "--threads", "1"])
     assert r.returncode == 0, r.stderr
     ref = json.loads((ref_dir / "summary.json").read_text())
