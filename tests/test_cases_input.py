@@ -94,3 +94,8 @@ def test_cli_scheme_options(tmp_path, capsys):
     assert s["c0_m_per_s"] == 30.0
     assert main(["run", "hydrostatic-tank", "--alpha", "3", "--out", str(out)]) == 2
     assert "scheme.artificial.alpha = 3.0: allowed range [0, 1]" in capsys.readouterr().err
+
+
+def test_option_of_another_preset_is_rejected(capsys):
+    assert main(["run", "dam-break", "--hc", "0.07", "--out", "/nonexistent/x"]) == 2
+    assert "unknown key 'hc' in dam-break" in capsys.readouterr().err

@@ -5,6 +5,7 @@ import difflib
 
 from . import dahua, dam_break, hydrostatic_tank, meireles_matos
 from .case import Box, Case, CaseError
+from .params import check_params
 
 PRESETS = {
     "dam-break": dam_break.build,
@@ -43,6 +44,7 @@ def build_preset(name: str, **kwargs) -> Case:
         hint = f" (did you mean {near[0]!r}?)" if near else ""
         raise CaseError(f"case = {name!r} is not a preset{hint}; allowed: {', '.join(sorted(PRESETS))}")
     options = {k: v for k, v in kwargs.items() if v is not None and k != "scheme"}
+    check_params(PRESET_PARAMETERS[name], options, name)
     case = PRESETS[name](**{k: v for k, v in kwargs.items() if v is not None})
     case.spec = {"preset": name, "options": options, "scheme": case.scheme.describe()}
     return case
