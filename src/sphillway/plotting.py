@@ -30,6 +30,11 @@ def _particles(ax, x, y, fluid, values, size, cmap, lim=(None, None)):
     return sc
 
 
+def _marker_size(dx: float, span: float, axes_inches: float) -> float:
+    """Scatter marker area (pt^2) of a particle dx wide on axes ``axes_inches`` wide showing ``span`` m."""
+    return max(0.2, 2.0 * (dx * 72.0 * axes_inches / max(span, 1e-9)) ** 2)  # x2: markers just touch
+
+
 def _save(fig, path: Path) -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -47,7 +52,7 @@ def snapshot_figure(arrays: dict, t: float, dx: float, path: Path, title: str) -
     shape = (2, 1) if wide else (1, 2)
     size_in = (12, 2 * max(2.0, 12 * span_y / span_x) + 1) if wide else (12, max(3.0, 5.4 * span_y / max(span_x, 1e-9)))
     fig, axes = plt.subplots(*shape, figsize=size_in, constrained_layout=True)
-    size = max(0.5, 3000.0 / max(fluid.sum(), 1) ** 0.8 * 20)
+    size = _marker_size(dx, span_x, 10.0 if wide else 5.0)
     for ax, values, label, cmap in ((axes[0], speed, "speed (m/s)", "viridis"),
                                     (axes[1], arrays["p"] / 1e3, "pressure (kPa)", "coolwarm")):
         sc = _particles(ax, x, y, fluid, values, size, cmap)
@@ -69,7 +74,7 @@ def snapshot_sequence_figure(snapshots: list, dx: float, path: Path, title: str,
     pmax = max(float(a["p"][a["kind"] == FLUID].max()) for _, a in chosen) / 1e3
     for col, (t, a) in enumerate(chosen):
         fluid = a["kind"] == FLUID
-        size = max(0.3, 2000.0 / max(fluid.sum(), 1) ** 0.8 * 10)
+        size = _marker_size(dx, x_all.max() - x_all.min(), 3.0)
         for row, (values, label, cmap, lim) in enumerate(
                 ((np.hypot(a["u"], a["v"]), "speed (m/s)", "viridis", (0, vmax)),
                  (a["p"] / 1e3, "pressure (kPa)", "coolwarm", (-0.1 * pmax, pmax)))):
@@ -115,7 +120,7 @@ def cavity_figure(arrays: dict, t: float, dx: float, xlim, ylim, path: Path, tit
     fig, ax = plt.subplots(figsize=(9, 9 * (ylim[1] - ylim[0]) / (xlim[1] - xlim[0]) + 0.8),
                            constrained_layout=True)
     f = inside & fluid
-    size = (72.0 * 9 / (xlim[1] - xlim[0]) * dx) ** 2 * 0.5
+    size = 0.5 * _marker_size(dx, xlim[1] - xlim[0], 7.5)
     speed = np.hypot(u, v)
     sc = _particles(ax, x[inside], y[inside], fluid[inside], speed[inside], size, "viridis")
     if f.any():
