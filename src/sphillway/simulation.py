@@ -3,11 +3,13 @@
     sim = Simulation(case, out_dir="run1")
     summary = sim.run()
 
-Every step: neighbour list (cells, reordering), integrator step, instability check (NaN,
-fluid through a wall, dt below the floor). Scheduled: HDF5 + VTK snapshots, the case's time
-series, progress lines. On instability the last good state is written to
+Every step: neighbour list (cells, reordering), integrator step, outflow removal,
+instability check (NaN, fluid through a wall, dt below the floor). Scheduled: HDF5 + VTK
+snapshots, the case's time series, user callbacks (:meth:`Simulation.add_callback`),
+checkpoints, progress lines. On instability the last good state is written to
 ``last_good.h5`` (and as a final snapshot), the summary records the failure, and
-:class:`~sphillway.checks.InstabilityError` is raised.
+:class:`~sphillway.checks.InstabilityError` is raised. Ctrl-C / SIGTERM stop cleanly after
+the current step with a checkpoint; :meth:`Simulation.resume` continues from it.
 """
 from __future__ import annotations
 
@@ -82,6 +84,10 @@ class Simulation:
     def add_callback(self, schedule, fn) -> None:
         """Call ``fn(sim)`` whenever ``schedule`` (see :mod:`sphillway.schedules`) is due."""
         self.callbacks.append((schedule, fn))
+
+    def __repr__(self) -> str:
+        return (f"Simulation({self.case.name!r}, t = {self.t:.6g} s / {self.t_end:g} s, step {self.step}, "
+                f"{self.model.particles!r}, status {self.status!r})")
 
     # ----------------------------------------------------------------- outputs
     def _attrs(self) -> dict:
