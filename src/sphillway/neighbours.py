@@ -130,10 +130,12 @@ class NeighbourList:
         self.nbl = np.empty((0, width), np.int32)
         self.nbc = np.empty(0, np.int32)
         self.span = 0
+        self.n = 0
 
     def update(self, p: Particles) -> None:
         order, cell_start, ncx, ncy, xmin, ymin = cell_order(p.x, p.y, self.radius)
         p.permute(order)
+        self.n = p.n
         if self.nbl.shape[0] < p.n:
             self.nbl = np.empty((p.n, self.width), np.int32)
             self.nbc = np.empty(p.n, np.int32)
@@ -152,7 +154,7 @@ class NeighbourList:
 
     def pairs(self) -> tuple[np.ndarray, np.ndarray]:
         """All listed pairs (i, j), j > i, as two index arrays (for tests and analysis)."""
-        n = self.nbc.shape[0]
-        i = np.repeat(np.arange(n), self.nbc)
-        mask = np.arange(self.nbl.shape[1])[None, :] < self.nbc[:, None]
+        n = self.n
+        i = np.repeat(np.arange(n), self.nbc[:n])
+        mask = np.arange(self.nbl.shape[1])[None, :] < self.nbc[:n, None]
         return i, self.nbl[:n][mask].astype(np.int64)

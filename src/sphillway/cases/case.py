@@ -2,7 +2,6 @@
 stay in, and the case's own time series and reference figure."""
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -30,8 +29,6 @@ class Box:
     ymin: float
     ymax: float = float("inf")
 
-    def outside(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        return (x < self.xmin) | (x > self.xmax) | (y < self.ymin) | (y > self.ymax)
 
 
 @dataclass
@@ -106,7 +103,3 @@ def check_memory(n_estimate: float, dx: float) -> None:
 def check_t_end(t_end: float) -> None:
     if not np.isfinite(t_end) or t_end <= 0.0:
         raise CaseError(f"t_end = {t_end} s: must be > 0 (allowed range 0 < t_end)")
-
-
-def cpu_count() -> int:
-    return os.cpu_count() or 1
