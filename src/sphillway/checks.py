@@ -38,8 +38,22 @@ def _distance_to_polyline(px, py, sx, sy):
     return math.sqrt(best)
 
 
+def floor_table(xs: np.ndarray, ys: np.ndarray, bin_width: float):
+    """(x0, 1/bin, lowest floor height in each bin) of the profile (xs, ys): a particle above
+    its bin's lowest height cannot be under the floor, so only the few below it need the
+    exact test."""
+    if xs.size < 2:
+        return 0.0, 0.0, np.zeros(0)
+    nb = int(np.ceil((xs[-1] - xs[0]) / bin_width)) + 1
+    fine = np.linspace(xs[0], xs[0] + nb * bin_width, nb * 16 + 1)
+    lowest = np.interp(fine, xs, ys)
+    table = np.minimum(lowest[:-1].reshape(nb, 16).min(axis=1), lowest[16::16])
+    return float(xs[0]), 1.0 / bin_width, table
+
+
 @njit(parallel=True, cache=True)
-def first_bad(x, y, u, v, rho, kind, xmin, xmax, ymin, ymax, floor_x, floor_y, depth):
+def first_bad(x, y, u, v, rho, kind, xmin, xmax, ymin, ymax, floor_x, floor_y, x0, inv_bin, lowest,
+              depth):
     """Return (index, code) of a bad particle, or (-1, 0): 1 = not finite, 2 = fluid outside
     the domain box, or under the floor profile and more than ``depth`` from it (inside the
     solid, through a wall)."""
@@ -49,8 +63,10 @@ def first_bad(x, y, u, v, rho, kind, xmin, xmax, ymin, ymax, floor_x, floor_y, d
         ok = math.isfinite(x[i] + y[i] + u[i] + v[i] + rho[i])
         if ok and kind[i] == FLUID:
             ok = xmin <= x[i] <= xmax and ymin <= y[i] <= ymax
-            if ok and floor_x.shape[0] > 1 and y[i] < np.interp(x[i], floor_x, floor_y):
-                ok = _distance_to_polyline(x[i], y[i], floor_x, floor_y) <= depth
+            if ok and lowest.shape[0] > 0:
+                b = min(max(int((x[i] - x0) * inv_bin), 0), lowest.shape[0] - 1)
+                if y[i] < lowest[b] and y[i] < np.interp(x[i], floor_x, floor_y):
+                    ok = _distance_to_polyline(x[i], y[i], floor_x, floor_y) <= depth
         if not ok:
             bad = min(bad, i)
     if bad == n:
@@ -61,10 +77,11 @@ def first_bad(x, y, u, v, rho, kind, xmin, xmax, ymin, ymax, floor_x, floor_y, d
 
 def check_state(p, domain, floor, dx: float, t: float) -> None:
     """Raise :class:`InstabilityError` if any particle is not finite, has left the domain
-    box, or lies under the floor profile ``floor`` = (xs, ys) more than one dx from it."""
-    fx, fy = floor
+    box, or lies under the floor profile ``floor`` = (xs, ys, table from :func:`floor_table`)
+    more than one dx from it."""
+    fx, fy, (x0, inv_bin, lowest) = floor
     i, code = first_bad(p.x, p.y, p.u, p.v, p.rho, p.kind, domain.xmin, domain.xmax,
-                        domain.ymin, domain.ymax, fx, fy, dx)
+                        domain.ymin, domain.ymax, fx, fy, x0, inv_bin, lowest, dx)
     if i < 0:
         return
     what = "non-finite state (NaN/inf)" if code == 1 else "fluid particle escaped through a wall"

@@ -24,7 +24,7 @@ import numba
 import numpy as np
 
 from .cases.case import Case
-from .checks import InstabilityError, check_state
+from .checks import InstabilityError, check_state, floor_table
 from .integrators import PredictorCorrector
 from .io.checkpoint import read_checkpoint, write_checkpoint
 from .io.hdf5 import SnapshotFile, state_arrays, write_state
@@ -76,7 +76,8 @@ class Simulation:
         self._vtk = None
         self.callbacks: list[tuple[object, object]] = []
         self.outflow_rows: list[dict] = []
-        self._floor = case.floor_profile()
+        xs, ys = case.floor_profile()
+        self._floor = (xs, ys, floor_table(xs, ys, 0.25 * case.dx))
         self._checkpoints = checkpoint_every or WallTimeInterval(DEFAULT_CHECKPOINT_S)
         self._stop_requested = False
         self._resumed = False
