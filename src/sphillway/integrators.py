@@ -21,8 +21,11 @@ from .state import FLUID
 
 @njit(parallel=True, fastmath=True, cache=True)
 def advance(x0, y0, u0, v0, rho0, pu, pv, ax, ay, drho, xu, xv, kind, group,
-            wall_u, wall_v, c, rho_ref, x, y, u, v, rho):
-    """phi = phi0 + c * rate, positions with velocity (pu, pv) + XSPH correction."""
+            wall_u, wall_v, end_u, end_v, c, rho_ref, x, y, u, v, rho):
+    """phi = phi0 + c * rate, positions with velocity (pu, pv) + XSPH correction.
+
+    Moving walls are displaced by c * (wall_u, wall_v) (their velocity at the stage's
+    midpoint) and take the velocity (end_u, end_v) of the stage's end time."""
     for i in prange(x0.shape[0]):
         if kind[i] == FLUID:
             nx = x0[i] + c * (pu[i] + xu[i])
@@ -36,8 +39,8 @@ def advance(x0, y0, u0, v0, rho0, pu, pv, ax, ay, drho, xu, xv, kind, group,
             rho[i] = wall_density(rho0[i] + c * drho[i], rho_ref)
             g = group[i]
             if g >= 0:
-                u[i] = wall_u[g]
-                v[i] = wall_v[g]
+                u[i] = end_u[g]
+                v[i] = end_v[g]
                 x[i] = x0[i] + c * wall_u[g]
                 y[i] = y0[i] + c * wall_v[g]
 
@@ -62,7 +65,9 @@ class PredictorCorrector:
     def __init__(self):
         self._saved = None
 
-    def step(self, model, t: float, dt: float) -> None:
+    def step(self, model, t: float, dt: float):
+        """Advance ``model`` from t to t + dt; returns the rates of the corrector evaluation
+        (the caller's next dt comes from them)."""
         p = model.particles
         n = p.n
         if self._saved is None or self._saved[0].shape[0] != n:
@@ -72,15 +77,12 @@ class PredictorCorrector:
         r = model.rates(t)
         wu, wv = model.wall_velocities(t + 0.5 * dt)
         advance(x0, y0, u0, v0, r0, u0, v0, r.ax, r.ay, r.drho, r.xu, r.xv, p.kind, p.group,
-                wu, wv, 0.5 * dt, model.eos.rho0, p.x, p.y, p.u, p.v, p.rho)
+                wu, wv, wu, wv, 0.5 * dt, model.eos.rho0, p.x, p.y, p.u, p.v, p.rho)
         r = model.rates(t + 0.5 * dt)
-        advance(x0, y0, u0, v0, r0, p.u, p.v, r.ax, r.ay, r.drho, r.xu, r.xv, p.kind, p.group,
-                wu, wv, dt, model.eos.rho0, p.x, p.y, p.u, p.v, p.rho)
         wu1, wv1 = model.wall_velocities(t + dt)
-        moving = p.group >= 0
-        if moving.any():
-            p.u[moving] = wu1[p.group[moving]]
-            p.v[moving] = wv1[p.group[moving]]
+        advance(x0, y0, u0, v0, r0, p.u, p.v, r.ax, r.ay, r.drho, r.xu, r.xv, p.kind, p.group,
+                wu, wv, wu1, wv1, dt, model.eos.rho0, p.x, p.y, p.u, p.v, p.rho)
+        return r
 
     def last_good(self, model):
         """The state at the start of the step in progress (positions, velocities, density)."""

@@ -151,18 +151,12 @@ class Simulation:
         dt, land = self._next_dt()
         m = self.model
         m.prepare_step(self.step)
-        self.integrator.step(m, self.t, dt)
+        r = self.integrator.step(m, self.t, dt)
         self.t = land if land is not None else self.t + dt
         self.step += 1
         self._dts.append(dt)
-        if self.case.outlet is not None:
-            count, mass = self.case.outlet.remove(m.particles)
-            if count:
-                self.mass_out += mass
-                self.outflow_rows.append({"t": self.t, "particles": count, "mass_kg_per_m": mass,
-                                          "cumulative_kg_per_m": self.mass_out})
-        check_state(m.particles, self.case.domain, self._floor, self.case.dx, self.t)
-        r = m._rates
+        # the next dt from this step's rates, before the outlet removes particles (the rate
+        # arrays are aligned with the particles as they were integrated)
         args = (r.ax, r.ay, r.visc, m.particles.kind, m.h, self.case.eos.c0, self.case.scheme.cfl)
         dt_next = stable_dt(*args)
         if dt_next < self.dt_floor:
@@ -170,6 +164,13 @@ class Simulation:
             p = m.particles
             raise InstabilityError(f"time step collapsed to {dt_next:.3g} s (floor {self.dt_floor:.3g} s)",
                                    self.t, int(p.pid[where]), float(p.x[where]), float(p.y[where]))
+        if self.case.outlet is not None:
+            count, mass = self.case.outlet.remove(m.particles)
+            if count:
+                self.mass_out += mass
+                self.outflow_rows.append({"t": self.t, "particles": count, "mass_kg_per_m": mass,
+                                          "cumulative_kg_per_m": self.mass_out})
+        check_state(m.particles, self.case.domain, self._floor, self.case.dx, self.t)
         self.dt = dt_next
 
     def run(self, stop_step: int | None = None) -> dict:
@@ -290,7 +291,7 @@ class Simulation:
         good = self.integrator.last_good(self.model)
         t_good = self.t - (self._dts[-1] if self._dts else 0.0)
         if self.out_dir is not None:
-            write_state(self.out_dir / "last_good.h5", good, t_good, self.step - 1, self._attrs())
+            write_state(self.out_dir / "last_good.h5", good, {"t": t_good, "step": self.step - 1, **self._attrs()})
             if self._snap is not None:
                 arrays = state_arrays(good, self.case.eos)
                 self._snap.write(self.step - 1, t_good, arrays)
@@ -339,7 +340,7 @@ class Simulation:
             "peak_memory_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
             "results": self.case.results(self) if self.case.results is not None else None,
             "scheme": self.case.scheme.describe(),
-            "parameters": {k: v for k, v in self.case.parameters.items() if not k.startswith("_")},
+            "parameters": self.case.parameters,
         }
 
     def _finish(self, summary: dict) -> None:

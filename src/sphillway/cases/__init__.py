@@ -5,7 +5,7 @@ import difflib
 
 from . import dahua, dam_break, hydrostatic_tank, meireles_matos
 from .case import Box, Case, CaseError
-from .params import check_params
+from .params import unknown_key
 
 PRESETS = {
     "dam-break": dam_break.build,
@@ -38,14 +38,18 @@ DESCRIPTIONS = {
 
 
 def build_preset(name: str, **kwargs) -> Case:
-    """Build preset ``name``; an unknown name is rejected with the nearest valid one."""
+    """Build preset ``name``; an unknown name or key is rejected with the nearest valid one
+    (the builder checks the values)."""
     if name not in PRESETS:
         near = difflib.get_close_matches(name, PRESETS, n=1)
         hint = f" (did you mean {near[0]!r}?)" if near else ""
         raise CaseError(f"case = {name!r} is not a preset{hint}; allowed: {', '.join(sorted(PRESETS))}")
     options = {k: v for k, v in kwargs.items() if v is not None and k != "scheme"}
-    check_params(PRESET_PARAMETERS[name], options, name)
-    case = PRESETS[name](**{k: v for k, v in kwargs.items() if v is not None})
+    known = [p.name for p in PRESET_PARAMETERS[name]]
+    for key in options:
+        if key not in known:
+            raise unknown_key(key, known, name)
+    case = PRESETS[name](**options, scheme=kwargs.get("scheme"))
     case.spec = {"preset": name, "options": options, "scheme": case.scheme.describe()}
     return case
 

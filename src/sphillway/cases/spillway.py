@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -42,8 +43,7 @@ class Spillway:
     x_outlet: float        # fluid beyond this x leaves the domain
 
 
-def gauge_series(p, case) -> dict:
-    sp: Spillway = case.parameters["_geometry"]
+def gauge_series(sp: Spillway, p, case) -> dict:
     dx = case.dx
     fluid = p.kind == FLUID
     slab = fluid & (np.abs(p.x - sp.x_gauge) < 0.5 * dx)
@@ -53,11 +53,10 @@ def gauge_series(p, case) -> dict:
     return {"q_gauge": q, "head": head, "paddle_x": float(p.x[p.group == 0].max())}
 
 
-def steady_discharge(sim) -> dict:
+def steady_discharge(sp: Spillway, sim) -> dict:
     """q over the last third of the run: the gauge's mean, and the outlet's mass rate / rho0."""
     rows = sim.series_rows
     q_target = sim.case.parameters["q_target_m2_per_s"]
-    sp: Spillway = sim.case.parameters["_geometry"]
     out = {"q_target_m2_per_s": q_target,
            "q_method": f"mean over the last third of the run of the depth-integrated velocity at "
                        f"x = {sp.x_gauge} m, and the outlet's mass rate / rho0 over the same window"}
@@ -76,7 +75,7 @@ def steady_discharge(sim) -> dict:
     return out
 
 
-def spillway_figures(series: dict, case, out_dir) -> list:
+def spillway_figures(window, series: dict, case, out_dir) -> list:
     """The hydrograph at the gauge and the outlet against the target q, and a zoom on the
     cavities of the middle steps of the chute at the end of the run."""
     from ..io.hdf5 import state_arrays
@@ -85,7 +84,7 @@ def spillway_figures(series: dict, case, out_dir) -> list:
     outflow = read_series(out_dir / "outflow.csv") if (out_dir / "outflow.csv").exists() else None
     files = [discharge_figure(series, outflow, case.parameters["q_target_m2_per_s"], case.dx,
                               out_dir / "discharge.png", case.eos.rho0)]
-    x0, y0, x1, y1 = case.parameters["_cavity_window"]
+    x0, y0, x1, y1 = window
     t = series["t"][-1] if series.get("t") else 0.0
     files.append(cavity_figure(state_arrays(case.particles, case.eos), t, case.dx, (x0, x1), (y0, y1),
                                out_dir / "cavities.png", case.name))
@@ -126,10 +125,10 @@ def spillway_case(sp: Spillway, *, name: str, description: str, q: float, head: 
         domain=Box(min(xs), max(xs) + dx, min(y for _, y in sp.profile) - 2 * dx),
         t_end=t_end, snapshot_interval=snapshot_interval, series_interval=0.02,
         motions=[LinearMotion(u=u_p, ramp=paddle_ramp)], outlet=Outlet(sp.x_outlet), floor=sp.profile,
-        series=gauge_series, results=steady_discharge, reference_figures=spillway_figures,
+        series=partial(gauge_series, sp), results=partial(steady_discharge, sp),
+        reference_figures=partial(spillway_figures, window),
         parameters=parameters | {"q_target_m2_per_s": q, "prefill_head_m": head, "upstream_depth_m": depth,
                                  "paddle_speed_m_per_s": u_p, "paddle_ramp_s": paddle_ramp,
                                  "x_paddle_m": sp.x_paddle, "x_weir_m": sp.x_weir,
-                                 "x_gauge_m": sp.x_gauge, "x_outlet_m": sp.x_outlet, "_geometry": sp,
-                                 "_cavity_window": window},
+                                 "x_gauge_m": sp.x_gauge, "x_outlet_m": sp.x_outlet},
     )

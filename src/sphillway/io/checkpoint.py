@@ -1,38 +1,31 @@
 """Checkpoints: everything a run needs to continue exactly where it stopped.
 
-``checkpoint.h5`` holds every particle array in its current order, and as attributes the
+``checkpoint.h5`` holds every particle array in its current order, and as an attribute the
 time, step, next dt, outflow tally, the times of all steps so far, the case's time-series
 rows and outflow records (JSON), the next due times of the schedules, and the case spec
-(JSON) from which :func:`sphillway.cases.rebuild` remakes the case. It is written to a
-temporary file and renamed over the old one (atomic on POSIX), so a ``kill -9`` at any
-moment leaves the previous or the new checkpoint, never a torn one.
+(JSON) from which :func:`sphillway.cases.rebuild` remakes the case. It is written by
+:func:`sphillway.io.hdf5.write_state`, atomically.
 """
 from __future__ import annotations
 
 import json
-import os
+from dataclasses import fields
 from pathlib import Path
 
 import h5py
 import numpy as np
 
 from ..state import Particles
+from .hdf5 import write_state
 
 NAME = "checkpoint.h5"
 
 
 def write_checkpoint(out_dir: Path, p: Particles, state: dict) -> Path:
-    path = Path(out_dir) / NAME
-    tmp = path.with_name(NAME + ".tmp")
-    with h5py.File(tmp, "w") as f:
-        for k, a in p.arrays().items():
-            f.create_dataset(f"particles/{k}", data=a)
-        f.create_dataset("dts", data=np.asarray(state.pop("dts"), float))
-        f.attrs["state"] = json.dumps(state)
-    with open(tmp, "rb+") as fh:
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
-    return path
+    """``state`` as JSON (its ``dts``, the step sizes, as a dataset) beside the particles."""
+    rest = {k: v for k, v in state.items() if k != "dts"}
+    return write_state(Path(out_dir) / NAME, p, {"state": json.dumps(rest)},
+                       {"dts": np.asarray(state["dts"], float)})
 
 
 def read_checkpoint(out_dir: Path) -> tuple[Particles, dict]:
@@ -40,7 +33,7 @@ def read_checkpoint(out_dir: Path) -> tuple[Particles, dict]:
     if not path.exists():
         raise FileNotFoundError(f"no {NAME} in {out_dir}: nothing to resume")
     with h5py.File(path, "r") as f:
-        arrays = {k: f[f"particles/{k}"][()] for k in f["particles"]}
+        arrays = {k.name: f[k.name][()] for k in fields(Particles)}
         state = json.loads(f.attrs["state"])
         state["dts"] = list(f["dts"][()])
     return Particles(**arrays), state

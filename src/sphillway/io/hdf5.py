@@ -11,6 +11,7 @@ row from snapshot to snapshot while none leave.
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import h5py
@@ -67,15 +68,18 @@ def read_snapshots(path) -> list[tuple[float, dict[str, np.ndarray]]]:
     return out
 
 
-def write_state(path, p, t: float, step: int, attrs: dict) -> None:
-    """Write the full particle state (all arrays, current order) to ``path`` atomically."""
+def write_state(path, p, attrs: dict, datasets: dict | None = None) -> Path:
+    """Write every particle array (current order) and ``datasets`` to ``path``, with
+    ``attrs`` as attributes, atomically: a temporary file, fsynced, renamed over ``path``
+    (a ``kill -9`` at any moment leaves the old or the new file, never a torn one)."""
     path = Path(path)
-    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp = path.with_name(path.name + ".tmp")
     with h5py.File(tmp, "w") as f:
-        f.attrs["t"] = t
-        f.attrs["step"] = step
         for k, v in attrs.items():
             f.attrs[k] = v
-        for k, a in p.arrays().items():
+        for k, a in (p.arrays() | (datasets or {})).items():
             f.create_dataset(k, data=a)
-    tmp.replace(path)
+    with open(tmp, "rb+") as fh:
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+    return path

@@ -11,7 +11,8 @@ For each pair (a, b) of the half neighbour list the pass adds to both particles:
   Bonet-Lok correction; the SPH velocity gradient for the next SPS stress;
 * max_b |h u_ab.r_ab/(r^2+eta^2)| for the time step.
 
-Wall-wall pairs are skipped (dynamic boundary particles interact with fluid only).
+Wall-wall pairs are not in the neighbour list (dynamic boundary particles interact with
+fluid only), so every listed pair has at least one fluid particle.
 A final per-particle pass applies the kernel correction and gravity and turns the
 velocity gradient into the SPS stress. Optional terms are compiled in or out
 (:func:`make_rates`), never tested at run time.
@@ -113,8 +114,6 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction):
                     for k in range(nbc[i]):
                         j = nbl[i, k]
                         fj = isf[j]
-                        if fi + fj == 0.0:
-                            continue
                         dx = xi - x[j]
                         dy = yi - y[j]
                         r2 = dx * dx + dy * dy
