@@ -14,6 +14,9 @@ from numba import njit, prange
 from .state import FLUID
 
 
+BAD_WHAT = {1: "non-finite state (NaN/inf)", 2: "fluid particle escaped through a wall"}
+
+
 class InstabilityError(RuntimeError):
     def __init__(self, what: str, t: float, pid: int = -1, x: float = math.nan, y: float = math.nan):
         self.what, self.t, self.pid, self.x, self.y = what, t, pid, x, y
@@ -25,7 +28,7 @@ class InstabilityError(RuntimeError):
 
 
 @njit(cache=True, inline="always")
-def _distance_to_polyline(px, py, sx, sy):
+def distance_to_polyline(px, py, sx, sy):
     best = 1e300
     for k in range(sx.shape[0] - 1):
         ex = sx[k + 1] - sx[k]
@@ -51,28 +54,60 @@ def floor_table(xs: np.ndarray, ys: np.ndarray, bin_width: float):
     return float(xs[0]), 1.0 / bin_width, table
 
 
+@njit(cache=True, inline="always")
+def floor_height(px, xs, ys):
+    """Linear interpolation of the floor profile (xs strictly increasing) at px, clamped to
+    the end heights: the same as np.interp, as a scalar function for both backends."""
+    n = xs.shape[0]
+    if px <= xs[0]:
+        return ys[0]
+    if px >= xs[n - 1]:
+        return ys[n - 1]
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:  # xs[lo] <= px < xs[hi]
+        mid = (lo + hi) // 2
+        if xs[mid] <= px:
+            lo = mid
+        else:
+            hi = mid
+    return ys[lo] + (ys[hi] - ys[lo]) / (xs[hi] - xs[lo]) * (px - xs[lo])
+
+
+@njit(cache=True, inline="always")
+def bad_code(x, y, u, v, rho, is_fluid, xmin, xmax, ymin, ymax, floor_x, floor_y, x0, inv_bin,
+             lowest, depth):
+    """0 for a good particle, 1 = not finite, 2 = fluid outside the domain box, or under the
+    floor profile and more than ``depth`` from it (inside the solid, through a wall)."""
+    if not math.isfinite(x + y + u + v + rho):
+        return 1
+    if not is_fluid:
+        return 0
+    if not (xmin <= x <= xmax and ymin <= y <= ymax):
+        return 2
+    nb = lowest.shape[0]
+    if nb > 0:
+        b = min(max(int((x - x0) * inv_bin), 0), nb - 1)
+        if y < lowest[b] and y < floor_height(x, floor_x, floor_y):
+            if distance_to_polyline(x, y, floor_x, floor_y) > depth:
+                return 2
+    return 0
+
+
 @njit(parallel=True, cache=True)
 def first_bad(x, y, u, v, rho, kind, xmin, xmax, ymin, ymax, floor_x, floor_y, x0, inv_bin, lowest,
               depth):
-    """Return (index, code) of a bad particle, or (-1, 0): 1 = not finite, 2 = fluid outside
-    the domain box, or under the floor profile and more than ``depth`` from it (inside the
-    solid, through a wall)."""
+    """Return (index, code) of the first bad particle (:func:`bad_code`), or (-1, 0)."""
     n = x.shape[0]
     bad = n
     for i in prange(n):
-        ok = math.isfinite(x[i] + y[i] + u[i] + v[i] + rho[i])
-        if ok and kind[i] == FLUID:
-            ok = xmin <= x[i] <= xmax and ymin <= y[i] <= ymax
-            if ok and lowest.shape[0] > 0:
-                b = min(max(int((x[i] - x0) * inv_bin), 0), lowest.shape[0] - 1)
-                if y[i] < lowest[b] and y[i] < np.interp(x[i], floor_x, floor_y):
-                    ok = _distance_to_polyline(x[i], y[i], floor_x, floor_y) <= depth
-        if not ok:
+        if bad_code(x[i], y[i], u[i], v[i], rho[i], kind[i] == FLUID, xmin, xmax, ymin, ymax,
+                    floor_x, floor_y, x0, inv_bin, lowest, depth) != 0:
             bad = min(bad, i)
     if bad == n:
         return -1, 0
-    ok = math.isfinite(x[bad] + y[bad] + u[bad] + v[bad] + rho[bad])
-    return bad, 1 if not ok else 2
+    return bad, bad_code(x[bad], y[bad], u[bad], v[bad], rho[bad], kind[bad] == FLUID, xmin, xmax,
+                         ymin, ymax, floor_x, floor_y, x0, inv_bin, lowest, depth)
 
 
 def check_state(p, domain, floor, dx: float, t: float) -> None:
@@ -84,5 +119,4 @@ def check_state(p, domain, floor, dx: float, t: float) -> None:
                         domain.ymin, domain.ymax, fx, fy, x0, inv_bin, lowest, dx)
     if i < 0:
         return
-    what = "non-finite state (NaN/inf)" if code == 1 else "fluid particle escaped through a wall"
-    raise InstabilityError(what, t, int(p.pid[i]), float(p.x[i]), float(p.y[i]))
+    raise InstabilityError(BAD_WHAT[code], t, int(p.pid[i]), float(p.x[i]), float(p.y[i]))

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .boundaries.motion import Motion
+from .boundaries.motion import Motion, group_velocities
 from .neighbours import NeighbourList, chunk_bounds
 from .physics.eos import TaitEOS
 from .physics.filters import make_shepard
@@ -79,8 +79,7 @@ class Model:
 
     def wall_velocities(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(u, v) of each motion group at time t."""
-        vel = np.array([m.velocity(t) for m in self.motions] or [(0.0, 0.0)], dtype=np.float64)
-        return np.ascontiguousarray(vel[:, 0]), np.ascontiguousarray(vel[:, 1])
+        return group_velocities(self.motions, t)
 
     def pressure(self) -> np.ndarray:
         return self.eos.pressure(self.particles.rho)

@@ -27,16 +27,14 @@ import numba
 import numpy as np
 
 from .cases.case import Case
-from .checks import InstabilityError, check_state, floor_table
-from .integrators import PredictorCorrector
+from .backends import check_backend, make_stepper
+from .checks import InstabilityError
 from .io.checkpoint import read_checkpoint, write_checkpoint
 from .io.hdf5 import SnapshotFile, state_arrays, write_state
 from .io.series import write_series
 from .io.vtk import VTKSeries
 from .gauges import GaugeRecorder
-from .model import Model
 from .schedules import TimeInterval, WallTimeInterval
-from .timestep import limiting_particle, stable_dt
 
 log = logging.getLogger(__name__)
 
@@ -54,16 +52,15 @@ def _fmt_duration(s: float) -> str:
 class Simulation:
     def __init__(self, case: Case, out_dir: str | Path | None = None, t_end: float | None = None,
                  snapshots: bool = True, figures: bool = True, progress_seconds: float = 5.0,
-                 checkpoint_every=None, steady_stop=None):
+                 checkpoint_every=None, steady_stop=None, backend: str | None = None):
         self.case = case
         self.t_end = case.t_end if t_end is None else t_end
-        self.model = Model(case.particles, case.scheme, case.eos, case.dx, case.motions)
-        self.integrator = PredictorCorrector()
+        self.backend = check_backend(backend or case.backend)
+        self.stepper = make_stepper(self.backend, case)
         self.out_dir = Path(out_dir) if out_dir is not None else None
         self.t = 0.0
         self.step = 0
-        h = self.model.h
-        self.dt = case.scheme.cfl * h / case.eos.c0
+        self.dt = case.scheme.cfl * self.stepper.h / case.eos.c0
         self.dt_floor = DT_FLOOR_FRACTION * self.dt
         self.mass_in = case.particles.fluid_mass()
         self.mass_out = 0.0
@@ -81,8 +78,6 @@ class Simulation:
         self.callbacks: list[tuple[object, object]] = []
         self.gauges = GaugeRecorder(case.gauges, case.gauge_interval)
         self.outflow_rows: list[dict] = []
-        xs, ys = case.floor_profile()
-        self._floor = (xs, ys, floor_table(xs, ys, 0.25 * case.dx))
         self._checkpoints = checkpoint_every or WallTimeInterval(DEFAULT_CHECKPOINT_S)
         self._stop_requested = False
         self._resumed = False
@@ -96,11 +91,11 @@ class Simulation:
 
     def __repr__(self) -> str:
         return (f"Simulation({self.case.name!r}, t = {self.t:.6g} s / {self.t_end:g} s, step {self.step}, "
-                f"{self.model.particles!r}, status {self.status!r})")
+                f"{self.particles!r}, status {self.status!r})")
 
     # ----------------------------------------------------------------- outputs
     def _attrs(self) -> dict:
-        return {"case": self.case.name, "dx": self.case.dx, "h": self.model.h,
+        return {"case": self.case.name, "dx": self.case.dx, "h": self.stepper.h,
                 "c0": self.case.eos.c0, "rho0": self.case.eos.rho0}
 
     def _open_outputs(self) -> None:
@@ -115,7 +110,7 @@ class Simulation:
     def write_snapshot(self) -> None:
         if self._snap is None:
             return
-        arrays = state_arrays(self.model.particles, self.case.eos)
+        arrays = state_arrays(self.particles, self.case.eos)
         self._snap.write(self.step, self.t, arrays)
         self._vtk.write(self.step, self.t, arrays)
 
@@ -123,7 +118,7 @@ class Simulation:
         if self.case.series is None:
             return
         row = {"t": self.t}
-        row.update(self.case.series(self.model.particles, self.case))
+        row.update(self.case.series(self.particles, self.case))
         self.series_rows.append(row)
 
     def _scheduled(self) -> None:
@@ -132,7 +127,7 @@ class Simulation:
         if self._snapshot_schedule.due(self.step, self.t):
             self.write_snapshot()
         if self.gauges and self.gauges.schedule.due(self.step, self.t):
-            self.gauges.sample(self.model.particles, self.t)
+            self.gauges.sample(self.particles, self.t)
         for schedule, fn in self.callbacks:
             if schedule.due(self.step, self.t):
                 fn(self)
@@ -158,31 +153,32 @@ class Simulation:
             break
         return dt, land
 
+    @property
+    def particles(self):
+        """The particle state on the host (for the CUDA backend, copied from the GPU when
+        read after a step)."""
+        return self.stepper.particles
+
+    @property
+    def model(self):
+        """The CPU backend's :class:`~sphillway.model.Model` (None on other backends)."""
+        return getattr(self.stepper, "model", None)
+
     def advance(self) -> None:
-        """One time step, then the checks."""
+        """One time step on the backend, with its checks. The step counts even when it
+        fails (the last good state is then the one before it)."""
         dt, land = self._next_dt()
-        m = self.model
-        m.prepare_step(self.step)
-        r = self.integrator.step(m, self.t, dt)
-        self.t = land if land is not None else self.t + dt
-        self.step += 1
-        self._dts.append(dt)
-        # the next dt from this step's rates, before the outlet removes particles (the rate
-        # arrays are aligned with the particles as they were integrated)
-        args = (r.ax, r.ay, r.visc, m.particles.kind, m.h, self.case.eos.c0, self.case.scheme.cfl)
-        dt_next = stable_dt(*args)
-        if dt_next < self.dt_floor:
-            _, where = limiting_particle(*args)
-            p = m.particles
-            raise InstabilityError(f"time step collapsed to {dt_next:.3g} s (floor {self.dt_floor:.3g} s)",
-                                   self.t, int(p.pid[where]), float(p.x[where]), float(p.y[where]))
-        if self.case.outlet is not None:
-            count, mass = self.case.outlet.remove(m.particles)
-            if count:
-                self.mass_out += mass
-                self.outflow_rows.append({"t": self.t, "particles": count, "mass_kg_per_m": mass,
-                                          "cumulative_kg_per_m": self.mass_out})
-        check_state(m.particles, self.case.domain, self._floor, self.case.dx, self.t)
+        t_new = land if land is not None else self.t + dt
+        try:
+            dt_next, count, mass = self.stepper.step(self.step, self.t, dt, t_new, self.dt_floor)
+        finally:
+            self.t = t_new
+            self.step += 1
+            self._dts.append(dt)
+        if count:
+            self.mass_out += mass
+            self.outflow_rows.append({"t": self.t, "particles": count, "mass_kg_per_m": mass,
+                                      "cumulative_kg_per_m": self.mass_out})
         self.dt = dt_next
 
     def run(self, stop_step: int | None = None) -> dict:
@@ -193,8 +189,8 @@ class Simulation:
         if not self._resumed:
             self._scheduled()
         log.info("%s: %d particles (%d fluid), dx = %g m, h = %.4g m, c0 = %.4g m/s, t = %g s -> %g s, %d threads",
-                 self.case.name, self.model.particles.n, self.model.particles.n_fluid, self.case.dx,
-                 self.model.h, self.case.eos.c0, self.t, self.t_end, numba.get_num_threads())
+                 self.case.name, self.particles.n, self.particles.n_fluid, self.case.dx,
+                 self.stepper.h, self.case.eos.c0, self.t, self.t_end, numba.get_num_threads())
         wall0 = time.perf_counter()
         cpu_steps = 0.0
         wall_steps = 0.0
@@ -216,7 +212,7 @@ class Simulation:
                 else:
                     cpu_steps += time.process_time() - c0
                     wall_steps += time.perf_counter() - w0
-                    particle_steps += self.model.particles.n
+                    particle_steps += self.particles.n
                 self._scheduled()
                 if self.steady_stop is not None:
                     self.stop_record = self.steady_stop.settled(self.gauges.samples, self.t)
@@ -271,8 +267,9 @@ class Simulation:
                  "snapshot_next": self._snapshot_schedule.next_time(self.t),
                  "series_next": self._series_schedule.next_time(self.t),
                  "snapshots": self.snapshots, "spec": self.case.spec, "resumed_at": self.resumed_at,
-                 "steady_stop": None if self.steady_stop is None else self.steady_stop.settings()}
-        path = write_checkpoint(self.out_dir, self.model.particles, state, self.gauges.datasets())
+                 "steady_stop": None if self.steady_stop is None else self.steady_stop.settings(),
+                 "backend": self.backend}
+        path = write_checkpoint(self.out_dir, self.particles, state, self.gauges.datasets())
         if self.gauges:
             self.gauges.write(self.out_dir / "gauges.h5")
         log.debug("checkpoint at t = %.6g s: %s", self.t, path)
@@ -287,6 +284,7 @@ class Simulation:
             raise ValueError(f"the checkpoint in {out_dir} has no case spec: it cannot be rebuilt")
         case = rebuild(state["spec"])
         case.particles = particles
+        kwargs.setdefault("backend", state.get("backend", "cpu"))
         sim = cls(case, out_dir=out_dir, t_end=t_end or state["t_end"],
                   snapshots=state["snapshots"], **kwargs)
         sim.t, sim.step, sim.dt = state["t"], state["step"], state["dt"]
@@ -309,13 +307,13 @@ class Simulation:
         elapsed = time.perf_counter() - wall0
         rate = (self.t - t0) / elapsed if elapsed > 0 else 0.0
         eta = (self.t_end - self.t) / rate if rate > 0 else math.inf
-        p = self.model.particles
+        p = self.particles
         log.info("step %d  t = %.4f s / %g s (%.0f%%)  dt = %.3g s  fluid particles %d  out %d (%.4g kg/m)  ETA %s",
                  self.step, self.t, self.t_end, 100 * self.t / self.t_end, self.dt, p.n_fluid,
                  sum(r["particles"] for r in self.outflow_rows), self.mass_out, _fmt_duration(eta))
 
     def _write_last_good(self) -> None:
-        good = self.integrator.last_good(self.model)
+        good = self.stepper.last_good()
         t_good = self.t - (self._dts[-1] if self._dts else 0.0)
         if self.out_dir is not None:
             write_state(self.out_dir / "last_good.h5", good, {"t": t_good, "step": self.step - 1, **self._attrs()})
@@ -327,7 +325,7 @@ class Simulation:
     # ----------------------------------------------------------------- results
     def summary(self, wall: float, startup: float, cpu_steps: float, wall_steps: float,
                 particle_steps: int) -> dict:
-        p = self.model.particles
+        p = self.particles
         dts = np.array(self._dts) if self._dts else np.array([math.nan])
         steps_measured = max(self.step - 1, 0)
         mass_present = p.fluid_mass()
@@ -342,7 +340,7 @@ class Simulation:
             "fluid_particles": p.n_fluid,
             "wall_particles": p.n - p.n_fluid,
             "dx_m": self.case.dx,
-            "h_m": self.model.h,
+            "h_m": self.stepper.h,
             "c0_m_per_s": self.case.eos.c0,
             "rho0_kg_per_m3": self.case.eos.rho0,
             "steps": self.step,
@@ -364,6 +362,8 @@ class Simulation:
             "mass_out_kg_per_m": self.mass_out,
             "mass_balance_error_kg_per_m": self.mass_in - mass_present - self.mass_out,
             "particles_out": sum(r["particles"] for r in self.outflow_rows),
+            "backend": self.backend,
+            "device": self.stepper.device,
             "threads": numba.get_num_threads(),
             "threading_layer": _threading_layer(),
             "peak_memory_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,

@@ -14,14 +14,21 @@ from numba import njit, prange
 from .state import FLUID
 
 
+@njit(cache=True, fastmath=True, inline="always")
+def particle_dt(ax, ay, visc, is_fluid, h, c0):
+    """The limit particle a sets on dt / CFL: min(sqrt(h / |f_a|) (fluid only),
+    h / (c0 + max_b |h u_ab.r_ab / (r_ab^2 + eta^2)|)). Shared by the CPU and CUDA backends."""
+    fa = math.sqrt(ax * ax + ay * ay) if is_fluid else 0.0
+    df = math.sqrt(h / fa) if fa > 0.0 else 1e30
+    return min(h / (c0 + visc), df)
+
+
 @njit(parallel=True, cache=True, fastmath=True)
 def stable_dt(ax, ay, visc, kind, h, c0, cfl):
     """Return dt (s), a parallel min over the particles."""
     best = 1e30
     for i in prange(ax.shape[0]):
-        fa = math.sqrt(ax[i] * ax[i] + ay[i] * ay[i]) if kind[i] == FLUID else 0.0
-        df = math.sqrt(h / fa) if fa > 0.0 else 1e30
-        best = min(best, min(h / (c0 + visc[i]), df))
+        best = min(best, particle_dt(ax[i], ay[i], visc[i], kind[i] == FLUID, h, c0))
     return cfl * best
 
 

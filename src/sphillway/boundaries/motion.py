@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 
 class Motion:
     def velocity(self, t: float) -> tuple[float, float]:  # pragma: no cover - interface
@@ -34,3 +36,10 @@ class LinearMotion(Motion):
     def velocity(self, t: float) -> tuple[float, float]:
         s = 1.0 if self.ramp <= 0.0 else min(1.0, max(t, 0.0) / self.ramp)
         return self.u * s, self.v * s
+
+
+def group_velocities(motions: list[Motion], t: float) -> tuple[np.ndarray, np.ndarray]:
+    """(u, v) of each motion group at time t, as two float64 arrays (one entry when there
+    are no motions, so that compiled code always gets a non-empty array)."""
+    vel = np.array([m.velocity(t) for m in motions] or [(0.0, 0.0)], dtype=np.float64)
+    return np.ascontiguousarray(vel[:, 0]), np.ascontiguousarray(vel[:, 1])

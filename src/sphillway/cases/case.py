@@ -52,6 +52,7 @@ class Case:
     gauges: list = field(default_factory=list)  # sphillway.gauges, sampled every gauge_interval
     gauge_interval: float = 0.02
     parameters: dict = field(default_factory=dict)
+    backend: str = "cpu"  # where the time step runs: "cpu" or "cuda" (sphillway.backends)
 
     def floor_profile(self) -> tuple[np.ndarray, np.ndarray]:
         """The floor as (xs, ys) with strictly increasing xs (risers nudged by 1e-9 m), for

@@ -1,0 +1,61 @@
+"""The CPU backend: numba-parallel loops over a half neighbour list (the default).
+
+One time step: cell list and neighbour list (particles reordered by cell), the Shepard
+filter on its steps, the predictor-corrector (:mod:`sphillway.integrators`), the next dt
+from the corrector's rates, outflow removal, and the instability checks.
+"""
+from __future__ import annotations
+
+import numba
+
+from ..cases.case import Case
+from ..checks import InstabilityError, check_state, floor_table
+from ..integrators import PredictorCorrector
+from ..model import Model
+from ..state import Particles
+from ..timestep import limiting_particle, stable_dt
+
+
+class CpuStepper:
+    """Advances a case's particles on the CPU; :attr:`particles` is the live state."""
+
+    name = "cpu"
+    device = f"CPU, numba {numba.__version__}"
+
+    def __init__(self, case: Case):
+        self.case = case
+        self.model = Model(case.particles, case.scheme, case.eos, case.dx, case.motions)
+        self.integrator = PredictorCorrector()
+        xs, ys = case.floor_profile()
+        self._floor = (xs, ys, floor_table(xs, ys, 0.25 * case.dx))
+
+    @property
+    def particles(self) -> Particles:
+        return self.model.particles
+
+    @property
+    def h(self) -> float:
+        return self.model.h
+
+    def step(self, step: int, t: float, dt: float, t_new: float, dt_floor: float) -> tuple[float, int, float]:
+        """Advance from t to t + dt; return (next dt, fluid particles removed at the outlet,
+        their mass in kg/m). Raises :class:`InstabilityError` at ``t_new``."""
+        m = self.model
+        m.prepare_step(step)
+        r = self.integrator.step(m, t, dt)
+        # the next dt from this step's rates, before the outlet removes particles (the rate
+        # arrays are aligned with the particles as they were integrated)
+        args = (r.ax, r.ay, r.visc, m.particles.kind, m.h, self.case.eos.c0, self.case.scheme.cfl)
+        dt_next = stable_dt(*args)
+        if dt_next < dt_floor:
+            _, where = limiting_particle(*args)
+            p = m.particles
+            raise InstabilityError(f"time step collapsed to {dt_next:.3g} s (floor {dt_floor:.3g} s)",
+                                   t_new, int(p.pid[where]), float(p.x[where]), float(p.y[where]))
+        count, mass = (0, 0.0) if self.case.outlet is None else self.case.outlet.remove(m.particles)
+        check_state(m.particles, self.case.domain, self._floor, self.case.dx, t_new)
+        return dt_next, count, mass
+
+    def last_good(self) -> Particles:
+        """The state at the start of the step in progress."""
+        return self.integrator.last_good(self.model)
