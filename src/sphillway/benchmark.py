@@ -1,4 +1,5 @@
-"""The dam-break benchmark: CPU-microseconds per particle-step with 1 and 2 threads.
+"""The dam-break benchmark: CPU-microseconds per particle-step with 1 and 2 threads, and
+on a GPU (:func:`run_gpu_benchmark`) particle-steps per second at several sizes.
 
 CPU time / (particles x steps) and the wall time of the steps, the JIT-compiling first
 step excluded. The thread counts
@@ -56,3 +57,59 @@ def run_benchmark(dx: float = 0.01, t_end: float = 0.25, threads=(1, 2), repeat:
             "machine": f"{_cpu_model()}, {numba.config.NUMBA_NUM_THREADS} cores",
             "numba": numba.__version__, "threading_layer": numba.threading_layer(),
             "repeats": repeat, "runs": rows}
+
+
+DAM_BREAK_COLUMN_AREA = 2.0  # m^2 of water in the dam-break preset (1 m x 2 m)
+PAPER_DX = 0.004  # m, Gu et al. 2017's Meireles-Matos runs (162k particles, 12 s)
+
+
+def _timed_steps(case, steps: int, warmup: int = 3) -> dict:
+    """Run ``warmup`` steps (JIT compilation), then ``steps`` more, timed on the wall clock
+    (the step ends with the host reading the step's status, so the GPU has finished)."""
+    import time
+
+    from .schedules import IterationInterval
+
+    sim = Simulation(case, figures=False, snapshots=False, backend="cuda", progress_seconds=60.0)
+    mark = {}
+    sim.add_callback(IterationInterval(warmup), lambda s: s.step == warmup and mark.setdefault(
+        "start", (s.t, time.perf_counter(), s.step)))
+    sim.run(stop_step=warmup + steps)
+    wall_end = time.perf_counter()
+    t0, wall0, step0 = mark["start"]
+    wall = wall_end - wall0
+    n = sim.particles.n
+    done = sim.step - step0
+    return {"particles": n, "steps": done, "wall_s": round(wall, 4),
+            "particle_steps_per_s": n * done / wall, "simulated_s": sim.t - t0,
+            "mean_dt_s": (sim.t - t0) / done, "device": sim.stepper.device}
+
+
+def run_gpu_benchmark(sizes=(20_000, 160_000, 1_000_000), steps: int = 200,
+                      spillway_dx: float | None = PAPER_DX) -> dict:
+    """GPU particle-steps per second on the dam break at about ``sizes`` particles (float64),
+    and the Meireles-Matos case at the paper's dx = 0.004 m: a measured stretch of steps
+    extrapolated to its 12 s (steps = 12 s / the stretch's mean dt; dt is set by the sound
+    speed, c0 = 10 x the largest expected flow speed, so it changes little during a run).
+    Raises :class:`~sphillway.backends.BackendError` when no GPU is usable."""
+    import math
+
+    from .backends.cuda_device import require_cuda
+    require_cuda()
+    rows = []
+    for target in sizes:
+        dx = math.sqrt(DAM_BREAK_COLUMN_AREA / target)
+        row = _timed_steps(build_preset("dam-break", dx=dx, t_end=10.0), steps)
+        row["dx_m"] = round(dx, 6)
+        log.info("dam break %d particles: %.3g particle-steps/s", row["particles"], row["particle_steps_per_s"])
+        rows.append(row)
+    out = {"date": datetime.date.today().isoformat(), "device": rows[0]["device"] if rows else None,
+           "precision": "float64", "dam_break": rows,
+           "target": ">= 1e8 particle-steps/s at 160k particles (issue 5)"}
+    if spillway_dx is not None:
+        mm = _timed_steps(build_preset("meireles-matos", dx=spillway_dx, t_end=12.0), steps)
+        total_steps = 12.0 / mm["mean_dt_s"]
+        mm.update({"dx_m": spillway_dx, "t_end_s": 12.0, "extrapolated_steps": round(total_steps),
+                   "extrapolated_wall_s": round(total_steps * mm["wall_s"] / mm["steps"], 1)})
+        out["meireles_matos"] = mm
+    return out

@@ -13,7 +13,6 @@ from numba import njit, prange
 
 from .state import FLUID
 
-
 BAD_WHAT = {1: "non-finite state (NaN/inf)", 2: "fluid particle escaped through a wall"}
 
 

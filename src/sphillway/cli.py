@@ -1,4 +1,5 @@
-"""Command line: ``sphillway run | resume | cases | new | plot | report | sweep | new-sweep | bench``."""
+"""Command line: ``sphillway run | resume | cases | new | plot | report | sweep | new-sweep | bench |
+compare-backends``."""
 from __future__ import annotations
 
 import argparse
@@ -34,6 +35,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--alpha", type=float, help="artificial viscosity alpha (0 to 1); default: the preset's")
     run.add_argument("--out", type=Path, default=None, help="output folder (default runs/CASE)")
     run.add_argument("--threads", type=_positive_int, default=None, help="threads (default: all cores)")
+    run.add_argument("--backend", choices=["cpu", "cuda"], default=None,
+                     help="where the time step runs: cpu (default) or cuda (one NVIDIA GPU, numba-cuda)")
     run.add_argument("--no-snapshots", action="store_true", help="skip HDF5/VTK particle snapshots")
     run.add_argument("--checkpoint-every", type=float, default=120.0,
                      help="wall seconds between checkpoints (default 120)")
@@ -47,6 +50,8 @@ def _parser() -> argparse.ArgumentParser:
     resume.add_argument("out", type=Path, help="the run's output folder")
     resume.add_argument("--t-end", type=float, help="new end time (s); default the run's")
     resume.add_argument("--threads", type=_positive_int, default=None)
+    resume.add_argument("--backend", choices=["cpu", "cuda"], default=None,
+                        help="backend to continue on (default: the one the run used)")
     resume.add_argument("--checkpoint-every", type=float, default=120.0)
     sub.add_parser("cases", help="list the preset cases")
     new = sub.add_parser("new", help="print a preset as a commented TOML case file")
@@ -64,11 +69,23 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--workers", type=_positive_int, help="LocalCluster workers (default: one per core)")
     new_sweep = sub.add_parser("new-sweep", help="print a commented example sweep file")
     new_sweep.add_argument("example", help="example name: dahua")
-    bench = sub.add_parser("bench", help="dam-break benchmark, 1 and 2 threads")
+    bench = sub.add_parser("bench", help="dam-break benchmark: CPU 1 and 2 threads, or the GPU (--backend cuda)")
     bench.add_argument("--dx", type=float, default=0.01)
     bench.add_argument("--t-end", type=float, default=0.25)
     bench.add_argument("--threads", type=_positive_int, nargs="+", default=[1, 2])
     bench.add_argument("--repeat", type=_positive_int, default=2, help="interleaved repeats; the best is kept")
+    bench.add_argument("--backend", choices=["cpu", "cuda"], default="cpu",
+                       help="cuda: GPU particle-steps per second at --sizes particles and the "
+                            "Meireles-Matos dx = 0.004 m wall time extrapolated from a measured stretch")
+    bench.add_argument("--sizes", type=_positive_int, nargs="+", default=[20_000, 160_000, 1_000_000],
+                       help="cuda: particle counts of the dam-break runs (default 20k 160k 1M)")
+    bench.add_argument("--steps", type=_positive_int, default=200, help="cuda: timed steps a size")
+    bench.add_argument("--skip-without-gpu", action="store_true",
+                       help="cuda: print why and exit 0 when no GPU is usable (for make bench)")
+    compare = sub.add_parser("compare-backends", help="run a preset on the cpu and cuda backends and compare")
+    compare.add_argument("case", help="preset name")
+    compare.add_argument("--dx", type=float, default=None, help="particle spacing (m)")
+    compare.add_argument("--steps", type=_positive_int, default=1000)
     return ap
 
 
@@ -128,8 +145,13 @@ def _cmd_run(args) -> int:
             return 2
     _set_threads(args.threads)
     out = args.out or Path("runs") / case.name
-    sim = Simulation(case, out_dir=out, snapshots=not args.no_snapshots,
-                     checkpoint_every=WallTimeInterval(args.checkpoint_every), steady_stop=steady)
+    from .backends import BackendError
+    try:
+        sim = Simulation(case, out_dir=out, snapshots=not args.no_snapshots, backend=args.backend,
+                         checkpoint_every=WallTimeInterval(args.checkpoint_every), steady_stop=steady)
+    except BackendError as e:
+        print(f"sphillway: error: {e}", file=sys.stderr)
+        return 2
     return _finish_run(sim, out)
 
 
@@ -144,10 +166,13 @@ def _finish_run(sim, out: Path) -> int:
         print(f"sphillway: run {summary['status']} at t = {summary['simulated_time_s']:.6g} s; "
               f"continue with: sphillway resume {out}", file=sys.stderr)
         return 130
-    per = summary["cpu_us_per_particle_step"]
+    if summary["backend"] == "cuda":
+        per, what = summary["wall_us_per_particle_step"], f"wall-us per particle-step on {summary['device']}"
+    else:
+        per, what = summary["cpu_us_per_particle_step"], "CPU-us per particle-step"
     print(f"{sim.case.name}: {summary['steps']} steps to t = {summary['simulated_time_s']:.4g} s, "
-          f"{summary['particles']} particles, {per if per is None else round(per, 3)} CPU-us per "
-          f"particle-step, {summary['wall_s']:.1f} s wall")
+          f"{summary['particles']} particles, {per if per is None else round(per, 4)} {what}, "
+          f"{summary['wall_s']:.1f} s wall")
     print(f"results and figures in {out.resolve()}")
     from .report import write_report
     print(f"report: {write_report(out).resolve()}")
@@ -179,12 +204,13 @@ def _cmd_from_saved_output(args) -> int:
 
 
 def _cmd_resume(args) -> int:
+    from .backends import BackendError
     from .simulation import Simulation
     _set_threads(args.threads)
     try:
-        sim = Simulation.resume(args.out, t_end=args.t_end,
+        sim = Simulation.resume(args.out, t_end=args.t_end, backend=args.backend,
                                 checkpoint_every=WallTimeInterval(args.checkpoint_every))
-    except (FileNotFoundError, ValueError) as e:
+    except (FileNotFoundError, ValueError, BackendError) as e:
         print(f"sphillway: error: {e}", file=sys.stderr)
         return 2
     return _finish_run(sim, args.out)
@@ -237,8 +263,34 @@ def _cmd_new_sweep(args) -> int:
 
 
 def _cmd_bench(args) -> int:
-    from .benchmark import run_benchmark
-    results = run_benchmark(args.dx, args.t_end, args.threads, args.repeat)
+    if args.backend == "cuda":
+        from .backends import BackendError
+        from .benchmark import run_gpu_benchmark
+        try:
+            results = run_gpu_benchmark(args.sizes, args.steps)
+        except BackendError as e:
+            if args.skip_without_gpu:
+                print(f"GPU benchmark: not measured ({e})")
+                return 0
+            print(f"sphillway: error: {e}", file=sys.stderr)
+            return 2
+    else:
+        from .benchmark import run_benchmark
+        results = run_benchmark(args.dx, args.t_end, args.threads, args.repeat)
+    print(json.dumps(results, indent=2))
+    return 0
+
+
+def _cmd_compare_backends(args) -> int:
+    from .backends import BackendError
+    from .backends.compare import compare_backends
+    from .cases import CaseError, build_preset
+    try:
+        build_preset(args.case, dx=args.dx, t_end=1e3)  # validate before any compute
+        results = compare_backends(lambda: build_preset(args.case, dx=args.dx, t_end=1e3), args.steps)
+    except (CaseError, ValueError, BackendError) as e:
+        print(f"sphillway: error: {e}", file=sys.stderr)
+        return 2
     print(json.dumps(results, indent=2))
     return 0
 
@@ -253,7 +305,7 @@ def main(argv: list[str] | None = None) -> int:
         logging.getLogger(noisy).setLevel(logging.WARNING)
     commands = {"run": _cmd_run, "resume": _cmd_resume, "cases": _cmd_cases, "new": _cmd_new,
                 "plot": _cmd_from_saved_output, "report": _cmd_from_saved_output, "sweep": _cmd_sweep, "new-sweep": _cmd_new_sweep,
-                "bench": _cmd_bench}
+                "bench": _cmd_bench, "compare-backends": _cmd_compare_backends}
     return commands[args.command](args)
 
 

@@ -26,14 +26,14 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from .cases.case import Case
 from .backends import check_backend, make_stepper
+from .cases.case import Case
 from .checks import InstabilityError
+from .gauges import GaugeRecorder
 from .io.checkpoint import read_checkpoint, write_checkpoint
 from .io.hdf5 import SnapshotFile, state_arrays, write_state
 from .io.series import write_series
 from .io.vtk import VTKSeries
-from .gauges import GaugeRecorder
 from .schedules import TimeInterval, WallTimeInterval
 
 log = logging.getLogger(__name__)

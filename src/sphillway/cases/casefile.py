@@ -10,6 +10,8 @@ Layout::
     dx = 0.02            # particle spacing (m) ...
     [scheme]
     alpha = 0.05         # artificial viscosity ...
+    [run]
+    backend = "cuda"     # cpu (default) or cuda
 
 A key the preset does not know is rejected with the nearest valid name; a value out of
 range with the allowed range; all before anything is built. The Python API does the
@@ -20,6 +22,7 @@ from __future__ import annotations
 import tomllib
 from pathlib import Path
 
+from ..backends import BACKENDS
 from ..physics.correction import KernelCorrection
 from ..physics.filters import ShepardFilter
 from ..physics.sps import SPSTurbulence
@@ -43,6 +46,12 @@ def scheme_parameters(alpha: float) -> list[Param]:
         Param("shepard_every", 30, "steps", "Shepard density filter period (0 = off)", 0, 10000),
         Param("kernel_correction", False, "-", "Bonet-Lok constant kernel correction (see Scheme.validated)"),
     ]
+
+
+RUN_PARAMETERS = [
+    Param("backend", "cpu", "-", "where the time step runs: cpu (numba threads) or cuda (one NVIDIA GPU; "
+          "pip install 'sphillway[cuda]')", allowed_text='"cpu" or "cuda"'),
+]
 
 
 def scheme_from_values(values: dict, alpha: float = 0.0) -> Scheme:
@@ -89,6 +98,7 @@ def case_template(name: str) -> str:
              "[case]", f'preset = "{name}"']
     lines += _lines(PRESET_PARAMETERS[name])
     lines += ["", "[scheme]"] + _lines(scheme_parameters(PRESET_ALPHA[name]))
+    lines += ["", "[run]"] + _lines(RUN_PARAMETERS)
     return "\n".join(lines) + "\n"
 
 
@@ -100,8 +110,13 @@ def load_case_file(path, **overrides) -> Case:
     except tomllib.TOMLDecodeError as e:
         raise CaseError(f"{path}: not valid TOML: {e}") from None
     for section in data:
-        if section not in ("case", "scheme"):
-            raise unknown_key(section, ["case", "scheme"], f"{path} (sections)")
+        if section not in ("case", "scheme", "run"):
+            raise unknown_key(section, ["case", "scheme", "run"], f"{path} (sections)")
+    run = dict(data.get("run", {}))
+    check_params(RUN_PARAMETERS, run, f"{path} [run]")
+    backend = run.get("backend", "cpu")
+    if backend not in BACKENDS:
+        raise CaseError(f"{path} [run] backend = {backend!r}: allowed {' or '.join(map(repr, BACKENDS))}")
     case_values = dict(data.get("case", {}))
     name = case_values.pop("preset", None)
     if name is None:
@@ -111,4 +126,6 @@ def load_case_file(path, **overrides) -> Case:
     check_params(PRESET_PARAMETERS[name], case_values, f"{path} [case]")
     scheme = scheme_from_values(data.get("scheme", {}), PRESET_ALPHA[name])
     case_values.update({k: v for k, v in overrides.items() if v is not None})
-    return build_preset(name, scheme=scheme, **case_values)
+    case = build_preset(name, scheme=scheme, **case_values)
+    case.backend = backend
+    return case

@@ -1,0 +1,411 @@
+"""CUDA kernels of one time step: cell sort, Shepard filter, predictor and corrector.
+
+Data layout on the device: a float block ``F`` (9 x capacity, rows :data:`X` ... :data:`SYY`,
+the same fields as :attr:`Particles.FLOAT_FIELDS`) and an int32 block ``I`` (rows
+:data:`KIND`, :data:`GROUP`, :data:`PID`, :data:`GONE`). Three float blocks hold the state at
+the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F2).
+
+* **Cell sort** (counting sort, as on the CPU): :func:`cell_keys` gives each particle its
+  cell in a fixed grid of square cells of side 2h (1 + skin) (particles beyond the grid are
+  clamped into its edge cells, which keeps every pair closer than a cell in adjacent cells)
+  and its rank in the cell by an atomic counter; a three-kernel exclusive scan turns the
+  counts into cell starts; :func:`place` writes each particle's new index; :func:`sort_cells`
+  orders every cell by the previous index (so the order is deterministic, as a stable
+  sort's); :func:`gather` permutes both blocks. Particles the outlet removed sit in one extra
+  cell after the grid and are dropped.
+* **Pair loops gather**: thread a sums over the particles of the 3 x 3 cells around its own
+  (three contiguous index ranges, one a row), so no two threads write the same particle and
+  no atomics are needed. A pair counts when its start-of-step distance is below the list
+  radius and it is not wall-wall: the pairs of the CPU backend's half list, each now visited
+  from both sides. The pair terms are the CPU backend's scalar functions compiled for the
+  device (:func:`sphillway.backends.cuda_device.device_function`), composed exactly as in
+  :mod:`sphillway.physics.rates`.
+* **A stage is one kernel**: the interaction sums, the per-particle finish (kernel
+  correction, gravity, XSPH factor, SPS stress) and the predictor-corrector update
+  (:mod:`sphillway.integrators`) of particle a, writing the next block. The corrector also
+  reduces dt (block minimum in shared memory, one atomic a block), marks fluid in the outlet
+  and finds bad particles (:func:`sphillway.checks.bad_code`), into a small status array the
+  host reads once a step.
+"""
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+from numba import (  # imported once a GPU (or the simulator) was found
+    cuda,
+    float64,
+    int32,
+)
+
+from ..boundaries.dynamic import wall_density
+from ..checks import bad_code
+from ..physics.continuity import continuity_pair
+from ..physics.eos import tait_pressure
+from ..physics.momentum import pressure_pair
+from ..physics.sps import sps_stress_over_rho2
+from ..physics.viscosity import artificial_pair, laminar_pair
+from ..physics.xsph import xsph_pair
+from ..state import FLUID
+from ..timestep import particle_dt
+from .cuda_device import device_function
+
+X, Y, U, V, RHO, M, SXX, SXY, SYY = range(9)
+KIND, GROUP, PID, GONE = range(4)
+FLOAT_ROWS = 9
+INT_ROWS = 4
+BLOCK = 128  # threads per block of the particle kernels
+SCAN_BLOCK = 256  # threads per block (and elements per block) of the scan
+# status array: [0] min dt / CFL, [1] particles removed, [2] their mass, [3] first bad index
+DT, REMOVED, REMOVED_MASS, BAD = range(4)
+STATUS_SIZE = 4
+# motion array (4 x groups): velocities at the step's midpoint and at its end
+MID_U, MID_V, END_U, END_V = range(4)
+
+
+def blocks(n: int, size: int = BLOCK) -> int:
+    return max(1, (n + size - 1) // size)
+
+
+@lru_cache(maxsize=None)
+def sort_kernels():
+    """The cell-sort kernels (see the module docstring), compiled once."""
+
+    @cuda.jit
+    def cell_keys(n, F, ints, gx0, gy0, inv_cell, ncx, ncy, keys, rank, counts):
+        i = cuda.grid(1)
+        if i < n:
+            if ints[GONE, i] != 0:
+                k = ncx * ncy
+            else:
+                fx = min(max((F[X, i] - gx0) * inv_cell, 0.0), ncx - 1.0)
+                fy = min(max((F[Y, i] - gy0) * inv_cell, 0.0), ncy - 1.0)
+                k = int(fy) * ncx + int(fx)
+            keys[i] = k
+            rank[i] = cuda.atomic.add(counts, k, 1)
+
+    @cuda.jit
+    def scan_blocks(m, counts, start, block_sums):
+        """Exclusive scan within blocks of SCAN_BLOCK counts (Hillis-Steele in shared memory)."""
+        sm = cuda.shared.array(SCAN_BLOCK, int32)
+        t = cuda.threadIdx.x
+        k = cuda.grid(1)
+        v = counts[k] if k < m else 0
+        sm[t] = v
+        cuda.syncthreads()
+        d = 1
+        while d < SCAN_BLOCK:
+            a = sm[t - d] if t >= d else 0
+            cuda.syncthreads()
+            sm[t] += a
+            cuda.syncthreads()
+            d *= 2
+        if k < m:
+            start[k] = sm[t] - v
+        if t == SCAN_BLOCK - 1:
+            block_sums[cuda.blockIdx.x] = sm[t]
+
+    @cuda.jit
+    def scan_totals(nb, block_sums, m, start):
+        """Exclusive scan of the block sums (one block, a chunk a thread); start[m] = total."""
+        sm = cuda.shared.array(SCAN_BLOCK, int32)
+        t = cuda.threadIdx.x
+        chunk = (nb + SCAN_BLOCK - 1) // SCAN_BLOCK
+        lo = t * chunk
+        hi = min(lo + chunk, nb)
+        s = 0
+        for k in range(lo, hi):
+            s += block_sums[k]
+        sm[t] = s
+        cuda.syncthreads()
+        if t == 0:
+            run = 0
+            for k in range(SCAN_BLOCK):
+                c = sm[k]
+                sm[k] = run
+                run += c
+            start[m] = run
+        cuda.syncthreads()
+        run = sm[t]
+        for k in range(lo, hi):
+            c = block_sums[k]
+            block_sums[k] = run
+            run += c
+
+    @cuda.jit
+    def add_offsets(m, block_sums, start, counts):
+        k = cuda.grid(1)
+        if k < m:
+            start[k] += block_sums[k // SCAN_BLOCK]
+            counts[k] = 0
+
+    @cuda.jit
+    def place(n, keys, rank, start, order):
+        i = cuda.grid(1)
+        if i < n:
+            order[start[keys[i]] + rank[i]] = i
+
+    @cuda.jit
+    def sort_cells(ncells, start, order):
+        """Insertion sort of each cell's entries by previous index (a handful a cell)."""
+        c = cuda.grid(1)
+        if c < ncells:
+            lo = start[c]
+            for a in range(lo + 1, start[c + 1]):
+                v = order[a]
+                b = a - 1
+                while b >= lo and order[b] > v:
+                    order[b + 1] = order[b]
+                    b -= 1
+                order[b + 1] = v
+
+    @cuda.jit
+    def gather(n, order, F_from, F_to, I_from, I_to):
+        k = cuda.grid(1)
+        if k < n:
+            o = order[k]
+            for r in range(FLOAT_ROWS):
+                F_to[r, k] = F_from[r, o]
+            for r in range(INT_ROWS - 1):
+                I_to[r, k] = I_from[r, o]
+            I_to[GONE, k] = 0
+
+    return cell_keys, scan_blocks, scan_totals, add_offsets, place, sort_cells, gather
+
+
+@lru_cache(maxsize=None)
+def shepard_kernel(kernel):
+    """Shepard density filter (:mod:`sphillway.physics.filters`) as a gather over fluid
+    neighbours; writes the whole block ``F_to`` (the filtered state)."""
+    w_of = device_function(kernel.value)
+
+    @cuda.jit
+    def shepard(n, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, r2max, h, F_to):
+        i = cuda.grid(1)
+        if i < n:
+            for r in range(FLOAT_ROWS):
+                F_to[r, i] = F[r, i]
+            if ints[KIND, i] == FLUID:
+                inv_h = 1.0 / h
+                w0 = w_of(0.0, h)
+                xi = F[X, i]
+                yi = F[Y, i]
+                num = F[M, i] * w0
+                den = F[M, i] / F[RHO, i] * w0
+                cx = int(min(max((xi - gx0) * inv_cell, 0.0), ncx - 1.0))
+                cy = int(min(max((yi - gy0) * inv_cell, 0.0), ncy - 1.0))
+                for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+                    row = yy * ncx
+                    for j in range(start[row + max(cx - 1, 0)], start[row + min(cx + 1, ncx - 1) + 1]):
+                        if j == i or ints[KIND, j] != FLUID:
+                            continue
+                        dx = xi - F[X, j]
+                        dy = yi - F[Y, j]
+                        r2 = dx * dx + dy * dy
+                        if r2 >= r2max:
+                            continue
+                        w = w_of(math.sqrt(r2) * inv_h, h)
+                        num += F[M, j] * w
+                        den += F[M, j] / F[RHO, j] * w
+                F_to[RHO, i] = num / den
+
+    return shepard
+
+
+@lru_cache(maxsize=None)
+def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: bool):
+    """One predictor-corrector stage for one choice of kernel and optional terms (compiled
+    in or out, as :func:`sphillway.physics.rates.make_rates` does).
+
+    ``base`` is the state at the start of the step (positions for the pair test, masses,
+    the values the update starts from), ``cur`` the state the rates are taken at (``base``
+    in the predictor, the half step in the corrector); the stage writes
+    ``out = base + c * rates``, the new SPS stress and, in the corrector, the status.
+    Moving walls are displaced by c times their midpoint velocity and take the velocity of
+    the stage's end time (``motion``, 4 x groups)."""
+    w_of = device_function(kernel.value)
+    f_of = device_function(kernel.grad_factor)
+    pressure_of = device_function(tait_pressure)
+    continuity = device_function(continuity_pair)
+    pressure_term = device_function(pressure_pair)
+    artificial_term = device_function(artificial_pair)
+    laminar_term = device_function(laminar_pair)
+    xsph_term = device_function(xsph_pair)
+    sps_stress = device_function(sps_stress_over_rho2)
+    wall_rho = device_function(wall_density)
+    dt_limit = device_function(particle_dt)
+    bad = device_function(bad_code)
+    use_lam = laminar is not None
+    use_sps = sps is not None
+    use_art = artificial is not None
+    use_xsph = xsph is not None
+    use_corr = correction is not None
+    nu0 = laminar.nu0 if use_lam else 0.0
+    cs, ci = (sps.cs, sps.ci) if use_sps else (0.0, 0.0)
+    alpha = artificial.alpha if use_art else 0.0
+    eps = xsph.eps if use_xsph else 0.0
+    min_sum = correction.min_sum if use_corr else 0.0
+
+    @cuda.jit
+    def stage(n, base, cur, out, ints, start, gx0, gy0, inv_cell, ncx, ncy, r2max,
+              c, h, dl, c0, rho0, b, gravity, motion,
+              status, limit, box, outlet, floor_x, floor_y, floor_x0, floor_inv_bin, floor_lowest,
+              depth):
+        i = cuda.grid(1)
+        if not corrector and i == 0:
+            status[DT] = 1e30
+            status[REMOVED] = 0.0
+            status[REMOVED_MASS] = 0.0
+            status[BAD] = 1e30
+        lim = 1e30
+        if i < n:
+            inv_h = 1.0 / h
+            eta2 = 0.01 * h * h
+            fluid_i = ints[KIND, i] == FLUID
+            bxi = base[X, i]
+            byi = base[Y, i]
+            xi = cur[X, i]
+            yi = cur[Y, i]
+            ui = cur[U, i]
+            vi = cur[V, i]
+            rhoi = cur[RHO, i]
+            mi = base[M, i]
+            sxi = cur[SXX, i]
+            sxyi = cur[SXY, i]
+            syi = cur[SYY, i]
+            pi2 = pressure_of(rhoi, rho0, b) / (rhoi * rhoi)
+            fx = 0.0
+            fy = 0.0
+            dr = 0.0
+            xs_u = 0.0
+            xs_v = 0.0
+            sh = mi / rhoi * w_of(0.0, h)
+            a11 = 0.0
+            a12 = 0.0
+            a21 = 0.0
+            a22 = 0.0
+            vmax = 0.0
+            cx = int(min(max((bxi - gx0) * inv_cell, 0.0), ncx - 1.0))
+            cy = int(min(max((byi - gy0) * inv_cell, 0.0), ncy - 1.0))
+            for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+                row = yy * ncx
+                for j in range(start[row + max(cx - 1, 0)], start[row + min(cx + 1, ncx - 1) + 1]):
+                    fluid_j = ints[KIND, j] == FLUID
+                    if j == i or not (fluid_i or fluid_j):
+                        continue
+                    lx = bxi - base[X, j]
+                    ly = byi - base[Y, j]
+                    if lx * lx + ly * ly >= r2max:
+                        continue
+                    dx = xi - cur[X, j]
+                    dy = yi - cur[Y, j]
+                    r2 = dx * dx + dy * dy
+                    q = math.sqrt(r2) * inv_h
+                    f = f_of(q, h)
+                    du = ui - cur[U, j]
+                    dv = vi - cur[V, j]
+                    udotr = du * dx + dv * dy
+                    mj = base[M, j]
+                    rhoj = cur[RHO, j]
+                    inv_rr = 1.0 / (r2 + eta2)
+                    dr += mj * continuity(f, udotr)
+                    vmax = max(vmax, abs(h * udotr * inv_rr))
+                    if not fluid_i:
+                        continue
+                    kk = pressure_term(pi2, pressure_of(rhoj, rho0, b) / (rhoj * rhoj))
+                    if use_art:
+                        kk += artificial_term(udotr, inv_rr, rhoi, rhoj, alpha, c0, h)
+                    px = -kk * f * dx
+                    py = -kk * f * dy
+                    if use_lam:
+                        lam = laminar_term(f, r2, inv_rr, rhoi, rhoj, nu0)
+                        px += lam * du
+                        py += lam * dv
+                    if use_sps:
+                        txy = sxyi + cur[SXY, j]
+                        px += f * ((sxi + cur[SXX, j]) * dx + txy * dy)
+                        py += f * (txy * dx + (syi + cur[SYY, j]) * dy)
+                        vj = mj / rhoj * f
+                        a11 -= vj * du * dx
+                        a12 -= vj * du * dy
+                        a21 -= vj * dv * dx
+                        a22 -= vj * dv * dy
+                    fx += mj * px
+                    fy += mj * py
+                    if use_xsph or use_corr:
+                        w = w_of(q, h)
+                        if use_xsph and fluid_j:
+                            xw = xsph_term(w, rhoi, rhoj)
+                            xs_u -= mj * xw * du
+                            xs_v -= mj * xw * dv
+                        if use_corr:
+                            sh += mj / rhoj * w
+            t1 = 0.0
+            t2 = 0.0
+            t3 = 0.0
+            if fluid_i:
+                if use_corr and sh > min_sum:
+                    fx /= sh
+                    fy /= sh
+                fy -= gravity
+                if use_sps:
+                    t1, t2, t3 = sps_stress(a11, a12, a21, a22, rhoi, cs, ci, dl)
+                pu = base[U, i] if not corrector else ui
+                pv = base[V, i] if not corrector else vi
+                nx = bxi + c * (pu + eps * xs_u)
+                ny = byi + c * (pv + eps * xs_v)
+                nu = base[U, i] + c * fx
+                nv = base[V, i] + c * fy
+                nrho = base[RHO, i] + c * dr
+            else:
+                fx = 0.0
+                fy = 0.0
+                nrho = wall_rho(base[RHO, i] + c * dr, rho0)
+                g = ints[GROUP, i]
+                if g >= 0:
+                    nx = bxi + c * motion[MID_U, g]
+                    ny = byi + c * motion[MID_V, g]
+                    nu = motion[END_U if corrector else MID_U, g]
+                    nv = motion[END_V if corrector else MID_V, g]
+                else:
+                    nx = bxi
+                    ny = byi
+                    nu = base[U, i]
+                    nv = base[V, i]
+            out[X, i] = nx
+            out[Y, i] = ny
+            out[U, i] = nu
+            out[V, i] = nv
+            out[RHO, i] = nrho
+            out[M, i] = mi
+            out[SXX, i] = t1
+            out[SXY, i] = t2
+            out[SYY, i] = t3
+            if corrector:
+                lim = dt_limit(fx, fy, vmax, fluid_i, h, c0)
+                limit[i] = lim
+                gone = 0
+                if fluid_i and outlet[0] <= nx <= outlet[1] and outlet[2] <= ny <= outlet[3]:
+                    gone = 1
+                    cuda.atomic.add(status, REMOVED, 1.0)
+                    cuda.atomic.add(status, REMOVED_MASS, mi)
+                elif bad(nx, ny, nu, nv, nrho, fluid_i, box[0], box[1], box[2], box[3], floor_x,
+                         floor_y, floor_x0, floor_inv_bin, floor_lowest, depth) != 0:
+                    cuda.atomic.min(status, BAD, float64(i))
+                ints[GONE, i] = gone
+        if corrector:  # block minimum of the dt limits, one atomic a block
+            sm = cuda.shared.array(BLOCK, float64)
+            t = cuda.threadIdx.x
+            sm[t] = lim
+            cuda.syncthreads()
+            s = BLOCK // 2
+            while s > 0:
+                if t < s:
+                    sm[t] = min(sm[t], sm[t + s])
+                cuda.syncthreads()
+                s //= 2
+            if t == 0:
+                cuda.atomic.min(status, DT, sm[0])
+
+    return stage
+

@@ -1,0 +1,207 @@
+"""The CUDA backend: the whole time step on one NVIDIA GPU (numba-cuda).
+
+Per step, all on the device (kernels in :mod:`sphillway.backends.cuda_kernels`): the cell
+sort (7 small kernels: keys, a 3-kernel scan, place, per-cell order, gather), the Shepard
+filter on its steps, the predictor and the corrector (one kernel each: interactions,
+update, and in the corrector dt, outflow marking and the instability checks). The host
+then reads a 4-number status (dt, particles removed and their mass, first bad particle)
+and, when there are moving walls, sends their velocities (one 4 x groups array). Nothing
+else crosses the bus unless an output, a gauge or a checkpoint asks for :attr:`particles`.
+
+Outflow: fluid the corrector finds in the outlet is flagged and dropped by the next cell
+sort; :attr:`particles` leaves it out already.
+"""
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+
+from ..boundaries.motion import group_velocities
+from ..cases.case import Case
+from ..checks import BAD_WHAT, InstabilityError, bad_code, floor_table
+from ..neighbours import SKIN
+from ..state import Particles
+from . import cuda_kernels as K
+from .cuda_device import device_name, require_cuda
+
+log = logging.getLogger(__name__)
+
+
+class CellGrid:
+    """A fixed grid of square cells of side ``cell`` (m) over the case's domain box and the
+    initial particles (a free-surface domain without a top gets the particles' height
+    again above them). Particles beyond it are clamped into its edge cells."""
+
+    def __init__(self, case: Case, cell: float):
+        p, box = case.particles, case.domain
+        pad = cell
+        self.x0 = min(box.xmin, float(p.x.min())) - pad
+        self.y0 = min(box.ymin, float(p.y.min())) - pad
+        height = float(p.y.max() - p.y.min())
+        top = box.ymax if math.isfinite(box.ymax) else float(p.y.max()) + max(height, 10 * cell)
+        right = box.xmax if math.isfinite(box.xmax) else float(p.x.max()) + 10 * cell
+        self.cell = cell
+        self.inv = 1.0 / cell
+        self.ncx = int((max(right, float(p.x.max())) + pad - self.x0) * self.inv) + 1
+        self.ncy = int((max(top, float(p.y.max())) + pad - self.y0) * self.inv) + 1
+        self.ncells = self.ncx * self.ncy
+
+    def args(self):
+        return self.x0, self.y0, self.inv, self.ncx, self.ncy
+
+
+class CudaStepper:
+    """Advances a case's particles on the GPU; see the module docstring."""
+
+    name = "cuda"
+
+    def __init__(self, case: Case):
+        self.cuda = require_cuda()
+        self.device = device_name()
+        self.case = case
+        scheme = case.scheme
+        self.h = scheme.smoothing_length(case.dx)
+        self.radius = 2.0 * self.h * (1.0 + SKIN)
+        self.grid = CellGrid(case, self.radius)
+        self._sort = K.sort_kernels()
+        self._shepard = K.shepard_kernel(scheme.kernel) if scheme.shepard is not None else None
+        terms = (scheme.kernel, scheme.laminar, scheme.sps, scheme.artificial, scheme.xsph, scheme.correction)
+        self._predictor = K.stage_kernel(*terms, False)
+        self._corrector = K.stage_kernel(*terms, True)
+        dev = self.cuda.to_device
+        box = case.domain
+        self._box = (box.xmin, box.xmax, box.ymin, box.ymax)
+        o = case.outlet
+        self._outlet = (math.inf, -math.inf, math.inf, -math.inf) if o is None else (o.xmin, o.xmax, o.ymin, o.ymax)
+        xs, ys = case.floor_profile()
+        x0, inv_bin, lowest = floor_table(xs, ys, 0.25 * case.dx)
+        self._floor = (xs, ys, (x0, inv_bin, lowest))
+        self._floor_dev = (dev(np.ascontiguousarray(xs)), dev(np.ascontiguousarray(ys)), x0, inv_bin,
+                           dev(np.ascontiguousarray(lowest)), case.dx)
+        self._groups = max(1, len(case.motions))
+        self._motion_host = np.zeros((4, self._groups))
+        self._motion = dev(self._motion_host)
+        self._status = dev(np.zeros(K.STATUS_SIZE))
+        m = self.grid.ncells + 1  # the grid's cells and the cell of removed particles
+        self._counts = dev(np.zeros(m, np.int32))
+        self._start = dev(np.zeros(m + 1, np.int32))
+        self._block_sums = dev(np.zeros(K.blocks(m, K.SCAN_BLOCK), np.int32))
+        self._removed = 0
+        self.particles = case.particles
+        log.info("cuda backend on %s: %d x %d cells of %.4g m", self.device, self.grid.ncx,
+                 self.grid.ncy, self.radius)
+
+    # ----------------------------------------------------------------- host <-> device
+    @property
+    def particles(self) -> Particles:
+        """The state after the last step (removed particles left out), copied from the GPU
+        once per step at most."""
+        if self._host is None:
+            F, ints = _download(self.F2, self.n), _download(self.I, self.n)
+            keep = ints[K.GONE] == 0
+            self._host = _particles(F[:, keep], ints[:, keep])
+        return self._host
+
+    @particles.setter
+    def particles(self, p: Particles) -> None:
+        """Upload a particle state (the next step starts from it)."""
+        F = np.stack([getattr(p, k) for k in Particles.FLOAT_FIELDS]).astype(np.float64)
+        ints = np.zeros((K.INT_ROWS, p.n), np.int32)
+        ints[K.KIND], ints[K.GROUP], ints[K.PID] = p.kind, p.group, p.pid
+        if getattr(self, "_capacity", -1) != p.n:
+            self._capacity = p.n
+            c = self.cuda
+            self.F0, self.F1 = c.device_array((K.FLOAT_ROWS, p.n)), c.device_array((K.FLOAT_ROWS, p.n))
+            self.F2 = c.device_array((K.FLOAT_ROWS, p.n))
+            self.I, self.I_next = (c.device_array((K.INT_ROWS, p.n), np.int32) for _ in range(2))
+            self._keys, self._rank, self._order = (c.device_array(p.n, np.int32) for _ in range(3))
+            self._limit = c.device_array(p.n)
+        self.F2.copy_to_device(np.ascontiguousarray(F))
+        self.I.copy_to_device(ints)
+        self.n = p.n
+        self._removed = 0
+        self._host = p
+
+    def last_good(self) -> Particles:
+        """The state at the start of the step in progress."""
+        return _particles(_download(self.F0, self.n), _download(self.I, self.n))
+
+    # ----------------------------------------------------------------- the step
+    def _cell_sort(self) -> None:
+        """F2 (with removed particles flagged) -> F0 sorted by cell, removed ones dropped."""
+        cell_keys, scan_blocks, scan_totals, add_offsets, place, sort_cells, gather = self._sort
+        n, g = self.n, self.grid
+        m = g.ncells + 1
+        nb = K.blocks(m, K.SCAN_BLOCK)
+        cell_keys[K.blocks(n), K.BLOCK](n, self.F2, self.I, *g.args(), self._keys, self._rank, self._counts)
+        scan_blocks[nb, K.SCAN_BLOCK](m, self._counts, self._start, self._block_sums)
+        scan_totals[1, K.SCAN_BLOCK](nb, self._block_sums, m, self._start)
+        add_offsets[nb, K.SCAN_BLOCK](m, self._block_sums, self._start, self._counts)
+        place[K.blocks(n), K.BLOCK](n, self._keys, self._rank, self._start, self._order)
+        sort_cells[K.blocks(g.ncells), K.BLOCK](g.ncells, self._start, self._order)
+        self.n = n - self._removed
+        gather[K.blocks(self.n), K.BLOCK](self.n, self._order, self.F2, self.F0, self.I, self.I_next)
+        self.I, self.I_next = self.I_next, self.I
+        self._removed = 0
+
+    def _set_motion(self, t: float, dt: float) -> None:
+        if not self.case.motions:
+            return
+        self._motion_host[0], self._motion_host[1] = group_velocities(self.case.motions, t + 0.5 * dt)
+        self._motion_host[2], self._motion_host[3] = group_velocities(self.case.motions, t + dt)
+        self._motion.copy_to_device(self._motion_host)
+
+    def step(self, step: int, t: float, dt: float, t_new: float, dt_floor: float) -> tuple[float, int, float]:
+        """Advance from t to t + dt; return (next dt, fluid particles removed at the outlet,
+        their mass in kg/m). Raises :class:`InstabilityError` at ``t_new``."""
+        case, scheme, eos = self.case, self.case.scheme, self.case.eos
+        self._host = None
+        self._cell_sort()
+        g = self.grid
+        n, nb = self.n, K.blocks(self.n)
+        r2max = self.radius * self.radius
+        if self._shepard is not None and step > 0 and step % scheme.shepard.every == 0:
+            self._shepard[nb, K.BLOCK](n, self.F0, self.I, self._start, *g.args(), r2max, self.h, self.F1)
+            self.F0, self.F1 = self.F1, self.F0
+        self._set_motion(t, dt)
+        common = (self.I, self._start, *g.args(), r2max)
+        physics = (self.h, case.dx, eos.c0, eos.rho0, eos.b, scheme.gravity, self._motion,
+                   self._status, self._limit, self._box, self._outlet, *self._floor_dev)
+        self._predictor[nb, K.BLOCK](n, self.F0, self.F0, self.F1, *common, 0.5 * dt, *physics)
+        self._corrector[nb, K.BLOCK](n, self.F0, self.F1, self.F2, *common, dt, *physics)
+        status = self._status.copy_to_host()
+        dt_next = scheme.cfl * status[K.DT]
+        if dt_next < dt_floor:
+            where = int(np.argmin(self._limit[:n].copy_to_host()))
+            pid, x, y = self._where(where)
+            raise InstabilityError(f"time step collapsed to {dt_next:.3g} s (floor {dt_floor:.3g} s)",
+                                   t_new, pid, x, y)
+        if status[K.BAD] < n:
+            self._raise_bad(int(status[K.BAD]), t_new)
+        self._removed = int(status[K.REMOVED])
+        return dt_next, self._removed, float(status[K.REMOVED_MASS])
+
+    def _where(self, i: int) -> tuple[int, float, float]:
+        return int(self.I[K.PID, i]), float(self.F2[K.X, i]), float(self.F2[K.Y, i])
+
+    def _raise_bad(self, i: int, t: float) -> None:
+        f = [float(self.F2[r, i]) for r in range(K.FLOAT_ROWS)]
+        fluid = int(self.I[K.KIND, i]) == 0
+        xs, ys, (x0, inv_bin, lowest) = self._floor
+        code = bad_code(f[K.X], f[K.Y], f[K.U], f[K.V], f[K.RHO], fluid, *self._box, xs, ys, x0,
+                        inv_bin, lowest, self.case.dx)
+        pid, x, y = self._where(i)
+        raise InstabilityError(BAD_WHAT.get(code, BAD_WHAT[2]), t, pid, x, y)
+
+
+def _download(block, n: int) -> np.ndarray:
+    """The first n columns of a device block (row by row: each row is contiguous)."""
+    return np.stack([block[r, :n].copy_to_host() for r in range(block.shape[0])])
+
+
+def _particles(F: np.ndarray, ints: np.ndarray) -> Particles:
+    fields = {k: np.ascontiguousarray(F[r]) for r, k in enumerate(Particles.FLOAT_FIELDS)}
+    return Particles(kind=ints[K.KIND].astype(np.int8), group=ints[K.GROUP].astype(np.int32),
+                     pid=ints[K.PID].astype(np.int64), **fields)

@@ -1,0 +1,141 @@
+"""The CUDA backend's kernels under numba's CUDA simulator, against the CPU backend.
+
+Run by tests/test_cuda_backend.py in a subprocess with NUMBA_ENABLE_CUDASIM=1 (the
+simulator must be chosen before numba.cuda is imported); prints one JSON object.
+
+The case is a small tank with every part of a step in play: a push paddle (moving wall
+group), an outlet that removes fluid in the first steps, a floor profile, the Shepard
+filter every 2 steps, and a sheared, compressed initial state, so that every pair term
+(pressure, artificial and laminar viscosity, SPS stress, XSPH, kernel correction) is
+non-zero.
+"""
+from __future__ import annotations
+
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from sphillway.backends.compare import compare_backends
+from sphillway.boundaries import LinearMotion, Outlet
+from sphillway.cases.case import Box, Case
+from sphillway.checks import InstabilityError
+from sphillway.geometry import fill_rectangle, wall_layers
+from sphillway.kernels import CUBIC
+from sphillway.physics.eos import TaitEOS
+from sphillway.physics.filters import ShepardFilter
+from sphillway.physics.viscosity import ArtificialViscosity
+from sphillway.schedules import IterationInterval
+from sphillway.scheme import Scheme
+from sphillway.simulation import Simulation
+from sphillway.state import FLUID, WALL, Particles
+
+DX = 0.025
+WIDTH, HEIGHT = 0.4, 0.25
+
+
+def tiny_case(scheme: Scheme) -> Case:
+    wx, wy = wall_layers([(0.0, HEIGHT), (0.0, 0.0), (WIDTH, 0.0), (WIDTH, HEIGHT)], DX)
+    fx, fy = fill_rectangle(0.0, 0.0, 0.3, 0.15, DX)
+    rng = np.random.default_rng(7)
+    eos = TaitEOS(c0=12.0)
+    rho = eos.rho0 * (1.0 + 0.004 * rng.uniform(-1.0, 1.0, fx.size) + 0.01 * (0.15 - fy))
+    x = np.concatenate([fx, wx])
+    y = np.concatenate([fy, wy])
+    kind = np.concatenate([np.full(fx.size, FLUID), np.full(wx.size, WALL)])
+    group = np.where((kind == WALL) & (x < 0.0), 0, -1)  # the left wall pushes
+    u = np.concatenate([0.5 * np.sin(8.0 * fy) + 0.05 * rng.normal(size=fx.size), np.zeros(wx.size)])
+    v = np.concatenate([0.2 * np.cos(9.0 * fx) + 0.05 * rng.normal(size=fx.size), np.zeros(wx.size)])
+    dens = np.concatenate([rho, np.full(wx.size, eos.rho0)])
+    p = Particles.create(x, y, dens, dens * DX * DX, kind, group=group, u=u, v=v)
+    return Case(name="tiny-tank", description="simulator check", particles=p, dx=DX, eos=eos,
+                scheme=scheme, domain=Box(-DX, WIDTH + DX, -DX), t_end=1.0, snapshot_interval=1.0,
+                series_interval=1.0, motions=[LinearMotion(u=0.4, ramp=0.001)],
+                outlet=Outlet(xmin=0.24, ymin=0.09), floor=[(0.0, 0.0), (WIDTH, 0.0)])
+
+
+SCHEMES = {
+    # every term on: the paper's scheme + artificial viscosity, kernel correction on
+    "all_terms": Scheme(artificial=ArtificialViscosity(0.05), shepard=ShepardFilter(2)),
+    # the presets' scheme (no kernel correction) with the cubic spline
+    "validated_cubic": Scheme.validated(0.02).with_(kernel=CUBIC, shepard=ShepardFilter(2)),
+}
+
+
+def spoiled_run(spoil, out: Path, dt_floor: float | None = None) -> dict:
+    """A cuda run whose state is spoiled after step 2; what the instability report says."""
+    sim = Simulation(tiny_case(SCHEMES["all_terms"]), out_dir=out, figures=False, backend="cuda")
+    if dt_floor is not None:
+        sim.dt_floor = dt_floor
+
+    def at_step_two(s):
+        if s.step == 2:
+            p = s.particles
+            spoil(p)
+            s.stepper.particles = p
+    sim.add_callback(IterationInterval(1), at_step_two)
+    try:
+        sim.run(stop_step=6)
+    except InstabilityError as e:
+        import h5py
+        with h5py.File(out / "last_good.h5") as f:
+            finite = bool(np.all(np.isfinite(f["x"][()])) and np.all(np.isfinite(f["rho"][()])))
+            step = int(f.attrs["step"])
+        return {"error": str(e), "pid": e.pid, "last_good_finite": finite, "last_good_step": step,
+                "failed_step": sim.step, "status": json.loads((out / "summary.json").read_text())["status"]}
+    return {"error": None}
+
+
+def nan_velocity(p):
+    i = int(np.flatnonzero(p.kind == FLUID)[3])
+    p.u[i] = np.nan
+    p.pid[i] = 777
+
+
+def behind_left_wall(p):
+    i = int(np.flatnonzero(p.kind == FLUID)[0])
+    p.x[i] = -0.3
+    p.u[i] = 0.0
+    p.pid[i] = 123456
+
+
+def resume_matches(out: Path) -> dict:
+    """5 cuda steps in one go against 3, a checkpoint, and 2 more after a resume (the tiny
+    case is no preset: resume rebuilds it through a stand-in for the preset registry)."""
+    import sphillway.cases
+    sphillway.cases.rebuild = lambda spec: tiny_case(SCHEMES[spec["scheme"]])
+    whole = Simulation(tiny_case(SCHEMES["all_terms"]), figures=False, snapshots=False, backend="cuda")
+    whole.run(stop_step=5)
+    case = tiny_case(SCHEMES["all_terms"])
+    case.spec = {"scheme": "all_terms"}
+    first = Simulation(case, out_dir=out, figures=False, snapshots=False, backend="cuda")
+    first.run(stop_step=3)
+    again = Simulation.resume(out, figures=False)
+    again.run(stop_step=5)
+    a, b = whole.particles, again.particles
+    ia, ib = np.argsort(a.pid), np.argsort(b.pid)
+    same = a.n == b.n and all(np.array_equal(getattr(a, k)[ia], getattr(b, k)[ib])
+                              for k in Particles.FLOAT_FIELDS)
+    return {"bitwise_equal": bool(same), "backend": again.backend, "t": [whole.t, again.t]}
+
+
+def main() -> int:
+    out = {"schemes": {}}
+    for name, scheme in SCHEMES.items():
+        out["schemes"][name] = compare_backends(lambda s=scheme: tiny_case(s), steps=5)
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        out["nan"] = spoiled_run(nan_velocity, tmp / "nan")
+        out["escape"] = spoiled_run(behind_left_wall, tmp / "escape")
+        out["dt_collapse"] = spoiled_run(lambda p: None, tmp / "dt", dt_floor=1.0)
+        out["resume"] = resume_matches(tmp / "resume")
+    from sphillway.benchmark import run_gpu_benchmark
+    out["bench"] = run_gpu_benchmark(sizes=(250,), steps=2, spillway_dx=None)
+    json.dump(out, sys.stdout)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

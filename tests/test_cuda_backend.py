@@ -1,0 +1,113 @@
+"""The CUDA backend without a GPU: its kernels under numba's CUDA simulator agree with the
+CPU backend to round-off (tests/cuda_sim_checks.py, run in a subprocess because the
+simulator must be chosen before numba.cuda is imported), and a machine without a GPU,
+driver or numba-cuda gets a clear error naming what is missing."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from sphillway.backends import BackendError
+from sphillway.cases import CaseError, build_preset
+from sphillway.cases.casefile import case_template, load_case_file
+from sphillway.simulation import Simulation
+
+HERE = Path(__file__).parent
+
+
+@pytest.fixture(scope="module")
+def simulated():
+    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
+    done = subprocess.run([sys.executable, str(HERE / "cuda_sim_checks.py")], env=env,
+                          capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr[-3000:]
+    return json.loads(done.stdout)
+
+
+@pytest.mark.parametrize("scheme", ["all_terms", "validated_cubic"])
+def test_cuda_kernels_match_cpu_backend(simulated, scheme):
+    r = simulated["schemes"][scheme]
+    assert r["cuda_device"] == "numba CUDA simulator (CPU)"
+    assert r["same_particles"], r
+    assert r["cpu_removed"] == r["cuda_removed"] > 0  # the outlet removed the same fluid
+    assert r["relative_time_difference"] < 1e-12  # the same dt sequence
+    # round-off of sums taken in a different order: 1e-15 measured
+    assert r["position_over_dx"] < 1e-10
+    assert r["velocity_over_max_speed"] < 1e-10
+    assert r["density_over_rho0"] < 1e-12
+    assert r["max_speed_m_per_s"] > 0.3  # the flow moved (the paddle and the initial shear)
+
+
+def test_cuda_instabilities_keep_the_last_good_state(simulated):
+    nan, escape, collapse = simulated["nan"], simulated["escape"], simulated["dt_collapse"]
+    assert "non-finite state" in nan["error"]
+    assert "escaped through a wall" in escape["error"] and escape["pid"] == 123456
+    assert "x=-0.3 m" in escape["error"]
+    assert "time step collapsed" in collapse["error"] and "(floor 1 s)" in collapse["error"]
+    for r in (nan, escape, collapse):
+        assert r["status"] == "unstable" and r["last_good_finite"]
+        assert r["last_good_step"] == r["failed_step"] - 1
+
+
+def test_cuda_resume_continues_bitwise(simulated):
+    assert simulated["resume"]["backend"] == "cuda"
+    assert simulated["resume"]["bitwise_equal"]
+
+
+def test_gpu_benchmark_runs_on_the_simulator(simulated):
+    row = simulated["bench"]["dam_break"][0]
+    assert row["steps"] == 2 and row["particles"] > 250 and row["particle_steps_per_s"] > 0
+
+
+def _gpu_here() -> bool:
+    try:
+        from numba import cuda
+        return cuda.is_available()
+    except ImportError:
+        return False
+
+
+@pytest.mark.skipif(_gpu_here(), reason="this machine has a GPU")
+def test_run_without_gpu_names_what_is_missing(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "sphillway.cli", "run", "dam-break", "--dx", "0.05",
+                           "--t-end", "0.01", "--backend", "cuda", "--out", str(tmp_path / "r")],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2
+    assert "backend 'cuda': no usable NVIDIA GPU here" in done.stderr
+    assert "driver" in done.stderr and "--backend cpu" in done.stderr
+    assert "Traceback" not in done.stderr
+    assert not (tmp_path / "r").exists()  # nothing started
+    bench = subprocess.run([sys.executable, "-m", "sphillway.cli", "bench", "--backend", "cuda",
+                            "--skip-without-gpu"], capture_output=True, text=True, timeout=300)
+    assert bench.returncode == 0 and "GPU benchmark: not measured (backend 'cuda'" in bench.stdout
+
+
+def test_missing_numba_cuda_is_named(monkeypatch):
+    import numba
+
+    from sphillway.backends.cuda_device import require_cuda
+    monkeypatch.delattr(numba, "cuda", raising=False)
+    monkeypatch.setitem(sys.modules, "numba.cuda", None)
+    with pytest.raises(BackendError, match=r"needs the numba-cuda package.*pip install 'sphillway\[cuda\]'"):
+        require_cuda()
+
+
+def test_backend_in_case_files_and_api(tmp_path):
+    text = case_template("dam-break")
+    assert '[run]' in text and 'backend = "cpu"' in text
+    path = tmp_path / "case.toml"
+    path.write_text(text.replace('backend = "cpu"', 'backend = "cuda"'))
+    assert load_case_file(path, dx=0.05).backend == "cuda"
+    path.write_text(text.replace('backend = "cpu"', 'backend = "gpu"'))
+    with pytest.raises(CaseError, match=r"backend = 'gpu': allowed 'cpu' or 'cuda'"):
+        load_case_file(path, dx=0.05)
+    path.write_text(text.replace('backend = "cpu"', 'backends = "cpu"'))
+    with pytest.raises(CaseError, match="backend"):
+        load_case_file(path, dx=0.05)
+    with pytest.raises(ValueError, match=r"backend = 'tpu': allowed 'cpu' or 'cuda'"):
+        Simulation(build_preset("dam-break", dx=0.05, t_end=0.01), backend="tpu")
+    sim = Simulation(build_preset("dam-break", dx=0.05, t_end=0.002), figures=False, snapshots=False)
+    assert sim.run()["backend"] == "cpu"
