@@ -111,3 +111,26 @@ def test_backend_in_case_files_and_api(tmp_path):
         Simulation(build_preset("dam-break", dx=0.05, t_end=0.01), backend="tpu")
     sim = Simulation(build_preset("dam-break", dx=0.05, t_end=0.002), figures=False, snapshots=False)
     assert sim.run()["backend"] == "cpu"
+
+
+def _nvvm_here() -> bool:
+    try:
+        from numba.cuda.cudadrv import nvvm
+        return nvvm.is_available()
+    except ImportError:
+        return False
+
+
+@pytest.mark.skipif(not _nvvm_here(), reason="libnvvm (pip install 'sphillway[cuda]') is not installed")
+def test_every_kernel_compiles_for_the_gpu():
+    """The real CUDA target compiles every kernel of a step (PTX for compute capability 9.0)
+    with the argument types the stepper launches it with (tests/cuda_ptx_checks.py)."""
+    done = subprocess.run([sys.executable, str(HERE / "cuda_ptx_checks.py")], capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    compiled = json.loads(done.stdout)
+    expected = {"cell_keys", "scan_blocks", "scan_totals", "add_offsets", "place", "sort_cells",
+                "gather", "shepard"} | {f"{stage}[{scheme}]" for stage in ("predictor", "corrector")
+                                       for scheme in ("all_terms", "validated_cubic")}
+    assert set(compiled) == expected
+    assert all(lines > 50 for lines in compiled.values())

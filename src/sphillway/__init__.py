@@ -4,10 +4,12 @@ Public namespace::
 
     sphillway.cases.build_preset(name, dx=..., t_end=...)   -> Case
     sphillway.Simulation(case, out_dir=...).run()            -> summary dict
+    sphillway.Simulation(case, backend="cuda")               -> the step on an NVIDIA GPU
     sphillway.Scheme(...) with options LaminarViscosity, SPSTurbulence,
         ArtificialViscosity, XSPH, ShepardFilter, KernelCorrection (objects or None)
 """
 from . import analysis, cases, gauges
+from .backends import BACKENDS, BackendError
 from .checks import InstabilityError
 from .kernels import CUBIC, KERNELS, WENDLAND
 from .model import Model
@@ -27,4 +29,4 @@ __version__ = "0.1.0"
 __all__ = ["analysis", "cases", "gauges", "Simulation", "Scheme", "Model", "Particles", "TaitEOS", "KERNELS",
            "WENDLAND", "CUBIC", "LaminarViscosity", "SPSTurbulence", "ArtificialViscosity",
            "XSPH", "ShepardFilter", "KernelCorrection", "IterationInterval", "TimeInterval",
-           "WallTimeInterval", "InstabilityError"]
+           "WallTimeInterval", "InstabilityError", "BACKENDS", "BackendError"]

@@ -101,8 +101,10 @@ def _run_statistics(s: dict) -> str:
             ["dx (m) / h (m)", f"{s['dx_m']:g} / {s['h_m']:.4g}"], ["c0 (m/s)", s["c0_m_per_s"]],
             ["steps", s["steps"]], ["simulated time (s)", s["simulated_time_s"]],
             ["dt min / mean / max (s)", f"{s['dt_min_s']:.3g} / {s['dt_mean_s']:.3g} / {s['dt_max_s']:.3g}"],
-            ["wall time (s)", s["wall_s"]], ["threads", s["threads"]],
+            ["wall time (s)", s["wall_s"]],
+            ["backend", f"{s.get('backend', 'cpu')} ({s.get('device', 'CPU')})"], ["threads", s["threads"]],
             ["CPU time per particle-step (us)", s.get("cpu_us_per_particle_step")],
+            ["wall time per particle-step (us)", s.get("wall_us_per_particle_step")],
             ["fluid mass in / present / out (kg/m)",
              f"{s['mass_in_kg_per_m']:.6g} / {s['mass_present_kg_per_m']:.6g} / {s['mass_out_kg_per_m']:.6g}"],
             ["mass balance error (kg/m)", s["mass_balance_error_kg_per_m"]]]

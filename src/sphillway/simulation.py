@@ -3,7 +3,8 @@
     sim = Simulation(case, out_dir="run1")
     summary = sim.run()
 
-Every step: neighbour list (cells, reordering), integrator step, outflow removal,
+Every step runs on the backend (:mod:`sphillway.backends`: ``cpu`` by default, ``cuda`` for
+one NVIDIA GPU): neighbour search (cells, reordering), integrator step, outflow removal,
 instability check (NaN, fluid through a wall, dt below the floor). Scheduled: HDF5 + VTK
 snapshots, the case's time series and gauges (``gauges.h5``, :mod:`sphillway.gauges`),
 user callbacks (:meth:`Simulation.add_callback`), checkpoints, progress lines, and an

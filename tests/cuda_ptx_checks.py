@@ -1,0 +1,100 @@
+"""Compile every kernel of a CUDA time step to PTX, with the argument types the stepper
+launches it with, without a GPU (NVVM from the CUDA toolkit wheels is enough).
+
+The simulator (tests/cuda_sim_checks.py) checks what the kernels compute; this checks that
+the real CUDA target compiles them: the scalar physics turned into device functions, the
+tuples, atomics and shared memory. A CudaStepper is driven through two steps (one with the
+Shepard filter) with host arrays standing in for device arrays; each kernel launch is
+compiled for compute capability ``CC`` instead of run. Prints JSON: kernel -> PTX lines.
+
+    python tests/cuda_ptx_checks.py            # needs numba-cuda[cu12] (libnvvm), no GPU
+"""
+from __future__ import annotations
+
+import json
+import sys
+
+import numpy as np
+from numba import cuda, typeof
+
+from sphillway.backends import cuda_stepper
+from sphillway.checks import InstabilityError
+
+sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))
+from cuda_sim_checks import SCHEMES, tiny_case  # noqa: E402
+
+CC = (9, 0)  # H100 / H200
+
+
+class HostArray(np.ndarray):
+    """A numpy array with the two device-array methods the stepper calls."""
+
+    def copy_to_host(self):
+        return np.array(self)
+
+    def copy_to_device(self, a):
+        self[...] = a
+
+
+class HostCuda:
+    """Stands in for numba.cuda: arrays stay on the host."""
+
+    @staticmethod
+    def to_device(a):
+        return np.array(a).view(HostArray)
+
+    @staticmethod
+    def device_array(shape, dtype=np.float64):
+        return np.zeros(shape, dtype).view(HostArray)
+
+
+class CompileInsteadOfLaunch:
+    """kernel[grid, block](*args) compiles the kernel for the arguments' types."""
+
+    compiled: dict[str, int] = {}
+
+    def __init__(self, kernel, name):
+        self.kernel, self.name = kernel, name
+
+    def __getitem__(self, config):
+        def launch(*args):
+            types = tuple(typeof(np.asarray(a)) if isinstance(a, np.ndarray) else typeof(a) for a in args)
+            if self.name not in self.compiled:
+                ptx, _ = cuda.compile_ptx(self.kernel.py_func, types, cc=CC)
+                self.compiled[self.name] = ptx.count("\n")
+        return launch
+
+
+class FakeDevice:
+    """What a device function's compilation asks of the current device (no driver here)."""
+
+    compute_capability = CC
+
+
+def main() -> int:
+    import numba.cuda.compiler
+    import numba.cuda.dispatcher
+    numba.cuda.dispatcher.get_current_device = FakeDevice
+    numba.cuda.compiler.get_current_device = FakeDevice
+    cuda_stepper.require_cuda = lambda: HostCuda()
+    cuda_stepper.device_name = lambda: f"PTX for compute capability {CC}"
+    for label, scheme in SCHEMES.items():
+        stepper = cuda_stepper.CudaStepper(tiny_case(scheme))
+        names = ("cell_keys", "scan_blocks", "scan_totals", "add_offsets", "place", "sort_cells", "gather")
+        stepper._sort = tuple(CompileInsteadOfLaunch(k, n) for k, n in zip(stepper._sort, names))
+        stepper._shepard = CompileInsteadOfLaunch(stepper._shepard, "shepard")
+        stepper._predictor = CompileInsteadOfLaunch(stepper._predictor, f"predictor[{label}]")
+        stepper._corrector = CompileInsteadOfLaunch(stepper._corrector, f"corrector[{label}]")
+        stepper._status[:] = [1.0, 0.0, 0.0, 1e30]  # what a launch would leave: a good step
+        stepper.step(2, 0.0, 1e-4, 1e-4, 0.0)  # step 2: the Shepard filter's step
+        try:
+            stepper._status[:] = [0.0, 0.0, 0.0, 1e30]
+            stepper.step(3, 1e-4, 1e-4, 2e-4, 1.0)
+        except InstabilityError:  # dt "collapsed": the error path ran too
+            pass
+    json.dump(CompileInsteadOfLaunch.compiled, sys.stdout)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
