@@ -31,21 +31,24 @@ log = logging.getLogger(__name__)
 
 class CellGrid:
     """A fixed grid of square cells of side ``cell`` (m) over the case's domain box and the
-    initial particles (a free-surface domain without a top gets the particles' height
-    again above them). Particles beyond it are clamped into its edge cells."""
+    initial particles (where the box is open, the particles' extent and, above them, their
+    height again). Particles beyond it are clamped into its edge cells, which keeps every
+    pair closer than a cell in neighbouring cells."""
 
     def __init__(self, case: Case, cell: float):
         p, box = case.particles, case.domain
-        pad = cell
-        self.x0 = min(box.xmin, float(p.x.min())) - pad
-        self.y0 = min(box.ymin, float(p.y.min())) - pad
-        height = float(p.y.max() - p.y.min())
-        top = box.ymax if math.isfinite(box.ymax) else float(p.y.max()) + max(height, 10 * cell)
-        right = box.xmax if math.isfinite(box.xmax) else float(p.x.max()) + 10 * cell
+        finite = lambda v, open_side: v if math.isfinite(v) else open_side
+        xlo, xhi, ylo, yhi = float(p.x.min()), float(p.x.max()), float(p.y.min()), float(p.y.max())
+        left = min(finite(box.xmin, xlo), xlo)
+        right = max(finite(box.xmax, xhi + 10 * cell), xhi)
+        bottom = min(finite(box.ymin, ylo), ylo)
+        top = max(finite(box.ymax, yhi + max(yhi - ylo, 10 * cell)), yhi)
         self.cell = cell
         self.inv = 1.0 / cell
-        self.ncx = int((max(right, float(p.x.max())) + pad - self.x0) * self.inv) + 1
-        self.ncy = int((max(top, float(p.y.max())) + pad - self.y0) * self.inv) + 1
+        self.x0 = left - cell
+        self.y0 = bottom - cell
+        self.ncx = int((right + cell - self.x0) * self.inv) + 1
+        self.ncy = int((top + cell - self.y0) * self.inv) + 1
         self.ncells = self.ncx * self.ncy
 
     def args(self):
@@ -77,6 +80,8 @@ class CudaStepper:
         self._outlet = (math.inf, -math.inf, math.inf, -math.inf) if o is None else (o.xmin, o.xmax, o.ymin, o.ymax)
         xs, ys = case.floor_profile()
         x0, inv_bin, lowest = floor_table(xs, ys, 0.25 * case.dx)
+        if lowest.size == 0:  # no floor: a one-bin table no particle is below (no empty arrays)
+            xs, ys, lowest = np.zeros(1), np.zeros(1), np.full(1, -np.inf)
         self._floor = (xs, ys, (x0, inv_bin, lowest))
         self._floor_dev = (dev(np.ascontiguousarray(xs)), dev(np.ascontiguousarray(ys)), x0, inv_bin,
                            dev(np.ascontiguousarray(lowest)), case.dx)
