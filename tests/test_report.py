@@ -92,3 +92,14 @@ def test_report_and_plot_reject_bad_input(tmp_path, capsys):
     (tmp_path / "summary.json").write_text("{}")
     assert main(["plot", str(tmp_path), "--scale", "-1"]) == 2
     assert "--scale = -1.0" in capsys.readouterr().err
+
+
+def test_report_of_a_run_too_short_for_an_upstream_head(tmp_path):
+    """A spillway run stopped after a few steps (no reservoir level yet) still gets its
+    figures and a report that says what is not measured."""
+    out = tmp_path / "short"
+    assert main(["run", "meireles-matos", "--dx", "0.02", "--t-end", "0.0004", "--no-snapshots",
+                 "--out", str(out)]) == 0
+    html = (out / "report.html").read_text()
+    assert "Upstream head H_0 = not measured yet" in html
+    assert (out / "energy_dissipation.png").exists()

@@ -132,7 +132,9 @@ def energy_figure(energy: dict, chanson: dict, case: str, steps: int | None, pat
         ax.plot([s.max()], [ref["sph"]], "kx", ms=8, label=f"Gu et al. 2017 SPH max ({ref['sph']} %)")
     ax.set_xlabel(f"distance along the pseudo-bottom from the first step ({_unit(fs, 'm')})")
     ax.set_ylabel("energy dissipation efficiency (%)")
-    ax.set_title(f"Energy dissipation along the chute, H$_0$ = {energy['upstream_head_m'] * kl:.3g} m above the toe")
+    h0 = energy["upstream_head_m"]
+    head = "no upstream head measured yet" if h0 is None else f"H$_0$ = {h0 * kl:.3g} {_unit(fs, 'm')} above the toe"
+    ax.set_title(f"Energy dissipation along the chute, {head}")
     ax.legend(fontsize=7, loc="lower right")
     return _save(fig, path)
 

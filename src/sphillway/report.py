@@ -174,7 +174,9 @@ def _pct(v) -> str:
 
 
 def _energy_text(e: dict) -> str:
-    return (f"<p>Upstream head H_0 = {e['upstream_head_m']:.4g} m above the toe. Dissipation efficiency "
+    h0 = e["upstream_head_m"]
+    head = "not measured yet (no reservoir level in the record)" if h0 is None else f"{h0:.4g} m above the toe"
+    return (f"<p>Upstream head H_0 = {head}. Dissipation efficiency "
             f"(H_0 - E)/H_0 at the end of the chute (last step edge above the toe): "
             f"{_pct(e['efficiency_chute_end'])} (with U = q/d_w: {_pct(e['efficiency_chute_end_continuity'])}); "
             f"at the toe, whose section cuts the stilling pool and includes the jump: {_pct(e['efficiency_toe'])} "
