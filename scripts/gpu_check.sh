@@ -15,5 +15,5 @@ PY=${PYTHON:-python3}
 { nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv || true
   $PY -c "import numba, numba_cuda; print('numba', numba.__version__, 'numba-cuda', numba_cuda.__version__)" || true
   date -u; } | tee "$OUT/gpu.txt"
-$PY -m sphillway.cli compare-backends dam-break --dx 0.01 --steps 1000 | tee "$OUT/compare.json"
+$PY -m sphillway.cli compare-backends dam-break --dx 0.01 --steps 1000 | tee "$OUT/compare.json" || true
 $PY -m sphillway.cli bench --backend cuda --steps 200 | tee "$OUT/bench.json"

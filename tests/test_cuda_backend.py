@@ -39,6 +39,7 @@ def test_cuda_kernels_match_cpu_backend(simulated, scheme):
     assert r["velocity_over_max_speed"] < 1e-10
     assert r["density_over_rho0"] < 1e-12
     assert r["max_speed_m_per_s"] > 0.3  # the flow moved (the paddle and the initial shear)
+    assert r["agree"]  # compare-backends' own verdict
 
 
 def test_cuda_instabilities_keep_the_last_good_state(simulated):

@@ -82,7 +82,8 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--steps", type=_positive_int, default=200, help="cuda: timed steps a size")
     bench.add_argument("--skip-without-gpu", action="store_true",
                        help="cuda: print why and exit 0 when no GPU is usable (for make bench)")
-    compare = sub.add_parser("compare-backends", help="run a preset on the cpu and cuda backends and compare")
+    compare = sub.add_parser("compare-backends", help="run a preset on the cpu and cuda backends and compare "
+                             "(exit 1 when they differ beyond round-off)")
     compare.add_argument("case", help="preset name")
     compare.add_argument("--dx", type=float, default=None, help="particle spacing (m)")
     compare.add_argument("--steps", type=_positive_int, default=1000)
@@ -292,7 +293,7 @@ def _cmd_compare_backends(args) -> int:
         print(f"sphillway: error: {e}", file=sys.stderr)
         return 2
     print(json.dumps(results, indent=2))
-    return 0
+    return 0 if results["agree"] else 1
 
 
 def main(argv: list[str] | None = None) -> int:
