@@ -121,6 +121,31 @@ def resume_matches(out: Path) -> dict:
     return {"bitwise_equal": bool(same), "backend": again.backend, "t": [whole.t, again.t]}
 
 
+def transfers_per_step(steps: int = 3) -> dict:
+    """Host <-> device copies during steps that write no output: the status read and the
+    moving walls' velocities only (the simulator's device arrays are counted)."""
+    from numba.cuda.simulator.cudadrv import devicearray as fake
+    sim = Simulation(tiny_case(SCHEMES["all_terms"]), figures=False, snapshots=False, backend="cuda")
+    sim.run(stop_step=1)
+    counts = {"to_host": 0, "to_device": 0}
+    to_host, to_device = fake.FakeCUDAArray.copy_to_host, fake.FakeCUDAArray.copy_to_device
+
+    def counted_to_host(self, *a, **k):
+        counts["to_host"] += 1
+        return to_host(self, *a, **k)
+
+    def counted_to_device(self, *a, **k):
+        counts["to_device"] += 1
+        return to_device(self, *a, **k)
+    fake.FakeCUDAArray.copy_to_host, fake.FakeCUDAArray.copy_to_device = counted_to_host, counted_to_device
+    try:
+        for _ in range(steps):
+            sim.advance()
+    finally:
+        fake.FakeCUDAArray.copy_to_host, fake.FakeCUDAArray.copy_to_device = to_host, to_device
+    return {k: v / steps for k, v in counts.items()}
+
+
 def main() -> int:
     out = {"schemes": {}}
     for name, scheme in SCHEMES.items():
@@ -131,6 +156,7 @@ def main() -> int:
         out["escape"] = spoiled_run(behind_left_wall, tmp / "escape")
         out["dt_collapse"] = spoiled_run(lambda p: None, tmp / "dt", dt_floor=1.0)
         out["resume"] = resume_matches(tmp / "resume")
+    out["transfers_per_step"] = transfers_per_step()
     from sphillway.benchmark import run_gpu_benchmark
     out["bench"] = run_gpu_benchmark(sizes=(250,), steps=2, spillway_dx=None)
     json.dump(out, sys.stdout)

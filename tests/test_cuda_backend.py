@@ -58,6 +58,12 @@ def test_cuda_resume_continues_bitwise(simulated):
     assert simulated["resume"]["bitwise_equal"]
 
 
+def test_a_step_moves_only_its_status_and_the_paddle_velocity(simulated):
+    """The whole step stays on the device: per step one read (dt, outflow, first bad
+    particle) and one write (the moving walls' velocities), nothing else."""
+    assert simulated["transfers_per_step"] == {"to_host": 1.0, "to_device": 1.0}
+
+
 def test_gpu_benchmark_runs_on_the_simulator(simulated):
     row = simulated["bench"]["dam_break"][0]
     assert row["steps"] == 2 and row["particles"] > 250 and row["particle_steps_per_s"] > 0
