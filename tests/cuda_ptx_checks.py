@@ -49,7 +49,8 @@ class HostCuda:
 
 
 class CompileInsteadOfLaunch:
-    """kernel[grid, block](*args) compiles the kernel for the arguments' types."""
+    """kernel[grid, block](*args) compiles the kernel for the arguments' types (and checks
+    that every array argument is a device array)."""
 
     compiled: dict[str, int] = {}
 
@@ -58,6 +59,9 @@ class CompileInsteadOfLaunch:
 
     def __getitem__(self, config):
         def launch(*args):
+            for k, a in enumerate(args):  # a plain host array would be copied to and fro at every launch
+                if isinstance(a, np.ndarray) and not isinstance(a, HostArray):
+                    raise TypeError(f"{self.name}: argument {k} is a host array, not a device array")
             types = tuple(typeof(np.asarray(a)) if isinstance(a, np.ndarray) else typeof(a) for a in args)
             if self.name not in self.compiled:
                 ptx, _ = cuda.compile_ptx(self.kernel.py_func, types, cc=CC)
