@@ -122,25 +122,30 @@ def resume_matches(out: Path) -> dict:
 
 
 def transfers_per_step(steps: int = 3) -> dict:
-    """Host <-> device copies during steps that write no output: the status read and the
-    moving walls' velocities only (the simulator's device arrays are counted)."""
+    """Host <-> device copies during the steps of ``Simulation.run`` that write no output:
+    the status read and the moving walls' velocities only (the simulator's device arrays
+    are counted from the end of step 1 to the end of step 1 + steps)."""
     from numba.cuda.simulator.cudadrv import devicearray as fake
-    sim = Simulation(tiny_case(SCHEMES["all_terms"]), figures=False, snapshots=False, backend="cuda")
-    sim.run(stop_step=1)
+    sim = Simulation(tiny_case(SCHEMES["all_terms"]), figures=False, snapshots=False, backend="cuda",
+                     progress_seconds=1e9)
     counts = {"to_host": 0, "to_device": 0}
+    counting = {"on": False}
     to_host, to_device = fake.FakeCUDAArray.copy_to_host, fake.FakeCUDAArray.copy_to_device
 
     def counted_to_host(self, *a, **k):
-        counts["to_host"] += 1
+        counts["to_host"] += counting["on"]
         return to_host(self, *a, **k)
 
     def counted_to_device(self, *a, **k):
-        counts["to_device"] += 1
+        counts["to_device"] += counting["on"]
         return to_device(self, *a, **k)
+
+    def window(s):
+        counting["on"] = 1 <= s.step < 1 + steps
+    sim.add_callback(IterationInterval(1), window)
     fake.FakeCUDAArray.copy_to_host, fake.FakeCUDAArray.copy_to_device = counted_to_host, counted_to_device
     try:
-        for _ in range(steps):
-            sim.advance()
+        sim.run(stop_step=1 + steps)
     finally:
         fake.FakeCUDAArray.copy_to_host, fake.FakeCUDAArray.copy_to_device = to_host, to_device
     return {k: v / steps for k, v in counts.items()}

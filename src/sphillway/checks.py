@@ -43,14 +43,25 @@ def distance_to_polyline(px, py, sx, sy):
 def floor_table(xs: np.ndarray, ys: np.ndarray, bin_width: float):
     """(x0, 1/bin, lowest floor height in each bin) of the profile (xs, ys): a particle above
     its bin's lowest height cannot be under the floor, so only the few below it need the
-    exact test."""
+    exact test. Without a profile: one bin at -inf (nothing is under it)."""
     if xs.size < 2:
-        return 0.0, 0.0, np.zeros(0)
+        return 0.0, 0.0, np.full(1, -np.inf)
     nb = int(np.ceil((xs[-1] - xs[0]) / bin_width)) + 1
     fine = np.linspace(xs[0], xs[0] + nb * bin_width, nb * 16 + 1)
     lowest = np.interp(fine, xs, ys)
     table = np.minimum(lowest[:-1].reshape(nb, 16).min(axis=1), lowest[16::16])
     return float(xs[0]), 1.0 / bin_width, table
+
+
+def floor_check(case) -> tuple:
+    """What :func:`check_state` and the backends need of the case's floor: (xs, ys, table of
+    :func:`floor_table` at dx/4 bins); without a floor, one point and a table nothing is
+    below (no empty arrays for compiled code)."""
+    xs, ys = case.floor_profile()
+    table = floor_table(xs, ys, 0.25 * case.dx)
+    if xs.size == 0:
+        xs, ys = np.zeros(1), np.zeros(1)
+    return xs, ys, table
 
 
 @njit(cache=True, inline="always")
@@ -84,12 +95,10 @@ def bad_code(x, y, u, v, rho, is_fluid, xmin, xmax, ymin, ymax, floor_x, floor_y
         return 0
     if not (xmin <= x <= xmax and ymin <= y <= ymax):
         return 2
-    nb = lowest.shape[0]
-    if nb > 0:
-        b = min(max(int((x - x0) * inv_bin), 0), nb - 1)
-        if y < lowest[b] and y < floor_height(x, floor_x, floor_y):
-            if distance_to_polyline(x, y, floor_x, floor_y) > depth:
-                return 2
+    b = min(max(int((x - x0) * inv_bin), 0), lowest.shape[0] - 1)
+    if y < lowest[b] and y < floor_height(x, floor_x, floor_y):
+        if distance_to_polyline(x, y, floor_x, floor_y) > depth:
+            return 2
     return 0
 
 
@@ -111,8 +120,8 @@ def first_bad(x, y, u, v, rho, kind, xmin, xmax, ymin, ymax, floor_x, floor_y, x
 
 def check_state(p, domain, floor, dx: float, t: float) -> None:
     """Raise :class:`InstabilityError` if any particle is not finite, has left the domain
-    box, or lies under the floor profile ``floor`` = (xs, ys, table from :func:`floor_table`)
-    more than one dx from it."""
+    box, or lies under the floor profile ``floor`` (:func:`floor_check`) more than one dx
+    from it."""
     fx, fy, (x0, inv_bin, lowest) = floor
     i, code = first_bad(p.x, p.y, p.u, p.v, p.rho, p.kind, domain.xmin, domain.xmax,
                         domain.ymin, domain.ymax, fx, fy, x0, inv_bin, lowest, dx)

@@ -287,7 +287,6 @@ def _cmd_compare_backends(args) -> int:
     from .backends.compare import compare_backends
     from .cases import CaseError, build_preset
     try:
-        build_preset(args.case, dx=args.dx, t_end=1e3)  # validate before any compute
         results = compare_backends(lambda: build_preset(args.case, dx=args.dx, t_end=1e3), args.steps)
     except (CaseError, ValueError, BackendError) as e:
         print(f"sphillway: error: {e}", file=sys.stderr)

@@ -62,7 +62,7 @@ class Model:
         self.neighbours.update(self.particles)
         self._bounds = chunk_bounds(self.particles.n, self.neighbours.span, numba.get_num_threads())
         self._scratch()
-        if self._shepard is not None and step > 0 and step % self.scheme.shepard.every == 0:
+        if self._shepard is not None and self.scheme.shepard.due(step):
             p = self.particles
             self._shepard(p.x, p.y, p.rho, p.m, p.kind, *self.neighbours.lists, self.h,
                           self._work[0], self._work[1])

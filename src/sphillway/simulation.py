@@ -213,7 +213,7 @@ class Simulation:
                 else:
                     cpu_steps += time.process_time() - c0
                     wall_steps += time.perf_counter() - w0
-                    particle_steps += self.particles.n
+                    particle_steps += self.stepper.count
                 self._scheduled()
                 if self.steady_stop is not None:
                     self.stop_record = self.steady_stop.settled(self.gauges.samples, self.t)

@@ -38,15 +38,8 @@ def limiting_particle(ax, ay, visc, kind, h, c0, cfl):
     best = 1e30
     where = -1
     for i in range(ax.shape[0]):
-        cv = h / (c0 + visc[i])
-        if cv < best:
-            best = cv
+        lim = particle_dt(ax[i], ay[i], visc[i], kind[i] == FLUID, h, c0)
+        if lim < best:
+            best = lim
             where = i
-        if kind[i] == FLUID:
-            fa = math.sqrt(ax[i] * ax[i] + ay[i] * ay[i])
-            if fa > 0.0:
-                df = math.sqrt(h / fa)
-                if df < best:
-                    best = df
-                    where = i
     return cfl * best, where

@@ -3,8 +3,9 @@ NVIDIA GPU, numba-cuda). Both compile the same scalar physics functions
 (:mod:`sphillway.physics`, :mod:`sphillway.kernels`); only the outer loops, the neighbour
 search and the data layout differ.
 
-A stepper has ``particles`` (the state on the host), ``h``, ``step(step, t, dt, t_new,
-dt_floor) -> (dt_next, removed, removed_mass)`` and ``last_good()``.
+A stepper has ``particles`` (the state on the host), ``count`` (particles now, without a
+copy), ``h``, ``device``, ``step(step, t, dt, t_new, dt_floor) -> (dt_next, removed,
+removed_mass)`` and ``last_good()``.
 """
 from __future__ import annotations
 

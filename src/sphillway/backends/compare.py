@@ -63,8 +63,9 @@ def compare_backends(build: Callable[[], object], steps: int, backends=("cpu", "
         require_cuda()  # before any compute
     out = {"steps": steps}
     sims = []
-    for name in backends:
-        sim, wall = run_steps(build(), name, steps)
+    cases = [build() for _ in backends]  # built, so validated, before any compute
+    for name, case in zip(backends, cases):
+        sim, wall = run_steps(case, name, steps)
         sims.append(sim)
         out[f"{name}_wall_s"] = wall
         out[f"{name}_device"] = sim.stepper.device

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numba
 
 from ..cases.case import Case
-from ..checks import InstabilityError, check_state, floor_table
+from ..checks import InstabilityError, check_state, floor_check
 from ..integrators import PredictorCorrector
 from ..model import Model
 from ..state import Particles
@@ -26,12 +26,16 @@ class CpuStepper:
         self.case = case
         self.model = Model(case.particles, case.scheme, case.eos, case.dx, case.motions)
         self.integrator = PredictorCorrector()
-        xs, ys = case.floor_profile()
-        self._floor = (xs, ys, floor_table(xs, ys, 0.25 * case.dx))
+        self._floor = floor_check(case)
 
     @property
     def particles(self) -> Particles:
         return self.model.particles
+
+    @property
+    def count(self) -> int:
+        """Particles now (no copy)."""
+        return self.model.particles.n
 
     @property
     def h(self) -> float:

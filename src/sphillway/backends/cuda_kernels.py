@@ -43,6 +43,7 @@ from ..checks import bad_code
 from ..physics.continuity import continuity_pair
 from ..physics.eos import tait_pressure
 from ..physics.momentum import pressure_pair
+from ..physics.rates import term_constants
 from ..physics.sps import sps_stress_over_rho2
 from ..physics.viscosity import artificial_pair, laminar_pair
 from ..physics.xsph import xsph_pair
@@ -67,6 +68,14 @@ def blocks(n: int, size: int = BLOCK) -> int:
     return max(1, (n + size - 1) // size)
 
 
+@cuda.jit(device=True)
+def cell_of(x, y, gx0, gy0, inv_cell, ncx, ncy):
+    """(cx, cy) of the grid cell holding (x, y), clamped into the grid."""
+    cx = int(min(max((x - gx0) * inv_cell, 0.0), ncx - 1.0))
+    cy = int(min(max((y - gy0) * inv_cell, 0.0), ncy - 1.0))
+    return cx, cy
+
+
 @lru_cache(maxsize=None)
 def sort_kernels():
     """The cell-sort kernels (see the module docstring), compiled once."""
@@ -78,9 +87,8 @@ def sort_kernels():
             if ints[GONE, i] != 0:
                 k = ncx * ncy
             else:
-                fx = min(max((F[X, i] - gx0) * inv_cell, 0.0), ncx - 1.0)
-                fy = min(max((F[Y, i] - gy0) * inv_cell, 0.0), ncy - 1.0)
-                k = int(fy) * ncx + int(fx)
+                cx, cy = cell_of(F[X, i], F[Y, i], gx0, gy0, inv_cell, ncx, ncy)
+                k = cy * ncx + cx
             keys[i] = k
             rank[i] = cuda.atomic.add(counts, k, 1)
 
@@ -192,8 +200,7 @@ def shepard_kernel(kernel):
                 yi = F[Y, i]
                 num = F[M, i] * w0
                 den = F[M, i] / F[RHO, i] * w0
-                cx = int(min(max((xi - gx0) * inv_cell, 0.0), ncx - 1.0))
-                cy = int(min(max((yi - gy0) * inv_cell, 0.0), ncy - 1.0))
+                cx, cy = cell_of(xi, yi, gx0, gy0, inv_cell, ncx, ncy)
                 for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
                     row = yy * ncx
                     for j in range(start[row + max(cx - 1, 0)], start[row + min(cx + 1, ncx - 1) + 1]):
@@ -235,16 +242,8 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
     wall_rho = device_function(wall_density)
     dt_limit = device_function(particle_dt)
     bad = device_function(bad_code)
-    use_lam = laminar is not None
-    use_sps = sps is not None
-    use_art = artificial is not None
-    use_xsph = xsph is not None
-    use_corr = correction is not None
-    nu0 = laminar.nu0 if use_lam else 0.0
-    cs, ci = (sps.cs, sps.ci) if use_sps else (0.0, 0.0)
-    alpha = artificial.alpha if use_art else 0.0
-    eps = xsph.eps if use_xsph else 0.0
-    min_sum = correction.min_sum if use_corr else 0.0
+    (use_lam, use_sps, use_art, use_xsph, use_corr,
+     nu0, cs, ci, alpha, eps, min_sum) = term_constants(laminar, sps, artificial, xsph, correction)
 
     @cuda.jit
     def stage(n, base, cur, out, ints, start, gx0, gy0, inv_cell, ncx, ncy, r2max,
@@ -285,8 +284,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
             a21 = 0.0
             a22 = 0.0
             vmax = 0.0
-            cx = int(min(max((bxi - gx0) * inv_cell, 0.0), ncx - 1.0))
-            cy = int(min(max((byi - gy0) * inv_cell, 0.0), ncy - 1.0))
+            cx, cy = cell_of(bxi, byi, gx0, gy0, inv_cell, ncx, ncy)
             for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
                 row = yy * ncx
                 for j in range(start[row + max(cx - 1, 0)], start[row + min(cx + 1, ncx - 1) + 1]):

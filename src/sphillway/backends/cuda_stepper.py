@@ -20,9 +20,9 @@ import numpy as np
 
 from ..boundaries.motion import group_velocities
 from ..cases.case import Case
-from ..checks import BAD_WHAT, InstabilityError, bad_code, floor_table
+from ..checks import BAD_WHAT, InstabilityError, bad_code, floor_check
 from ..neighbours import SKIN
-from ..state import Particles
+from ..state import FLUID, Particles
 from . import cuda_kernels as K
 from .cuda_device import device_name, require_cuda
 
@@ -78,15 +78,10 @@ class CudaStepper:
         self._box = (box.xmin, box.xmax, box.ymin, box.ymax)
         o = case.outlet
         self._outlet = (math.inf, -math.inf, math.inf, -math.inf) if o is None else (o.xmin, o.xmax, o.ymin, o.ymax)
-        xs, ys = case.floor_profile()
-        x0, inv_bin, lowest = floor_table(xs, ys, 0.25 * case.dx)
-        if lowest.size == 0:  # no floor: a one-bin table no particle is below (no empty arrays)
-            xs, ys, lowest = np.zeros(1), np.zeros(1), np.full(1, -np.inf)
-        self._floor = (xs, ys, (x0, inv_bin, lowest))
+        self._floor = xs, ys, (x0, inv_bin, lowest) = floor_check(case)
         self._floor_dev = (dev(np.ascontiguousarray(xs)), dev(np.ascontiguousarray(ys)), x0, inv_bin,
                            dev(np.ascontiguousarray(lowest)), case.dx)
-        self._groups = max(1, len(case.motions))
-        self._motion_host = np.zeros((4, self._groups))
+        self._motion_host = np.zeros((4, max(1, len(case.motions))))
         self._motion = dev(self._motion_host)
         self._status = dev(np.zeros(K.STATUS_SIZE))
         m = self.grid.ncells + 1  # the grid's cells and the cell of removed particles
@@ -129,6 +124,11 @@ class CudaStepper:
         self._removed = 0
         self._host = p
 
+    @property
+    def count(self) -> int:
+        """Particles after the last step, without copying the state from the GPU."""
+        return self.n - self._removed
+
     def last_good(self) -> Particles:
         """The state at the start of the step in progress."""
         return _particles(_download(self.F0, self.n), _download(self.I, self.n))
@@ -167,7 +167,7 @@ class CudaStepper:
         g = self.grid
         n, nb = self.n, K.blocks(self.n)
         r2max = self.radius * self.radius
-        if self._shepard is not None and step > 0 and step % scheme.shepard.every == 0:
+        if self._shepard is not None and scheme.shepard.due(step):
             self._shepard[nb, K.BLOCK](n, self.F0, self.I, self._start, *g.args(), r2max, self.h, self.F1)
             self.F0, self.F1 = self.F1, self.F0
         self._set_motion(t, dt)
@@ -193,7 +193,7 @@ class CudaStepper:
 
     def _raise_bad(self, i: int, t: float) -> None:
         f = [float(self.F2[r, i]) for r in range(K.FLOAT_ROWS)]
-        fluid = int(self.I[K.KIND, i]) == 0
+        fluid = int(self.I[K.KIND, i]) == FLUID
         xs, ys, (x0, inv_bin, lowest) = self._floor
         code = bad_code(f[K.X], f[K.Y], f[K.U], f[K.V], f[K.RHO], fluid, *self._box, xs, ys, x0,
                         inv_bin, lowest, self.case.dx)

@@ -18,6 +18,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..kernels import SUPPORT, wendland_value
+from ..state import FLUID
 
 MIN_FILL = 0.3
 
@@ -59,7 +60,7 @@ def kernel_average(points_x, points_y, p, fields: list[np.ndarray], h: float,
     qx = np.ascontiguousarray(points_x, float)
     qy = np.ascontiguousarray(points_y, float)
     reach = SUPPORT * h
-    near = ((p.kind == 0) & (p.x > qx.min() - reach) & (p.x < qx.max() + reach)
+    near = ((p.kind == FLUID) & (p.x > qx.min() - reach) & (p.x < qx.max() + reach)
             & (p.y > qy.min() - reach) & (p.y < qy.max() + reach))
     vol = p.m[near] / p.rho[near]
     values = np.ascontiguousarray(np.vstack([f[near] for f in fields])) if fields else np.zeros((0, vol.size))

@@ -27,6 +27,10 @@ from ..state import FLUID
 class ShepardFilter:
     every: int = 30
 
+    def due(self, step: int) -> bool:
+        """Filtered before the step's first force evaluation on steps every, 2 every, ..."""
+        return step > 0 and step % self.every == 0
+
 
 @lru_cache(maxsize=None)
 def make_shepard(kernel: Kernel):

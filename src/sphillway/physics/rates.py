@@ -36,21 +36,24 @@ from .viscosity import artificial_pair, laminar_pair
 from .xsph import xsph_pair
 
 
+def term_constants(laminar, sps, artificial, xsph, correction) -> tuple:
+    """The optional terms as compile-time constants: which are on (use_lam, use_sps,
+    use_art, use_xsph, use_corr), then nu0, C_s, C_I, alpha, eps and the correction's
+    min_sum (0 for a term that is off). Shared by the CPU pass and the CUDA stage kernels."""
+    on = lambda term: term is not None
+    return (on(laminar), on(sps), on(artificial), on(xsph), on(correction),
+            laminar.nu0 if on(laminar) else 0.0, *((sps.cs, sps.ci) if on(sps) else (0.0, 0.0)),
+            artificial.alpha if on(artificial) else 0.0, xsph.eps if on(xsph) else 0.0,
+            correction.min_sum if on(correction) else 0.0)
+
+
 @lru_cache(maxsize=None)
 def make_rates(kernel, laminar, sps, artificial, xsph, correction):
     """Compile the interaction pass for one choice of kernel and optional terms."""
     w_of = kernel.value
     f_of = kernel.grad_factor
-    use_lam = laminar is not None
-    use_sps = sps is not None
-    use_art = artificial is not None
-    use_xsph = xsph is not None
-    use_corr = correction is not None
-    nu0 = laminar.nu0 if use_lam else 0.0
-    cs, ci = (sps.cs, sps.ci) if use_sps else (0.0, 0.0)
-    alpha = artificial.alpha if use_art else 0.0
-    eps = xsph.eps if use_xsph else 0.0
-    min_sum = correction.min_sum if use_corr else 0.0
+    (use_lam, use_sps, use_art, use_xsph, use_corr,
+     nu0, cs, ci, alpha, eps, min_sum) = term_constants(laminar, sps, artificial, xsph, correction)
 
     @njit(parallel=True, fastmath=True)
     def rates(x, y, u, v, rho, m, kind, sxx, sxy, syy, nbl, nbc, bounds,
