@@ -31,6 +31,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--c0", type=float, help="numerical sound speed (m/s); default 10 x max expected speed")
     run.add_argument("--hc", type=float, help="meireles-matos: critical depth h_c (m)")
     run.add_argument("--q", type=float, help="meireles-matos: unit discharge (m^2/s)")
+    run.add_argument("--inflow", choices=["paddle", "inlet"],
+                     help="spillways: the paper's push-paddle (default) or an inlet buffer upstream of the crest")
+    run.add_argument("--hydrograph", help="inlet: CSV of time (s), q (m^2/s) to feed instead of a constant q")
     run.add_argument("--kernel", choices=["wendland", "cubic"], help="smoothing kernel (default wendland)")
     run.add_argument("--alpha", type=float, help="artificial viscosity alpha (0 to 1); default: the preset's")
     run.add_argument("--out", type=Path, default=None, help="output folder (default runs/CASE)")
@@ -119,7 +122,7 @@ def _scheme(args):
 def _cmd_run(args) -> int:
     from .cases import CaseError, build_preset
     from .simulation import Simulation
-    extra = {k: getattr(args, k) for k in ("hc", "q") if getattr(args, k) is not None}
+    extra = {k: getattr(args, k) for k in ("hc", "q", "inflow", "hydrograph") if getattr(args, k) is not None}
     try:
         if args.case.endswith(".toml") or Path(args.case).is_file():
             from .cases.casefile import load_case_file

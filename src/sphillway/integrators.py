@@ -8,7 +8,8 @@ Predictor-corrector (Monaghan 1989; SPHysics), two force evaluations a step:
 
 for phi = (r, u, rho); positions move with the XSPH-corrected velocity. Wall particles
 update only their density (clamped to >= rho0) and, if they have a prescribed motion, their
-position with that motion's velocity at the stage time.
+position with that motion's velocity at the stage time. Inlet buffer particles discard
+their rates: they keep the velocity and density the inlet gave them and move with it.
 """
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ import numpy as np
 from numba import njit, prange
 
 from .boundaries.dynamic import wall_density
-from .state import FLUID
+from .state import BUFFER, FLUID
 
 
 @njit(parallel=True, fastmath=True, cache=True)
@@ -35,6 +36,12 @@ def advance(x0, y0, u0, v0, rho0, pu, pv, ax, ay, drho, xu, xv, kind, group,
             x[i] = nx
             y[i] = ny
             rho[i] = rho0[i] + c * drho[i]
+        elif kind[i] == BUFFER:
+            x[i] = x0[i] + c * u0[i]
+            y[i] = y0[i] + c * v0[i]
+            u[i] = u0[i]
+            v[i] = v0[i]
+            rho[i] = rho0[i]
         else:
             rho[i] = wall_density(rho0[i] + c * drho[i], rho_ref)
             g = group[i]

@@ -20,7 +20,7 @@ import logging
 import numpy as np
 from numba import njit, prange
 
-from .state import FLUID, Particles
+from .state import WALL, Particles
 
 log = logging.getLogger(__name__)
 
@@ -63,7 +63,7 @@ def _scan(i, xi, yi, wall_i, start, stop, x, y, kind, r2max, nbl, count, far):
     of two wall particles are left out (no term uses them)."""
     width = nbl.shape[1]
     for j in range(start, stop):
-        if wall_i and kind[j] != FLUID:
+        if wall_i and kind[j] == WALL:
             continue
         dx = xi - x[j]
         dy = yi - y[j]
@@ -94,7 +94,7 @@ def fill_half_list(x, y, kind, cell_start, ncx, ncy, xmin, ymin, cell_size, radi
         yi = y[i]
         cx = int((xi - xmin) * inv)
         cy = int((yi - ymin) * inv)
-        wall_i = kind[i] != FLUID
+        wall_i = kind[i] == WALL
         # own row: the rest of the own cell and the next cell
         stop = cell_start[cy * ncx + min(cx + 1, ncx - 1) + 1]
         count, far = _scan(i, xi, yi, wall_i, i + 1, stop, x, y, kind, r2max, nbl, 0, 0)

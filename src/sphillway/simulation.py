@@ -63,8 +63,8 @@ class Simulation:
         self.step = 0
         self.dt = case.scheme.cfl * self.stepper.h / case.eos.c0
         self.dt_floor = DT_FLOOR_FRACTION * self.dt
-        self.mass_in = case.particles.fluid_mass()
-        self.mass_out = 0.0
+        self.mass_initial = case.particles.fluid_mass()
+        self.mass_out = 0.0  # through the outlet
         self.series_rows: list[dict] = []
         self.snapshots = snapshots
         self.figures = figures
@@ -153,6 +153,18 @@ class Simulation:
                 dt = 0.5 * gap
             break
         return dt, land
+
+    @property
+    def mass_in(self) -> float:
+        """Fluid mass so far put into the run (kg/m): the initial fluid plus what the inlet fed."""
+        inlet = self.case.inlet
+        return self.mass_initial + (inlet.mass_in if inlet is not None else 0.0)
+
+    @property
+    def mass_gone(self) -> float:
+        """Fluid mass so far taken out (kg/m): the outlet plus back-flow through the inlet."""
+        inlet = self.case.inlet
+        return self.mass_out + (inlet.mass_back if inlet is not None else 0.0)
 
     @property
     def particles(self):
@@ -263,7 +275,8 @@ class Simulation:
     def write_checkpoint(self) -> Path:
         """Write ``checkpoint.h5`` atomically (see :mod:`sphillway.io.checkpoint`)."""
         state = {"t": self.t, "step": self.step, "dt": self.dt, "t_end": self.t_end,
-                 "mass_in": self.mass_in, "mass_out": self.mass_out, "dts": list(self._dts),
+                 "mass_initial": self.mass_initial, "mass_out": self.mass_out, "dts": list(self._dts),
+                 "inlet": None if self.case.inlet is None else self.case.inlet.state(),
                  "series_rows": self.series_rows, "outflow_rows": self.outflow_rows,
                  "snapshot_next": self._snapshot_schedule.next_time(self.t),
                  "series_next": self._series_schedule.next_time(self.t),
@@ -289,7 +302,10 @@ class Simulation:
         sim = cls(case, out_dir=out_dir, t_end=t_end or state["t_end"],
                   snapshots=state["snapshots"], **kwargs)
         sim.t, sim.step, sim.dt = state["t"], state["step"], state["dt"]
-        sim.mass_in, sim.mass_out = state["mass_in"], state["mass_out"]
+        sim.mass_initial = state.get("mass_initial", state.get("mass_in"))  # older checkpoints: mass_in
+        sim.mass_out = state["mass_out"]
+        if case.inlet is not None:
+            case.inlet.restore(state["inlet"])
         sim._dts = list(state["dts"])
         sim.series_rows = state["series_rows"]
         sim.outflow_rows = state["outflow_rows"]
@@ -309,8 +325,10 @@ class Simulation:
         rate = (self.t - t0) / elapsed if elapsed > 0 else 0.0
         eta = (self.t_end - self.t) / rate if rate > 0 else math.inf
         p = self.particles
-        log.info("step %d  t = %.4f s / %g s (%.0f%%)  dt = %.3g s  fluid particles %d  out %d (%.4g kg/m)  ETA %s",
-                 self.step, self.t, self.t_end, 100 * self.t / self.t_end, self.dt, p.n_fluid,
+        inlet = self.case.inlet
+        fed = "" if inlet is None else f"  in {inlet.count_in} ({inlet.mass_in:.4g} kg/m, level {inlet.level:.4g} m)"
+        log.info("step %d  t = %.4f s / %g s (%.0f%%)  dt = %.3g s  fluid particles %d%s  out %d (%.4g kg/m)  ETA %s",
+                 self.step, self.t, self.t_end, 100 * self.t / self.t_end, self.dt, p.n_fluid, fed,
                  sum(r["particles"] for r in self.outflow_rows), self.mass_out, _fmt_duration(eta))
 
     def _write_last_good(self) -> None:
@@ -360,8 +378,10 @@ class Simulation:
             "dt_min_s": float(dts.min()), "dt_mean_s": float(dts.mean()), "dt_max_s": float(dts.max()),
             "mass_in_kg_per_m": self.mass_in,
             "mass_present_kg_per_m": mass_present,
-            "mass_out_kg_per_m": self.mass_out,
-            "mass_balance_error_kg_per_m": self.mass_in - mass_present - self.mass_out,
+            "mass_out_kg_per_m": self.mass_gone,
+            "mass_balance_error_kg_per_m": self.mass_in - mass_present - self.mass_gone,
+            "mass_initial_kg_per_m": self.mass_initial,
+            "inlet": None if self.case.inlet is None else self.case.inlet.summary(),
             "particles_out": sum(r["particles"] for r in self.outflow_rows),
             "backend": self.backend,
             "device": self.stepper.device,

@@ -3,7 +3,10 @@
 Kinds: ``FLUID`` particles obey continuity and momentum; ``WALL`` particles are the
 dynamic boundary particles of Dalrymple & Knio (2001): they obey continuity and the
 equation of state but not momentum; they stay fixed or follow a prescribed motion
-(``group`` >= 0 names the motion, -1 for a fixed wall).
+(``group`` >= 0 names the motion, -1 for a fixed wall). ``BUFFER`` particles belong to an
+inlet (:mod:`sphillway.boundaries.inlet`): their neighbours see them as fluid, but their own
+rates are discarded; they move at the velocity the inlet imposes and become fluid when they
+cross the inlet line.
 """
 from __future__ import annotations
 
@@ -15,6 +18,7 @@ from numba import njit, prange
 
 FLUID = 0
 WALL = 1
+BUFFER = 2
 
 
 @njit(parallel=True, cache=True)
@@ -105,6 +109,12 @@ class Particles:
         """Keep only the particles where ``keep`` is true (used by outflow removal)."""
         self.permute(np.flatnonzero(keep))
 
+    def append(self, other: "Particles") -> None:
+        """Add the particles of ``other`` at the end (their ``pid`` is kept: the caller
+        numbers new particles)."""
+        for k, a in other.arrays().items():
+            setattr(self, k, np.ascontiguousarray(np.concatenate([getattr(self, k), a])))
+
     def copy(self) -> "Particles":
         return Particles(**{k: a.copy() for k, a in self.arrays().items()})
 
@@ -115,4 +125,6 @@ class Particles:
         return out
 
     def __repr__(self) -> str:
-        return f"Particles(n={self.n}, fluid={self.n_fluid}, wall={self.n - self.n_fluid})"
+        buffer = int(np.count_nonzero(self.kind == BUFFER))
+        extra = f", buffer={buffer}" if buffer else ""
+        return f"Particles(n={self.n}, fluid={self.n_fluid}, wall={self.n - self.n_fluid - buffer}{extra})"

@@ -2,7 +2,8 @@
 
 One time step: cell list and neighbour list (particles reordered by cell), the Shepard
 filter on its steps, the predictor-corrector (:mod:`sphillway.integrators`), the next dt
-from the corrector's rates, outflow removal, and the instability checks.
+from the corrector's rates, the inlet's buffer update, outflow removal, and the instability
+checks.
 """
 from __future__ import annotations
 
@@ -56,6 +57,8 @@ class CpuStepper:
             p = m.particles
             raise InstabilityError(f"time step collapsed to {dt_next:.3g} s (floor {dt_floor:.3g} s)",
                                    t_new, int(p.pid[where]), float(p.x[where]), float(p.y[where]))
+        if self.case.inlet is not None:
+            self.case.inlet.update(m.particles, t_new, dt)
         count, mass = (0, 0.0) if self.case.outlet is None else self.case.outlet.remove(m.particles)
         check_state(m.particles, self.case.domain, self._floor, self.case.dx, t_new)
         return dt_next, count, mass

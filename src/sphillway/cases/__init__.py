@@ -3,11 +3,12 @@ from __future__ import annotations
 
 import difflib
 
-from . import dahua, dam_break, hydrostatic_tank, meireles_matos
+from . import channel, dahua, dam_break, hydrostatic_tank, meireles_matos
 from .case import Box, Case, CaseError
 from .params import unknown_key
 
 PRESETS = {
+    "channel": channel.build,
     "dam-break": dam_break.build,
     "hydrostatic-tank": hydrostatic_tank.build,
     "meireles-matos": meireles_matos.build,
@@ -15,23 +16,24 @@ PRESETS = {
 }
 
 #: artificial viscosity of each preset's validated scheme (Scheme.validated)
-PRESET_ALPHA = {"dam-break": dam_break.ALPHA, "hydrostatic-tank": hydrostatic_tank.ALPHA,
+PRESET_ALPHA = {"channel": channel.ALPHA, "dam-break": dam_break.ALPHA, "hydrostatic-tank": hydrostatic_tank.ALPHA,
                 "meireles-matos": meireles_matos.ALPHA, **{k: dahua.ALPHA for k in dahua.BUILDERS}}
 
 #: the parameters (meaning, unit, default, range) each preset accepts
-PRESET_PARAMETERS = {"dam-break": dam_break.PARAMETERS, "hydrostatic-tank": hydrostatic_tank.PARAMETERS,
+PRESET_PARAMETERS = {"channel": channel.PARAMETERS, "dam-break": dam_break.PARAMETERS, "hydrostatic-tank": hydrostatic_tank.PARAMETERS,
                      "meireles-matos": meireles_matos.PARAMETERS,
                      **{f"dahua-{n}": dahua.PARAMETERS for n in dahua.STEPS}, "dahua": dahua.CUSTOM_PARAMETERS}
 
 #: the coarsest dx (m) each preset accepts: 10 particles across the column/depth, 2 per step height
-COARSEST_DX = {"dam-break": 0.1, "hydrostatic-tank": 0.05, "meireles-matos": meireles_matos.STEP_HEIGHT / 2,
+COARSEST_DX = {"channel": 0.05, "dam-break": 0.1, "hydrostatic-tank": 0.05, "meireles-matos": meireles_matos.STEP_HEIGHT / 2,
                **{f"dahua-{n}": riser / 2 for n, (_, riser) in dahua.STEPS.items()},
                "dahua": dahua.DROP / 45 / 2}  # at the default 45 steps: the riser is 3.72 m / steps
 
 DESCRIPTIONS = {
+    "channel": "open channel fed by an inlet buffer, flat or sloped bed, free overfall (tests the inlet)",
     "dam-break": "1 m x 2 m water column collapsing in a 4 m wide tank (Koshizuka & Oka 1996)",
     "hydrostatic-tank": "still water 0.5 m deep in a 1 m wide tank (p = rho g (H - y))",
-    "meireles-matos": "stepped spillway, 10 steps 0.05 x 0.10 m, push-paddle inflow (Gu et al. 2017 §4)",
+    "meireles-matos": "stepped spillway, 10 steps 0.05 x 0.10 m, push-paddle or inlet inflow (Gu et al. 2017 §4)",
     "dahua-62": "Dahua 1:10 model, WES ogee, 62 steps 9 x 6 cm, q = 0.181 m^2/s (Gu et al. 2017 §5)",
     "dahua-45": "Dahua 1:10 model, WES ogee, 45 steps 12.4 x 8.28 cm, q = 0.181 m^2/s",
     "dahua-31": "Dahua 1:10 model, WES ogee, 31 steps 18 x 12 cm, q = 0.181 m^2/s",

@@ -7,6 +7,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..boundaries.inlet import Inlet
 from ..boundaries.motion import Motion
 from ..boundaries.outflow import Outlet
 from ..physics.eos import TaitEOS
@@ -45,6 +46,7 @@ class Case:
     series_interval: float
     motions: list[Motion] = field(default_factory=list)
     outlet: Outlet | None = None
+    inlet: Inlet | None = None  # open inflow buffer (sphillway.boundaries.inlet), stateful
     floor: list | None = None  # wall-surface profile [(x, y), ...] fluid must stay above
     spec: dict = field(default_factory=dict)  # how to rebuild the case (for resume)
     series: Callable[[Particles, "Case"], dict] | None = None

@@ -10,6 +10,10 @@ ramp: they are parameters (P = 0.5 m puts the chute toe at the reservoir floor).
 The reservoir is prefilled to the head the weir needs (DESIGN §6) from the broad-crested
 weir relation with C_d = ``weir_cd`` (coarse SPH passes water less readily than a real
 crest: C_d 0.4 at dx 0.02, 0.6 at dx 0.01 in the DESIGN §6 prototype).
+
+``inflow = "inlet"`` replaces the paddle and its reservoir by an approach channel
+``approach_length`` (0.5 m) long whose floor lies ``approach_depth`` (0.15 m) below the crest,
+fed by an inlet buffer (:mod:`sphillway.cases.spillway`, DESIGN §7).
 """
 from __future__ import annotations
 
@@ -19,8 +23,8 @@ from ..gauges import Chute
 from ..geometry import broad_crested_weir, join, stepped_chute
 from ..scheme import Scheme
 from .case import Case, CaseError, check_resolution
-from .params import Param, check_params, common
-from .spillway import Spillway, spillway_case, weir_head
+from .params import Param, check_params, common, inflow_params
+from .spillway import Spillway, approach_profile, buffer_start, inlet_options, spillway_case, weir_head
 
 X_PADDLE = 3.5
 X_WEIR = 7.0
@@ -40,28 +44,44 @@ PARAMETERS = common(dx=0.02, t_end=12.0) + [
     Param("weir_cd", 0.7, "-", "discharge coefficient used to choose the prefill head", 0.3, 1.2),
     Param("prefill_head", None, "m", "initial water level above the crest; default from weir_cd", 0.01, 0.5),
     Param("paddle_ramp", 0.5, "s", "time for the paddle to reach its speed U_p = q / (P + H)", 0.0, 5.0),
-]
+] + inflow_params(approach_length=0.5, approach_depth=0.15, depth_hi=1.5)
 
 
-def geometry(weir_height: float) -> Spillway:
+def geometry(weir_height: float, x_inlet: float | None = None, approach_depth: float = 0.0,
+             columns: int = 4, dx: float = 0.0) -> Spillway:
+    """The paddle reservoir (floor y = 0 from behind the paddle), or with ``x_inlet`` an
+    approach channel ``approach_depth`` below the crest from under the inlet buffer."""
     toe = weir_height - STEPS * STEP_HEIGHT
     x_toe = X_WEIR + CREST_LENGTH + STEPS * STEP_LENGTH
-    profile = join([(X_PADDLE - 0.4, 0.0)], broad_crested_weir(X_WEIR, 0.0, weir_height, CREST_LENGTH),
+    if x_inlet is None:
+        x_up, floor_y, upstream = X_PADDLE, 0.0, [(X_PADDLE - 0.4, 0.0)]
+    else:
+        x_up, floor_y = x_inlet, weir_height - approach_depth
+        upstream = approach_profile(buffer_start(x_inlet, columns, dx), floor_y, X_WEIR)
+    profile = join(upstream, broad_crested_weir(X_WEIR, floor_y, weir_height, CREST_LENGTH),
                    stepped_chute(X_WEIR + CREST_LENGTH, weir_height, STEPS, STEP_HEIGHT, STEP_LENGTH),
                    [(x_toe, toe), (X_OUTLET + 0.2, toe)])
     chute = Chute.from_start(X_WEIR + CREST_LENGTH, weir_height, STEPS, STEP_HEIGHT, STEP_LENGTH)
-    return Spillway(profile, X_PADDLE, X_WEIR, weir_height, X_WEIR + 0.5 * CREST_LENGTH, X_OUTLET, chute,
+    return Spillway(profile, x_up, X_WEIR, weir_height, X_WEIR + 0.5 * CREST_LENGTH, X_OUTLET, chute,
                     velocity_sections=(X_VELOCITY,))
 
 
 def build(dx: float = 0.02, t_end: float = 12.0, hc: float | None = None, q: float | None = None,
           weir_height: float = 0.5, weir_cd: float = 0.7, prefill_head: float | None = None,
-          paddle_ramp: float = 0.5, scheme: Scheme | None = None, c0: float | None = None) -> Case:
+          paddle_ramp: float = 0.5, inflow: str = "paddle", approach_length: float = 0.5,
+          approach_depth: float = 0.15, inlet_ramp: float = 0.5, hydrograph: str = "",
+          inlet_columns: int = 4, inlet_density: str = "hydrostatic", level_tau: float = 0.05,
+          scheme: Scheme | None = None, c0: float | None = None) -> Case:
     """hc: critical depth (m, default 0.0716) or q: unit discharge (m^2/s); weir_height P
-    (m); weir_cd: discharge coefficient for the prefill head; prefill_head (m); paddle_ramp (s)."""
+    (m); weir_cd: discharge coefficient for the prefill head; prefill_head (m); paddle_ramp (s);
+    inflow "paddle" or "inlet" and the inlet's keys (PARAMETERS)."""
     check_params(PARAMETERS, {"dx": dx, "t_end": t_end, "c0": c0, "hc": hc, "q": q,
                               "weir_height": weir_height, "weir_cd": weir_cd,
-                              "prefill_head": prefill_head, "paddle_ramp": paddle_ramp}, "meireles-matos")
+                              "prefill_head": prefill_head, "paddle_ramp": paddle_ramp, "inflow": inflow,
+                              "approach_length": approach_length, "approach_depth": approach_depth,
+                              "inlet_ramp": inlet_ramp, "hydrograph": hydrograph,
+                              "inlet_columns": inlet_columns, "inlet_density": inlet_density,
+                              "level_tau": level_tau}, "meireles-matos")
     if hc is not None and q is not None:
         raise CaseError("give either hc (critical depth, m) or q (unit discharge, m^2/s), not both "
                         "(a case file from `sphillway new` sets hc: remove it to use q)")
@@ -69,9 +89,21 @@ def build(dx: float = 0.02, t_end: float = 12.0, hc: float | None = None, q: flo
     hc = (q * q / G) ** (1.0 / 3.0)
     check_resolution(dx, STEP_HEIGHT, "step height", min_particles=2)
     head = weir_head(q, weir_cd) if prefill_head is None else prefill_head
+    inlet = None
+    if inflow == "inlet":
+        if approach_depth > weir_height:
+            raise CaseError(f"approach_depth = {approach_depth} m: allowed range 0.02 to the weir height "
+                            f"{weir_height} m (the approach floor cannot lie below the reservoir floor)")
+        inlet = inlet_options(X_WEIR - approach_length, approach_depth, q, inlet_ramp, hydrograph,
+                              inlet_columns, inlet_density, level_tau, q_max=0.18)
+        if inlet.x_line - (inlet.columns + 3) * dx < 0.0:
+            raise CaseError(f"approach_length = {approach_length} m: the inlet buffer would start outside the "
+                            f"flume (x < 0); allowed range 0.1 to {X_WEIR - (inlet.columns + 3) * dx:.3g} m")
+    sp = geometry(weir_height) if inlet is None else geometry(weir_height, inlet.x_line, approach_depth,
+                                                              inlet.columns, dx)
     return spillway_case(
-        geometry(weir_height), name="meireles-matos",
+        sp, name="meireles-matos",
         description=f"stepped spillway, 10 steps 0.05 x 0.10 m, h_c = {hc:.4g} m, q = {q:.4g} m^2/s",
         q=q, head=head, dx=dx, t_end=t_end, scheme=scheme or Scheme.validated(alpha=ALPHA), c0=c0,
-        paddle_ramp=paddle_ramp, snapshot_interval=0.5,
+        paddle_ramp=paddle_ramp, snapshot_interval=0.5, inlet=inlet,
         parameters={"hc_m": hc, "weir_height_m": weir_height, "weir_cd_for_prefill": weir_cd})

@@ -19,6 +19,7 @@ class Param:
     lo: float = -math.inf
     hi: float = math.inf
     allowed_text: str = ""
+    choices: tuple = ()  # the allowed values of a string key
 
     def check(self, value) -> None:
         if value is None:
@@ -27,9 +28,11 @@ class Param:
             if not isinstance(value, bool):
                 raise CaseError(f"{self.name} = {value!r}: must be true or false")
             return
-        if isinstance(self.default, str):
+        if isinstance(self.default, str) or self.choices:
             if not isinstance(value, str):
-                raise CaseError(f"{self.name} = {value!r}: must be a string")
+                raise CaseError(f"{self.name} = {value!r}: must be a string ({self.allowed()})")
+            if self.choices and value not in self.choices:
+                raise CaseError(f"{self.name} = {value!r}: allowed {self.allowed()}")
             return
         if not isinstance(value, (int, float)) or not math.isfinite(value):
             raise CaseError(f"{self.name} = {value!r}: must be a number ({self.unit})")
@@ -40,6 +43,8 @@ class Param:
     def allowed(self) -> str:
         if self.allowed_text:
             return self.allowed_text
+        if self.choices:
+            return " or ".join(repr(c) for c in self.choices)
         if isinstance(self.default, bool):
             return "true or false"
         return f"{self.lo:g} to {self.hi:g}"
@@ -67,4 +72,24 @@ def common(dx: float, t_end: float) -> list[Param]:
         Param("dx", dx, "m", "particle spacing", allowed_text="> 0, fine enough for the case"),
         Param("t_end", t_end, "s", "end time of the run", allowed_text="> 0"),
         Param("c0", None, "m/s", "numerical sound speed; default 10 x the largest expected speed", 1.0, 1e4),
+    ]
+
+
+def inflow_params(approach_length: float, approach_depth: float, depth_hi: float) -> list[Param]:
+    """The keys of a spillway's inflow: the paper's paddle or the inlet (DESIGN §7)."""
+    return [
+        Param("inflow", "paddle", "-", "how q enters: the paper's push-paddle or an inlet buffer upstream "
+              "of the crest (about 1/10 of the particles)", choices=("paddle", "inlet")),
+        Param("approach_length", approach_length, "m", "inlet: length of the approach channel from the inlet "
+              "line to the weir face", 0.1, 10.0),
+        Param("approach_depth", approach_depth, "m", "inlet: depth of the approach channel floor below the "
+              "crest", 0.02, depth_hi),
+        Param("inlet_ramp", 0.5, "s", "inlet: time over which q ramps up from 0", 0.0, 5.0),
+        Param("hydrograph", "", "-", "inlet: CSV of time (s), q (m^2/s) to feed instead of a constant q "
+              "(empty: the constant q)", allowed_text="a CSV path or empty"),
+        Param("inlet_columns", 4, "-", "inlet: buffer columns behind the line (width >= the kernel support 2h "
+              "= 2.6 dx)", 3, 12),
+        Param("inlet_density", "hydrostatic", "-", "inlet: buffer density, hydrostatic from the level or "
+              "first-order MLS extrapolation from the fluid", choices=("hydrostatic", "mls")),
+        Param("level_tau", 0.05, "s", "inlet: time constant of the free-surface level filter", 0.0, 2.0),
     ]

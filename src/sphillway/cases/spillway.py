@@ -1,16 +1,29 @@
-"""Shared construction of a paddle-driven spillway case (Gu et al. 2017 §4-5).
+"""Shared construction of a spillway case (Gu et al. 2017 §4-5), fed by a paddle or an inlet.
 
-A reservoir of still water between a push-paddle and the weir, prefilled to the head the
-weir needs, is pushed over the crest by the paddle moving at U_p = q / d (d = weir height +
-head): the paddle displaces exactly the target unit discharge q. Fluid leaves through the
-outlet at the downstream end; fluid anywhere else outside the walls is a leak.
+``inflow = "paddle"`` (the paper's set-up): a reservoir of still water between a push-paddle
+and the weir, prefilled to the head the weir needs, is pushed over the crest by the paddle
+moving at U_p = q / d (d = weir height + head): the paddle displaces exactly the target unit
+discharge q.
+
+``inflow = "inlet"`` (DESIGN §7): an approach channel whose floor lies ``approach_depth``
+below the crest, from an inlet line ``approach_length`` upstream of the weir face; a buffer
+zone behind the line (:mod:`sphillway.boundaries.inlet`) feeds q(t) with the depth free.
+The approach channel starts filled to the prefill head. The default approach (0.5 m long
+for Meireles-Matos, 4.5 x its head; 1.0 m for Dahua, 4.5 x the 0.22 m head) puts the line
+beyond the 3-4 H_max upstream of a weir at which its head is measured (ISO 3846; Bos 1989),
+where the approach flow is uniform; the approach floor (0.15 m / 0.3 m below the crest, P/H
+>= 1.3) keeps the approach velocity head below 1 % of the head.
+
+Fluid leaves through the outlet at the downstream end; fluid anywhere else outside the
+walls is a leak.
 
 Gauges (``gauges.h5``, :mod:`sphillway.gauges`), every 0.02 s: ``discharge`` at the gauge
 section (two estimates), ``reservoir`` (the water level 0.3 m upstream of the weir face, for
 the upstream head), ``free_surface`` along the flume, ``chute`` (depth and velocity normal to
 the pseudo-bottom at every step edge), ``velocity_<x>`` profiles and ``step_pressure`` on the
 faces of two steps (probes ``probe_offset`` = dx off the face). Time series (``series.csv``):
-``paddle_x`` (m).
+``paddle_x`` (m), or with the inlet ``inlet_level`` (m), ``inlet_q`` (m^2/s, imposed) and
+``inlet_u`` (m/s, the buffer's speed).
 """
 from __future__ import annotations
 
@@ -20,13 +33,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..boundaries import LinearMotion, Outlet
+from ..boundaries.inlet import Hydrograph, Inlet, InletError
 from ..gauges import (Chute, ChuteSectionsGauge, DischargeGauge, FreeSurfaceGauge, StepPressureGauge,
                       VelocityProfileGauge)
 from ..geometry import fill_above, hydrostatic_density, wall_layers
 from ..physics.eos import TaitEOS
 from ..scheme import Scheme
 from ..state import FLUID, WALL, Particles
-from .case import Box, Case, check_memory, check_t_end
+from .case import Box, Case, CaseError, check_memory, check_t_end
 
 
 def weir_head(q: float, cd: float, g: float = 9.81) -> float:
@@ -37,10 +51,10 @@ def weir_head(q: float, cd: float, g: float = 9.81) -> float:
 
 @dataclass(frozen=True)
 class Spillway:
-    """Geometry of a paddle-driven spillway (all m)."""
+    """Geometry of a spillway (all m)."""
 
-    profile: list          # wall surface from behind the paddle to past the outlet
-    x_paddle: float        # paddle's initial position (the fluid starts here)
+    profile: list          # wall surface from behind the paddle (or the inlet buffer) to past the outlet
+    x_upstream: float      # where the fluid starts: the paddle's initial position or the inlet line
     x_weir: float          # upstream face of the weir (the fluid ends here)
     crest_y: float         # crest elevation above the reservoir floor (y = 0)
     x_gauge: float         # discharge gauge section
@@ -61,6 +75,46 @@ class Spillway:
 
 def paddle_series(p, case) -> dict:
     return {"paddle_x": float(p.x[p.group == 0].max())}
+
+
+def inlet_series(p, case) -> dict:
+    inlet = case.inlet
+    return {"inlet_level": inlet.level, "inlet_q": inlet.u_in * inlet.rows() * inlet.dx, "inlet_u": inlet.u_in}
+
+
+@dataclass(frozen=True)
+class InletSetup:
+    """The inlet of an inlet-fed spillway: line x (m), approach floor ``approach_depth`` (m)
+    below the crest, buffer ``columns``, ``density`` mode, q(t) and the level filter (s)."""
+
+    x_line: float
+    approach_depth: float
+    hydrograph: Hydrograph
+    columns: int = 4
+    density: str = "hydrostatic"
+    level_tau: float = 0.05
+
+
+def approach_profile(x_start: float, floor_y: float, x_face: float) -> list:
+    """The approach channel floor from ``x_start`` to the weir face (m)."""
+    return [(x_start, floor_y), (x_face, floor_y)]
+
+
+def buffer_start(x_line: float, columns: int, dx: float) -> float:
+    """Where the walls under an inlet buffer start: 3 dx behind the buffer's last column."""
+    return x_line - (columns + 3) * dx
+
+
+def inlet_options(x_line: float, approach_depth: float, q: float, ramp: float, hydrograph: str,
+                  columns: int, density: str, level_tau: float, q_max: float) -> InletSetup:
+    """Check the inlet keys of a preset (before anything is built) and make its set-up."""
+    if float(columns) != int(columns):
+        raise CaseError(f"inlet_columns = {columns}: must be a whole number")
+    try:
+        hg = Hydrograph.from_csv(hydrograph, ramp, q_max) if hydrograph else Hydrograph.constant(q, ramp)
+    except InletError as e:
+        raise CaseError(str(e)) from None
+    return InletSetup(x_line, approach_depth, hg, int(columns), density, level_tau)
 
 
 def spillway_gauges(sp: Spillway, dx: float, h: float, eos, q: float, offset: float) -> list:
@@ -86,47 +140,68 @@ def steady_discharge(sim) -> dict:
 
 def spillway_case(sp: Spillway, *, name: str, description: str, q: float, head: float, dx: float,
                   t_end: float, scheme: Scheme, c0: float | None, paddle_ramp: float,
-                  snapshot_interval: float, parameters: dict, probe_offset: float | None = None) -> Case:
-    """Build the particles (walls, paddle, prefilled reservoir) and the case."""
+                  snapshot_interval: float, parameters: dict, probe_offset: float | None = None,
+                  inlet: InletSetup | None = None) -> Case:
+    """Build the particles (walls, the paddle or the inlet buffer, prefilled water) and the case."""
     check_t_end(t_end)
     probe_offset = dx if probe_offset is None else probe_offset
-    depth = sp.crest_y + head
-    check_memory((sp.x_weir - sp.x_paddle) * depth / dx ** 2 + 4 * (sp.x_outlet - sp.x_paddle) / dx, dx)
+    level = sp.crest_y + head  # water level (m) at the start
+    floor_y = min(y for x, y in sp.profile if x <= sp.x_weir)
+    depth = level - floor_y
+    check_memory((sp.x_weir - sp.x_upstream) * depth / dx ** 2 + 4 * (sp.x_outlet - sp.x_upstream) / dx, dx)
     drop = sp.crest_y - min(y for _, y in sp.profile)
     v_max = math.sqrt(2.0 * scheme.gravity * (head + drop))  # free fall from the reservoir level
     eos = TaitEOS(c0=c0) if c0 else TaitEOS.for_speed(v_max)
+    h = scheme.smoothing_length(dx)
     wx, wy = wall_layers(sp.profile, dx)
-    top = depth + 0.15
-    # the paddle's foot reaches below the floor surface, overlapping the floor's wall layers
-    # (wall particles do not interact), so no fluid can be squeezed under it (DESIGN §6)
-    px, py = wall_layers([(sp.x_paddle, top), (sp.x_paddle, -dx)], dx)
-    fx, fy = fill_above(sp.profile, sp.x_paddle, sp.x_weir, depth, dx)
-    frho = hydrostatic_density(fy, depth, eos, scheme.gravity)
+    # the inlet's water on the lattice of its buffer rows (bed + (k + 1/2) dx)
+    fx, fy = fill_above(sp.profile, sp.x_upstream, sp.x_weir, level, dx, None if inlet is None else floor_y)
+    frho = hydrostatic_density(fy, level, eos, scheme.gravity)
+    if inlet is None:
+        top = level + 0.15
+        # the paddle's foot reaches below the floor surface, overlapping the floor's wall layers
+        # (wall particles do not interact), so no fluid can be squeezed under it (DESIGN §6)
+        px, py = wall_layers([(sp.x_upstream, top), (sp.x_upstream, floor_y - dx)], dx)
+    else:
+        px, py = np.zeros(0), np.zeros(0)
     x = np.concatenate([fx, wx, px])
     y = np.concatenate([fy, wy, py])
     rho = np.concatenate([frho, np.full(wx.size + px.size, eos.rho0)])
     kind = np.concatenate([np.full(fx.size, FLUID), np.full(wx.size + px.size, WALL)])
     group = np.concatenate([np.full(fx.size + wx.size, -1), np.zeros(px.size, int)])
     particles = Particles.create(x, y, rho, rho * dx * dx, kind, group=group)
-    u_p = q / depth
     xs = [px_ for px_, _ in sp.profile]
     edges = [pt for pt in sp.profile if sp.x_weir < pt[0] < sp.x_outlet and pt[1] < sp.crest_y]
     mid = edges[len(edges) // 2] if edges else (sp.x_weir, sp.crest_y)
     span = max(0.3, 12 * dx)
     window = (mid[0] - span / 2, mid[1] - span / 3, mid[0] + span / 2, mid[1] + span / 3)
+    domain = Box(min(xs), max(xs) + dx, min(y for _, y in sp.profile) - 2 * dx)
+    if inlet is None:
+        u_p = q / depth
+        inflow = {"inflow": "paddle", "paddle_speed_m_per_s": u_p, "paddle_ramp_s": paddle_ramp,
+                  "x_paddle_m": sp.x_upstream}
+        motions, series, feed = [LinearMotion(u=u_p, ramp=paddle_ramp)], paddle_series, None
+    else:
+        try:
+            feed = Inlet(inlet.x_line, floor_y, level + 0.5 * depth + 0.2, dx, h, eos, scheme.kernel,
+                         inlet.hydrograph, inlet.columns, inlet.density, inlet.level_tau, scheme.gravity)
+        except InletError as e:
+            raise CaseError(str(e)) from None
+        particles.append(feed.start(level, particles.n))
+        inflow = {"inflow": "inlet", "x_inlet_m": inlet.x_line, "approach_floor_m": floor_y,
+                  "approach_depth_m": inlet.approach_depth, "inlet": feed.describe()}
+        motions, series = [], inlet_series
     return Case(
         name=name, description=description, particles=particles, dx=dx, eos=eos, scheme=scheme,
-        domain=Box(min(xs), max(xs) + dx, min(y for _, y in sp.profile) - 2 * dx),
-        t_end=t_end, snapshot_interval=snapshot_interval, series_interval=0.02,
-        motions=[LinearMotion(u=u_p, ramp=paddle_ramp)], outlet=Outlet(sp.x_outlet), floor=sp.profile,
-        series=paddle_series, results=steady_discharge,
-        gauges=spillway_gauges(sp, dx, scheme.smoothing_length(dx), eos, q, probe_offset),
-        parameters=parameters | {"q_target_m2_per_s": q, "prefill_head_m": head, "upstream_depth_m": depth,
-                                 "paddle_speed_m_per_s": u_p, "paddle_ramp_s": paddle_ramp,
-                                 "x_paddle_m": sp.x_paddle, "x_weir_m": sp.x_weir,
-                                 "x_gauge_m": sp.x_gauge, "x_outlet_m": sp.x_outlet,
-                                 "probe_offset_m": probe_offset, "datum_m": sp.chute.toe[1],
-                                 "crest_m": sp.crest_y, "chute_angle_deg": math.degrees(sp.chute.angle),
-                                 "steps": sp.chute.steps, "riser_m": sp.chute.riser, "tread_m": sp.chute.tread,
-                                 "cavity_window_m": list(window), "profile_m": [list(pt) for pt in sp.profile]},
+        domain=domain, t_end=t_end, snapshot_interval=snapshot_interval, series_interval=0.02,
+        motions=motions, outlet=Outlet(sp.x_outlet), inlet=feed, floor=sp.profile,
+        series=series, results=steady_discharge,
+        gauges=spillway_gauges(sp, dx, h, eos, q, probe_offset),
+        parameters=parameters | inflow | {
+            "q_target_m2_per_s": q, "prefill_head_m": head, "upstream_depth_m": depth,
+            "x_weir_m": sp.x_weir, "x_gauge_m": sp.x_gauge, "x_outlet_m": sp.x_outlet,
+            "probe_offset_m": probe_offset, "datum_m": sp.chute.toe[1],
+            "crest_m": sp.crest_y, "chute_angle_deg": math.degrees(sp.chute.angle),
+            "steps": sp.chute.steps, "riser_m": sp.chute.riser, "tread_m": sp.chute.tread,
+            "cavity_window_m": list(window), "profile_m": [list(pt) for pt in sp.profile]},
     )

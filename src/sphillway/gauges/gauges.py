@@ -69,12 +69,14 @@ class DischargeGauge(Gauge):
         q_velocity = float(np.sum(p.m[fluid][slab] / p.rho[fluid][slab] * p.u[fluid][slab]) / self.dx)
         now = x > self.x0
         q_mass = math.nan
+        if self._side is not None and pid.size and pid.max() >= self._side.size:  # an inlet made new ids
+            self._side = np.concatenate([self._side, np.full(int(pid.max()) + 1 - self._side.size, -1, np.int8)])
         if self._side is not None and t > self._t_prev:
             before = self._side[pid]  # -1: not a fluid particle at the previous sample
             seen = before >= 0
             crossed = now[seen].astype(int) - before[seen]
             q_mass = float(np.sum(crossed * p.m[fluid][seen]) / self.rho0 / (t - self._t_prev))
-        else:  # ids never change and none are added: one array covers them all
+        else:  # one array over the ids (grown above when an inlet adds particles)
             self._side = np.empty(int(p.pid.max()) + 1, np.int8)
         self._side.fill(-1)
         self._side[pid] = now

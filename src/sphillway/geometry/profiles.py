@@ -94,11 +94,12 @@ def floor_height(x: np.ndarray, points) -> np.ndarray:
     return out
 
 
-def fill_above(points, x0: float, x1: float, surface: float, dx: float):
+def fill_above(points, x0: float, x1: float, surface: float, dx: float, base: float | None = None):
     """Lattice points (spacing dx) with x0 < x < x1 between the profile and the level
-    ``surface`` (m), at least dx/2 from every wall surface: the fluid never overlaps walls."""
+    ``surface`` (m), at least dx/2 from every wall surface: the fluid never overlaps walls.
+    Rows sit at base + (k + 1/2) dx (base: the profile's lowest point unless given)."""
     xs = x0 + (np.arange(int(math.floor((x1 - x0) / dx))) + 0.5) * dx
-    lo = min(p[1] for p in points)
+    lo = min(p[1] for p in points) if base is None else base
     ys = lo + (np.arange(int(math.floor((surface - lo) / dx))) + 0.5) * dx
     xx, yy = np.meshgrid(xs, ys)
     xx, yy = xx.ravel(), yy.ravel()

@@ -9,7 +9,8 @@ It removes the high-frequency density noise that the continuity equation accumul
 Wall particles are neither filtered nor summed: their density is clamped to >= rho0 and
 does not carry the wall pressure (DESIGN §6), so including them would pull the first fluid
 layer's density towards rho0. The Shepard normalisation makes the truncated sum a
-consistent average of the fluid densities.
+consistent average of the fluid densities. Inlet buffer particles are summed as fluid (they
+are fluid entering) but not filtered: the inlet sets their density.
 """
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ import numpy as np
 from numba import njit
 
 from ..kernels import Kernel
-from ..state import FLUID
+from ..state import FLUID, WALL
 
 
 @dataclass(frozen=True)
@@ -47,11 +48,11 @@ def make_shepard(kernel: Kernel):
             num[i] = m[i] * w0
             den[i] = m[i] / rho[i] * w0
         for i in range(n):
-            if kind[i] != FLUID:
+            if kind[i] == WALL:
                 continue
             for k in range(nbc[i]):
                 j = nbl[i, k]
-                if kind[j] != FLUID:
+                if kind[j] == WALL:  # inlet buffer particles count as fluid
                     continue
                 dx = x[i] - x[j]
                 dy = y[i] - y[j]

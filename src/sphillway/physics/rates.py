@@ -12,7 +12,9 @@ For each pair (a, b) of the half neighbour list the pass adds to both particles:
 * max_b |h u_ab.r_ab/(r^2+eta^2)| for the time step.
 
 Wall-wall pairs are not in the neighbour list (dynamic boundary particles interact with
-fluid only), so every listed pair has at least one fluid particle.
+fluid only), so every listed pair has at least one fluid or inlet buffer particle. Buffer
+particles (:mod:`sphillway.boundaries.inlet`) take part as fluid; the integrator discards
+their own rates.
 A final per-particle pass applies the kernel correction and gravity and turns the
 velocity gradient into the SPS stress. Optional terms are compiled in or out
 (:func:`make_rates`), never tested at run time.
@@ -27,7 +29,7 @@ from functools import lru_cache
 
 from numba import njit, prange
 
-from ..state import FLUID
+from ..state import WALL
 from .continuity import continuity_pair
 from .eos import tait_pressure
 from .momentum import pressure_pair
@@ -74,7 +76,7 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction):
         for i in prange(n):
             prho2[i] = tait_pressure(rho[i], rho0, b) / (rho[i] * rho[i])
             vol[i] = m[i] / rho[i]
-            isf[i] = 1.0 if kind[i] == FLUID else 0.0
+            isf[i] = 0.0 if kind[i] == WALL else 1.0  # inlet buffer particles act as fluid
             shep[i] = vol[i] * w0
             ax[i] = 0.0
             ay[i] = 0.0
@@ -186,7 +188,7 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction):
                     g21[i] += a21
                     g22[i] += a22
         for i in prange(n):
-            if kind[i] != FLUID:
+            if kind[i] == WALL:
                 sxx[i] = 0.0
                 sxy[i] = 0.0
                 syy[i] = 0.0

@@ -1,0 +1,350 @@
+"""Open inflow of a prescribed unit discharge q(t): a buffer zone behind an inlet line.
+
+Subcritical inflow takes one condition (Vacondio et al. 2012, J. Hydraul. Eng. 138(6)): the
+inlet imposes the discharge and the depth comes from inside. The buffer (DESIGN §7; the
+algorithm of Tafuni et al. 2018, CMAME 342:604-624, with the flow rate imposed under a
+computed level):
+
+* ``columns`` columns of particles at spacing dx behind the vertical inlet line x = x_line
+  over a horizontal bed (width columns dx >= the kernel support 2h), moving downstream at
+  u_in = q(t) / (n dx), n the rows below the free-surface level z_s: exactly q enters
+  whatever the depth. Their neighbours see them as fluid; their own rates are discarded
+  (:mod:`sphillway.integrators`), and their density is reset every step:
+  hydrostatic from the level, rho = rho0 max[1, (1 + rho0 g (z_s - y) / B)^(1/7)], or
+  extrapolated from the fluid by first-order MLS at the ghost point mirrored through the
+  inlet line (x_g = 2 x_line - x_b), rho_b = rho_g + d rho/dx (x_b - x_g), with the Shepard
+  average where the moment matrix is near singular (det < 1e-3 in units of h).
+* A buffer particle that crosses the line becomes fluid (keeping u, rho); its mass is
+  counted as mass in. A new column is created at the back each time the buffer has moved
+  by dx, and every column holds exactly the rows below the level: rows above it are
+  removed, missing rows added (buffer particles are not yet fluid: no mass is counted for
+  them).
+* The level z_s: on the vertical line x_line + 2h inside the fluid, the highest point where
+  the kernel sum of the fluid volumes, sum_j V_j W(x - x_j), reaches 0.5 (the kernel's
+  half-filled support marks the surface), filtered in time with time constant
+  ``level_tau``.
+* Fluid that drifts back upstream of the line by more than dx/2 is deleted and counted as
+  mass back through the inlet.
+
+The run's mass balance is then initial + mass in = present + outlet + mass back.
+"""
+from __future__ import annotations
+
+import csv
+import logging
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+from ..state import BUFFER, FLUID, Particles
+
+log = logging.getLogger(__name__)
+
+DENSITY_MODES = ("hydrostatic", "mls")
+MLS_MIN_DET = 1e-3  # first-order MLS below this determinant (offsets in units of h) falls back to Shepard
+BACKFLOW_MARGIN = 0.5  # fluid more than this many dx upstream of the line is deleted
+
+
+class InletError(ValueError):
+    """Bad inlet input; raised before any compute starts."""
+
+
+@dataclass(frozen=True)
+class Hydrograph:
+    """Unit discharge q(t) (m^2/s): a table (t, q) interpolated linearly and held at its
+    ends, times the ramp min(1, t / ramp) (ramp in s; 0 = no ramp)."""
+
+    times: tuple
+    values: tuple
+    ramp: float = 0.0
+
+    @classmethod
+    def constant(cls, q: float, ramp: float = 0.0) -> "Hydrograph":
+        return cls((0.0,), (float(q),), ramp)
+
+    @classmethod
+    def from_csv(cls, path: str | Path, ramp: float = 0.0, q_max: float = math.inf) -> "Hydrograph":
+        """Read a CSV with a header and two columns: time (s), q (m^2/s). Times must
+        increase, q must lie in [0, q_max]."""
+        path = Path(path)
+        if not path.is_file():
+            raise InletError(f"hydrograph = {str(path)!r}: no such file (a CSV of time (s), q (m^2/s))")
+        with path.open(newline="") as f:
+            rows = [r for r in csv.reader(f) if r and not r[0].lstrip().startswith("#")]
+        try:
+            table = [(float(r[0]), float(r[1])) for r in rows[1:]]
+        except (ValueError, IndexError):
+            raise InletError(f"hydrograph {path}: every row after the header must be two numbers: "
+                             f"time (s), q (m^2/s)") from None
+        if not table:
+            raise InletError(f"hydrograph {path}: no rows after the header (time (s), q (m^2/s))")
+        t, q = zip(*table)
+        if not all(math.isfinite(v) for v in t + q):
+            raise InletError(f"hydrograph {path}: values must be finite numbers")
+        if any(b <= a for a, b in zip(t, t[1:])):
+            raise InletError(f"hydrograph {path}: times must increase strictly")
+        bad = [v for v in q if not 0.0 <= v <= q_max]
+        if bad:
+            raise InletError(f"hydrograph {path}: q = {bad[0]} m^2/s: allowed range 0 to {q_max:g} m^2/s")
+        return cls(tuple(t), tuple(q), ramp)
+
+    def q(self, t: float) -> float:
+        s = 1.0 if self.ramp <= 0.0 else min(1.0, max(t, 0.0) / self.ramp)
+        return s * float(np.interp(t, self.times, self.values))
+
+    @property
+    def peak(self) -> float:
+        return max(self.values)
+
+    def describe(self) -> dict:
+        return {"times_s": list(self.times), "q_m2_per_s": list(self.values), "ramp_s": self.ramp}
+
+
+@lru_cache(maxsize=None)
+def make_inlet_kernels(kernel):
+    """Compile the level probe and the MLS extrapolation for ``kernel``."""
+    w_of = kernel.value
+
+    @njit(cache=False)
+    def level(x, y, m, rho, x_probe, bed, top, h, dz):
+        """Highest y in [bed, top] on x = x_probe where sum_j V_j W >= 0.5 (bed if none)."""
+        n_pts = int((top - bed) / dz) + 1
+        s = np.zeros(n_pts)
+        reach = 2.0 * h
+        for j in range(x.shape[0]):
+            ddx = x[j] - x_probe
+            if abs(ddx) >= reach:
+                continue
+            vol = m[j] / rho[j]
+            k0 = max(0, int((y[j] - reach - bed) / dz))
+            k1 = min(n_pts - 1, int((y[j] + reach - bed) / dz) + 1)
+            for k in range(k0, k1 + 1):
+                ddy = y[j] - (bed + k * dz)
+                r = math.sqrt(ddx * ddx + ddy * ddy)
+                if r < reach:
+                    s[k] += vol * w_of(r / h, h)
+        for k in range(n_pts - 1, -1, -1):
+            if s[k] >= 0.5:
+                if k == n_pts - 1:
+                    return top
+                # linear interpolation between the last point above 0.5 and the next one
+                return bed + (k + (s[k] - 0.5) / (s[k] - s[k + 1])) * dz
+        return bed
+
+    @njit(cache=False)
+    def mls_density(bx, by, x_line, x, y, m, rho, h, fallback):
+        """First-order MLS density at the mirror of each buffer point, extrapolated back."""
+        out = fallback.copy()
+        reach2 = 4.0 * h * h
+        for b in range(bx.shape[0]):
+            gx = 2.0 * x_line - bx[b]
+            gy = by[b]
+            a00 = a01 = a02 = a11 = a12 = a22 = 0.0
+            r0 = r1 = r2 = 0.0
+            num = 0.0
+            for j in range(x.shape[0]):
+                ex = x[j] - gx
+                ey = y[j] - gy
+                d2 = ex * ex + ey * ey
+                if d2 >= reach2:
+                    continue
+                w = w_of(math.sqrt(d2) / h, h)
+                vw = m[j] / rho[j] * w
+                px = ex / h
+                py = ey / h
+                a00 += vw
+                a01 += vw * px
+                a02 += vw * py
+                a11 += vw * px * px
+                a12 += vw * px * py
+                a22 += vw * py * py
+                r0 += vw * rho[j]
+                r1 += vw * rho[j] * px
+                r2 += vw * rho[j] * py
+                num += m[j] * w
+            if a00 <= 0.0:
+                continue
+            # normalise by the zeroth moment so the determinant is a shape measure
+            c01, c02, c11, c12, c22 = a01 / a00, a02 / a00, a11 / a00, a12 / a00, a22 / a00
+            det = c11 * c22 - c12 * c12 - c01 * (c01 * c22 - c12 * c02) + c02 * (c01 * c12 - c11 * c02)
+            if abs(det) < MLS_MIN_DET:
+                out[b] = num / a00
+                continue
+            s0, s1, s2 = r0 / a00, r1 / a00, r2 / a00
+            # Cramer's rule on [[1, c01, c02], [c01, c11, c12], [c02, c12, c22]] (a, gx', gy') = s
+            da = s0 * (c11 * c22 - c12 * c12) - c01 * (s1 * c22 - c12 * s2) + c02 * (s1 * c12 - c11 * s2)
+            dgx = 1.0 * (s1 * c22 - c12 * s2) - s0 * (c01 * c22 - c12 * c02) + c02 * (c01 * s2 - s1 * c02)
+            rho_g = da / det
+            grad_x = dgx / det / h
+            out[b] = rho_g + grad_x * (bx[b] - gx)
+        return out
+
+    return level, mls_density
+
+
+@dataclass
+class Inlet:
+    """A buffer zone feeding q(t) through the vertical line x = ``x_line`` over a horizontal
+    bed at y = ``bed`` (m); see the module docstring. ``top`` (m) bounds the level search."""
+
+    x_line: float
+    bed: float
+    top: float
+    dx: float
+    h: float
+    eos: object
+    kernel: object
+    hydrograph: Hydrograph
+    columns: int = 4
+    density: str = "hydrostatic"
+    level_tau: float = 0.05
+    gravity: float = 9.81
+    # state, carried in the checkpoint
+    level: float = math.nan
+    shift: float = 0.5
+    u_in: float = 0.0
+    next_pid: int = 0
+    mass_in: float = 0.0
+    count_in: int = 0
+    mass_back: float = 0.0
+    count_back: int = 0
+    _kernels: tuple = field(default=None, repr=False, compare=False)
+
+    STATE = ("level", "shift", "u_in", "next_pid", "mass_in", "count_in", "mass_back", "count_back")
+
+    def __post_init__(self):
+        if self.density not in DENSITY_MODES:
+            raise InletError(f"inlet_density = {self.density!r}: allowed {' or '.join(map(repr, DENSITY_MODES))}")
+        if self.columns * self.dx < 2.0 * self.h:
+            need = math.ceil(2.0 * self.h / self.dx)
+            raise InletError(f"inlet_columns = {self.columns}: the buffer ({self.columns} x dx = "
+                             f"{self.columns * self.dx:.4g} m) is narrower than the kernel support 2h = "
+                             f"{2 * self.h:.4g} m; allowed range >= {need}")
+        self._kernels = make_inlet_kernels(self.kernel)
+
+    @property
+    def width(self) -> float:
+        """Buffer width behind the line (m)."""
+        return self.columns * self.dx
+
+    def rows(self, level: float | None = None) -> int:
+        """Rows of buffer particles under the level: round((z_s - bed) / dx)."""
+        z = self.level if level is None else level
+        return max(0, int(round((z - self.bed) / self.dx)))
+
+    def velocity(self, t: float, level: float | None = None) -> float:
+        """u_in = q(t) / (n dx) (m/s): the buffer's n rows carry exactly q."""
+        n = self.rows(level)
+        return self.hydrograph.q(t) / (n * self.dx) if n else 0.0
+
+    # ----------------------------------------------------------------- set-up
+    def start(self, level: float, first_pid: int, t: float = 0.0) -> Particles:
+        """The initial buffer under ``level`` (m), numbered from ``first_pid``; sets the state."""
+        self.level = float(level)
+        self.shift = 0.5  # columns at x_line - dx/2, - 3 dx/2, ...: the fluid lattice continued
+        self.next_pid = int(first_pid)
+        self.u_in = self.velocity(t)
+        return self._new_particles(*self._missing(np.zeros(0), np.zeros(0)))
+
+    def _column_x(self) -> np.ndarray:
+        return self.x_line - (np.arange(self.columns) + 1.0) * self.dx + self.shift * self.dx
+
+    def _missing(self, bx: np.ndarray, by: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Lattice points (column, row below the level) with no buffer particle yet."""
+        n = self.rows()
+        have = np.zeros((self.columns, n), bool)
+        if bx.size and n:
+            j = np.rint((self.x_line + self.shift * self.dx - bx) / self.dx - 1.0).astype(int)
+            k = np.rint((by - self.bed) / self.dx - 0.5).astype(int)
+            ok = (j >= 0) & (j < self.columns) & (k >= 0) & (k < n)
+            have[j[ok], k[ok]] = True
+        jj, kk = np.nonzero(~have)
+        return self._column_x()[jj], self.bed + (kk + 0.5) * self.dx
+
+    def _hydrostatic(self, y: np.ndarray) -> np.ndarray:
+        p = self.eos.rho0 * self.gravity * np.maximum(self.level - y, 0.0)
+        return self.eos.density(p)
+
+    def _new_particles(self, x: np.ndarray, y: np.ndarray) -> Particles:
+        rho = self._hydrostatic(y)
+        p = Particles.create(x, y, rho, rho * self.dx * self.dx, np.full(x.size, BUFFER),
+                             u=np.full(x.size, self.u_in))
+        p.pid = np.arange(self.next_pid, self.next_pid + x.size, dtype=np.int64)
+        self.next_pid += x.size
+        return p
+
+    # ----------------------------------------------------------------- each step
+    def update(self, p: Particles, t: float, dt: float) -> None:
+        """After a step that ended at t (of length dt): convert, delete back-flow, follow
+        the level, add and remove buffer particles, set the buffer's velocity and density.
+
+        The buffer's phase ``shift`` (in dx) says where its columns are: column j at
+        x_line - (j + 1) dx + shift dx. Columns reaching the line (j < floor(shift)) become
+        fluid; the rest are snapped to the lattice, so the buffer never drifts."""
+        self.shift += self.u_in * dt / self.dx
+        ib = np.flatnonzero(p.kind == BUFFER)
+        j = np.rint((self.x_line + self.shift * self.dx - p.x[ib]) / self.dx - 1.0)
+        whole = math.floor(self.shift)
+        if whole:
+            crossed = ib[j < whole]
+            p.kind[crossed] = FLUID
+            self.count_in += crossed.size
+            self.mass_in += math.fsum(p.m[crossed])
+            keep = j >= whole
+            ib, j = ib[keep], j[keep] - whole
+            self.shift -= whole
+        p.x[ib] = self.x_line - (j + 1.0) * self.dx + self.shift * self.dx
+        fluid = p.kind == FLUID
+        back = fluid & (p.x < self.x_line - BACKFLOW_MARGIN * self.dx)
+        level_fn, mls_fn = self._kernels
+        x_probe = self.x_line + 2.0 * self.h
+        near = fluid & (np.abs(p.x - x_probe) < 2.0 * self.h)
+        measured = level_fn(p.x[near], p.y[near], p.m[near], p.rho[near], x_probe, self.bed, self.top,
+                            self.h, 0.25 * self.dx)
+        a = 1.0 - math.exp(-dt / self.level_tau) if self.level_tau > 0.0 else 1.0
+        self.level += a * (measured - self.level)
+        buffer = p.kind == BUFFER
+        above = buffer & (p.y > self.bed + self.rows() * self.dx)
+        drop = back | above
+        if back.any():
+            self.count_back += int(np.count_nonzero(back))
+            self.mass_back += math.fsum(p.m[back])
+        if drop.any():
+            p.select(~drop)
+            buffer = p.kind == BUFFER
+        self.u_in = self.velocity(t)
+        mx, my = self._missing(p.x[buffer], p.y[buffer])
+        if mx.size:
+            p.append(self._new_particles(mx, my))
+            buffer = p.kind == BUFFER
+        p.u[buffer] = self.u_in
+        p.v[buffer] = 0.0
+        if self.density == "hydrostatic":
+            p.rho[buffer] = self._hydrostatic(p.y[buffer])
+        else:
+            zone = (p.kind == FLUID) & (p.x < self.x_line + self.width + 2.0 * self.h)
+            p.rho[buffer] = mls_fn(p.x[buffer], p.y[buffer], self.x_line, p.x[zone], p.y[zone], p.m[zone],
+                                   p.rho[zone], self.h, self._hydrostatic(p.y[buffer]))
+
+    # ----------------------------------------------------------------- checkpoint
+    def state(self) -> dict:
+        return {k: getattr(self, k) for k in self.STATE}
+
+    def restore(self, state: dict) -> None:
+        for k in self.STATE:
+            setattr(self, k, type(getattr(self, k))(state[k]))
+
+    def summary(self) -> dict:
+        """The inlet's tallies for summary.json (kg per m of depth)."""
+        return {"mass_in_kg_per_m": self.mass_in, "particles_in": self.count_in,
+                "mass_back_kg_per_m": self.mass_back, "particles_back": self.count_back,
+                "level_m": self.level, "velocity_m_per_s": self.u_in, **self.describe()}
+
+    def describe(self) -> dict:
+        return {"x_line_m": self.x_line, "bed_m": self.bed, "columns": self.columns,
+                "width_m": self.width, "density": self.density, "level_tau_s": self.level_tau,
+                "hydrograph": self.hydrograph.describe()}

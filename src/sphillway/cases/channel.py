@@ -1,0 +1,108 @@
+"""Open channel fed by an inlet: the inlet buffer tested on its own (DESIGN §7).
+
+A bed from under the inlet buffer (x < 0, horizontal) to a free overfall at x = ``length``;
+downstream of the line x = 0 the bed is flat or falls at ``slope`` (m/m). The inlet
+(:mod:`sphillway.boundaries.inlet`) at x = 0 feeds q(t) with the depth free; the water falls
+over the brink and is removed once it is 2 dx below it (the outlet). The channel starts
+filled to ``depth`` above the bed at the inlet, at rest.
+
+On a flat bed with little friction the approach is a nearly horizontal subcritical flow
+whose depth the brink controls (critical depth h_c about 3-4 h_c upstream of it; the depth
+at the brink is 0.715 h_c, Rouse 1936); far from the brink the depth is close to the
+upstream depth of a free overfall, and it falls slowly towards it by friction. Measured
+(:func:`channel_results`): q at two sections against the target, and the range of the
+mean free surface over the reach from 4h downstream of the line to 5 h_c upstream of the
+brink, in dx.
+
+Gauges: ``discharge`` (at mid-channel), ``discharge_downstream`` (at 3/4 of the length),
+``free_surface`` every 2 dx. Time series: the inlet's level, imposed q and buffer speed.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..boundaries import Outlet
+from ..boundaries.inlet import Inlet, InletError
+from ..gauges import DischargeGauge, FreeSurfaceGauge
+from ..geometry import fill_above, hydrostatic_density, wall_layers
+from ..physics.eos import TaitEOS
+from ..scheme import Scheme
+from ..state import FLUID, WALL, Particles
+from .case import Box, Case, CaseError, check_memory, check_resolution, check_t_end
+from .params import Param, check_params, common, inflow_params
+from .spillway import buffer_start, inlet_options, inlet_series
+
+ALPHA = 0.02  # artificial viscosity of the preset's scheme
+G = 9.81
+DROP = 0.2  # m, height of the free overfall at the end of the channel
+TAIL = 0.3  # m, floor beyond the overfall (the outlet removes the water before it lands)
+
+_INLET_KEYS = {"inlet_ramp", "hydrograph", "inlet_columns", "inlet_density", "level_tau"}
+PARAMETERS = common(dx=0.01, t_end=4.0) + [
+    Param("q", 0.06, "m^2/s", "unit discharge fed by the inlet", 0.005, 0.5),
+    Param("length", 1.5, "m", "channel length from the inlet line to the free overfall", 0.3, 20.0),
+    Param("slope", 0.0, "m/m", "bed slope downstream of the inlet line (0: flat)", 0.0, 0.2),
+    Param("depth", None, "m", "initial water depth at the inlet; default 1.6 h_c", 0.01, 2.0),
+] + [p for p in inflow_params(0.5, 0.15, 1.0) if p.name in _INLET_KEYS]
+
+
+def channel_results(sim) -> dict:
+    """q at both sections over the steady window and the flatness of the surface."""
+    from ..analysis.channel import channel_summary
+    par = sim.case.parameters
+    outflow = {k: [r[k] for r in sim.outflow_rows] for k in ("t", "mass_kg_per_m")}
+    return channel_summary(sim.gauges.samples, par, outflow, sim.case.eos.rho0)
+
+
+def build(dx: float = 0.01, t_end: float = 4.0, q: float = 0.06, length: float = 1.5, slope: float = 0.0,
+          depth: float | None = None, inlet_ramp: float = 0.5, hydrograph: str = "", inlet_columns: int = 4,
+          inlet_density: str = "hydrostatic", level_tau: float = 0.05, scheme: Scheme | None = None,
+          c0: float | None = None) -> Case:
+    """An inlet-fed channel; see the module docstring for the keys (PARAMETERS)."""
+    check_params(PARAMETERS, {"dx": dx, "t_end": t_end, "c0": c0, "q": q, "length": length, "slope": slope,
+                              "depth": depth, "inlet_ramp": inlet_ramp, "hydrograph": hydrograph,
+                              "inlet_columns": inlet_columns, "inlet_density": inlet_density,
+                              "level_tau": level_tau}, "channel")
+    check_t_end(t_end)
+    hc = (q * q / G) ** (1.0 / 3.0)
+    depth = 1.6 * hc if depth is None else depth
+    check_resolution(dx, depth, "initial depth", min_particles=4)
+    setup = inlet_options(0.0, 0.0, q, inlet_ramp, hydrograph, inlet_columns, inlet_density, level_tau,
+                          q_max=0.5)
+    scheme = scheme or Scheme.validated(alpha=ALPHA)
+    h = scheme.smoothing_length(dx)
+    x0 = buffer_start(0.0, setup.columns, dx)
+    y_end = -slope * length
+    profile = [(x0, 0.0), (0.0, 0.0), (length, y_end), (length, y_end - DROP), (length + TAIL, y_end - DROP)]
+    check_memory(length * depth / dx ** 2 + 4 * (length - x0) / dx, dx)
+    v_max = math.sqrt(2.0 * G * (depth + slope * length + DROP))
+    eos = TaitEOS(c0=c0) if c0 else TaitEOS.for_speed(v_max)
+    wx, wy = wall_layers(profile, dx)
+    fx, fy = fill_above(profile[:3], 0.0, length, depth, dx, base=0.0)
+    frho = hydrostatic_density(fy, depth, eos, scheme.gravity)
+    kind = np.concatenate([np.full(fx.size, FLUID), np.full(wx.size, WALL)])
+    rho = np.concatenate([frho, np.full(wx.size, eos.rho0)])
+    particles = Particles.create(np.concatenate([fx, wx]), np.concatenate([fy, wy]), rho, rho * dx * dx, kind)
+    try:
+        inlet = Inlet(0.0, 0.0, depth + max(depth, 0.2), dx, h, eos, scheme.kernel, setup.hydrograph,
+                      setup.columns, setup.density, setup.level_tau, scheme.gravity)
+    except InletError as e:
+        raise CaseError(str(e)) from None
+    particles.append(inlet.start(depth, particles.n))
+    x_reach = (4.0 * h, length - 5.0 * hc)
+    return Case(
+        name="channel", description=f"inlet-fed open channel {length:g} m, slope {slope:g}, q = {q:g} m^2/s",
+        particles=particles, dx=dx, eos=eos, scheme=scheme,
+        domain=Box(x0, length + TAIL + dx, y_end - DROP - 2 * dx),
+        t_end=t_end, snapshot_interval=0.25, series_interval=0.02, motions=[],
+        outlet=Outlet(length, ymax=y_end - 2 * dx), inlet=inlet, floor=profile,
+        series=inlet_series, results=channel_results,
+        gauges=[DischargeGauge("discharge", 0.5 * length, dx, eos.rho0),
+                DischargeGauge("discharge_downstream", 0.75 * length, dx, eos.rho0),
+                FreeSurfaceGauge("free_surface", np.arange(2 * dx, length, 2 * dx), dx)],
+        parameters={"q_target_m2_per_s": q, "critical_depth_m": hc, "dx_m": dx, "length_m": length, "slope": slope,
+                    "initial_depth_m": depth, "x_inlet_m": 0.0, "reach_m": list(x_reach),
+                    "profile_m": [list(pt) for pt in profile], "inflow": "inlet", "inlet": inlet.describe()},
+    )
