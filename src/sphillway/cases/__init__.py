@@ -25,7 +25,7 @@ PRESET_PARAMETERS = {"channel": channel.PARAMETERS, "dam-break": dam_break.PARAM
                      **{f"dahua-{n}": dahua.PARAMETERS for n in dahua.STEPS}, "dahua": dahua.CUSTOM_PARAMETERS}
 
 #: the coarsest dx (m) each preset accepts: 10 particles across the column/depth, 2 per step height
-COARSEST_DX = {"channel": 0.05, "dam-break": 0.1, "hydrostatic-tank": 0.05, "meireles-matos": meireles_matos.STEP_HEIGHT / 2,
+COARSEST_DX = {"channel": 0.025, "dam-break": 0.1, "hydrostatic-tank": 0.05, "meireles-matos": meireles_matos.STEP_HEIGHT / 2,
                **{f"dahua-{n}": riser / 2 for n, (_, riser) in dahua.STEPS.items()},
                "dahua": dahua.DROP / 45 / 2}  # at the default 45 steps: the riser is 3.72 m / steps
 

@@ -21,6 +21,10 @@ vertical upstream face is at x = 8.0 m with the crest P = 0.6 m above the reserv
 the paddle starts at x = 2.4 m, so that the reservoir holds the 3.6 m^2 the paddle pushes
 out in 20 s; the stilling tank is a horizontal floor ``tank_length`` long at the toe, with
 the outlet at its end. All are parameters.
+
+``inflow = "inlet"`` replaces the paddle and its reservoir by an approach channel
+``approach_length`` (1.0 m) long whose floor lies ``approach_depth`` (0.3 m) below the crest,
+fed by an inlet buffer (:mod:`sphillway.cases.spillway`, DESIGN §7).
 """
 from __future__ import annotations
 
@@ -31,8 +35,8 @@ from ..gauges import Chute
 from ..geometry import join, stepped_chute, wes_ogee
 from ..scheme import Scheme
 from .case import Case, CaseError, check_resolution
-from .params import Param, check_params, common
-from .spillway import Spillway, spillway_case
+from .params import Param, check_params, common, inflow_params
+from .spillway import Spillway, approach_profile, buffer_start, inlet_options, spillway_case
 
 STEPS = {62: (0.090, 0.060), 45: (0.124, 0.0828), 31: (0.180, 0.120)}
 SLOPE = 1.0 / 1.5  # tan(33.69 deg)
@@ -48,7 +52,7 @@ PARAMETERS = common(dx=0.03, t_end=20.0) + [
     Param("prefill_head", DESIGN_HEAD, "m", "initial water level above the crest (the paper's head: 0.22)", 0.02, 0.6),
     Param("paddle_ramp", 0.5, "s", "time for the paddle to reach U_p = q / (P + H)", 0.0, 5.0),
     Param("tank_length", 2.0, "m", "length of the stilling tank floor at the chute toe", 0.5, 10.0),
-]
+] + inflow_params(approach_length=1.0, approach_depth=0.3, depth_hi=2.0)
 
 CUSTOM_PARAMETERS = PARAMETERS + [
     Param("steps", 45, "-", "number of steps over the 3.72 m drop (a whole number)", 5, 200),
@@ -57,27 +61,49 @@ CUSTOM_PARAMETERS = PARAMETERS + [
 
 
 def geometry(steps: int, tread: float, riser: float, slope: float, weir_height: float,
-             tank_length: float) -> Spillway:
+             tank_length: float, x_inlet: float | None = None, approach_depth: float = 0.0,
+             columns: int = 4, dx: float = 0.0) -> Spillway:
     """The profile; ``slope`` (tan theta) is where the ogee meets the chute (the paper's
-    chutes: 1/1.5, their step sizes rounded to it)."""
+    chutes: 1/1.5, their step sizes rounded to it). With ``x_inlet``: an approach channel
+    ``approach_depth`` below the crest from under the inlet buffer instead of the reservoir."""
     x_apex = X_FACE + 0.282 * DESIGN_HEAD
     crest = wes_ogee(x_apex, weir_height, DESIGN_HEAD, slope)
     x_t, y_t = crest[-1]
     chute = stepped_chute(x_t, y_t, steps, riser, tread)
     x_toe, y_toe = chute[-1]
     x_outlet = x_toe + tank_length
-    profile = join([(X_PADDLE - 0.4, 0.0), (X_FACE, 0.0)], crest, chute, [(x_outlet + 0.2, y_toe)])
+    if x_inlet is None:
+        x_up, upstream = X_PADDLE, [(X_PADDLE - 0.4, 0.0), (X_FACE, 0.0)]
+    else:
+        x_up = x_inlet
+        upstream = approach_profile(buffer_start(x_inlet, columns, dx), weir_height - approach_depth, X_FACE)
+    profile = join(upstream, crest, chute, [(x_outlet + 0.2, y_toe)])
     mid = x_t + (steps // 2) * tread  # velocity profile at the edge of the middle step
-    return Spillway(profile, X_PADDLE, X_FACE, weir_height, 7.9, x_outlet,
+    return Spillway(profile, x_up, X_FACE, weir_height, 7.9, x_outlet,
                     Chute.from_start(x_t, y_t, steps, riser, tread), velocity_sections=(round(mid, 4),))
 
 
 def _build(name: str, steps: int, tread: float, riser: float, slope: float, dx: float, t_end: float, q: float,
            weir_height: float, prefill_head: float, paddle_ramp: float, tank_length: float,
-           scheme: Scheme | None, c0: float | None) -> Case:
+           scheme: Scheme | None, c0: float | None, inflow: str = "paddle", approach_length: float = 1.0,
+           approach_depth: float = 0.3, inlet_ramp: float = 0.5, hydrograph: str = "", inlet_columns: int = 4,
+           inlet_density: str = "hydrostatic", level_tau: float = 0.05) -> Case:
     check_resolution(dx, riser, "step height", min_particles=2)
+    inlet = None
+    if inflow == "inlet":
+        if approach_depth > weir_height:
+            raise CaseError(f"approach_depth = {approach_depth} m: allowed range 0.02 to the weir height "
+                            f"{weir_height} m (the approach floor cannot lie below the reservoir floor)")
+        inlet = inlet_options(X_FACE - approach_length, approach_depth, q, inlet_ramp, hydrograph,
+                              inlet_columns, inlet_density, level_tau, q_max=0.5)
+        if inlet.x_line - (inlet.columns + 3) * dx < 0.0:
+            raise CaseError(f"approach_length = {approach_length} m: the inlet buffer would start outside the "
+                            f"flume (x < 0); allowed range 0.1 to {X_FACE - (inlet.columns + 3) * dx:.3g} m")
+    sp = (geometry(steps, tread, riser, slope, weir_height, tank_length) if inlet is None else
+          geometry(steps, tread, riser, slope, weir_height, tank_length, inlet.x_line, approach_depth,
+                   inlet.columns, dx))
     return spillway_case(
-        geometry(steps, tread, riser, slope, weir_height, tank_length), name=name,
+        sp, name=name, inlet=inlet,
         description=f"Dahua 1:10 model, {steps} steps {tread * 100:.3g} x {riser * 100:.3g} cm, WES ogee, "
                     f"q = {q} m^2/s",
         q=q, head=prefill_head, dx=dx, t_end=t_end, scheme=scheme or Scheme.validated(alpha=ALPHA),
@@ -89,33 +115,34 @@ def _build(name: str, steps: int, tread: float, riser: float, slope: float, dx: 
 
 def build(steps: int, dx: float = 0.03, t_end: float = 20.0, q: float = 0.181, weir_height: float = 0.6,
           prefill_head: float = DESIGN_HEAD, paddle_ramp: float = 0.5, tank_length: float = 2.0,
-          scheme: Scheme | None = None, c0: float | None = None) -> Case:
-    """Dahua spillway with ``steps`` in {62, 45, 31} and the paper's step sizes; see the module docstring."""
+          scheme: Scheme | None = None, c0: float | None = None, **inflow) -> Case:
+    """Dahua spillway with ``steps`` in {62, 45, 31} and the paper's step sizes; ``inflow``:
+    the inflow keys (``inflow``, ``approach_length``, ...); see the module docstring."""
     name = f"dahua-{steps}"
     check_params(PARAMETERS, {"dx": dx, "t_end": t_end, "c0": c0, "q": q, "weir_height": weir_height,
                               "prefill_head": prefill_head, "paddle_ramp": paddle_ramp,
-                              "tank_length": tank_length}, name)
+                              "tank_length": tank_length, **inflow}, name)
     tread, riser = STEPS[steps]
     return _build(name, steps, tread, riser, SLOPE, dx, t_end, q, weir_height, prefill_head, paddle_ramp, tank_length,
-                  scheme, c0)
+                  scheme, c0, **inflow)
 
 
 def build_custom(steps: int = 45, chute_angle: float = 33.69, dx: float = 0.03, t_end: float = 20.0,
                  q: float = 0.181, weir_height: float = 0.6, prefill_head: float = DESIGN_HEAD,
                  paddle_ramp: float = 0.5, tank_length: float = 2.0, scheme: Scheme | None = None,
-                 c0: float | None = None) -> Case:
+                 c0: float | None = None, **inflow) -> Case:
     """The Dahua spillway with ``steps`` steps over the 3.72 m drop at ``chute_angle`` (deg):
-    riser h = 3.72 / steps, tread l = h / tan(angle)."""
+    riser h = 3.72 / steps, tread l = h / tan(angle); ``inflow``: the inflow keys."""
     check_params(CUSTOM_PARAMETERS, {"dx": dx, "t_end": t_end, "c0": c0, "q": q, "weir_height": weir_height,
                                      "prefill_head": prefill_head, "paddle_ramp": paddle_ramp,
-                                     "tank_length": tank_length, "steps": steps, "chute_angle": chute_angle},
-                 "dahua")
+                                     "tank_length": tank_length, "steps": steps, "chute_angle": chute_angle,
+                                     **inflow}, "dahua")
     if float(steps) != int(steps):
         raise CaseError(f"steps = {steps}: must be a whole number (allowed range 5 to 200)")
     steps = int(steps)
     riser, slope = DROP / steps, math.tan(math.radians(chute_angle))
     return _build("dahua", steps, riser / slope, riser, slope, dx, t_end, q, weir_height,
-                  prefill_head, paddle_ramp, tank_length, scheme, c0)
+                  prefill_head, paddle_ramp, tank_length, scheme, c0, **inflow)
 
 
 BUILDERS = {f"dahua-{n}": partial(build, n) for n in STEPS}
