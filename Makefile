@@ -19,12 +19,12 @@ chromium:
 	@command -v chromium >/dev/null || (DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
 	  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null)
 
-# The built-in default case: the Meireles-Matos stepped spillway, h_c = 0.0716 m, at a coarse
-# dx = 0.02 m for the paper's 12 s (about 5 minutes on 2 cores). Writes summary.json,
-# gauges.h5, analysis.json, CSVs, snapshots (HDF5, VTK), figures and report.html to
-# runs/meireles-matos, and prints the report's path.
+# The built-in default case: the Meireles-Matos stepped spillway, h_c = 0.0716 m, fed by an
+# inlet 0.5 m upstream of the weir, at dx = 0.01 m for the paper's 12 s (about 5 minutes on
+# 2 cores). Writes summary.json, gauges.h5, analysis.json, CSVs, snapshots (HDF5, VTK),
+# figures and report.html to runs/meireles-matos, and prints the report's path.
 run: install
-	$(BIN)/sphillway run meireles-matos --dx 0.02 --t-end 12 --out runs/meireles-matos
+	$(BIN)/sphillway run meireles-matos --inflow inlet --dx 0.01 --t-end 12 --out runs/meireles-matos
 
 # The dam-break validation run (about 2 minutes on 2 cores).
 run-dam-break: install

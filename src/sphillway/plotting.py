@@ -11,16 +11,20 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .state import FLUID  # noqa: E402
+from .state import BUFFER, FLUID  # noqa: E402
 from .validation import (KOSHIZUKA_OKA_SOURCE, KOSHIZUKA_OKA_T, KOSHIZUKA_OKA_Z,  # noqa: E402
                          dam_break_nondimensional, ritter_front)
 
 log = logging.getLogger(__name__)
 
 
-def _particles(ax, x, y, fluid, values, size, cmap, lim=(None, None)):
-    """Walls as grey squares, fluid coloured by ``values``; equal axes in m."""
-    ax.scatter(x[~fluid], y[~fluid], s=size, c="0.6", marker="s", linewidths=0)
+def _particles(ax, x, y, fluid, values, size, cmap, lim=(None, None), buffer=None):
+    """Walls as grey squares, inlet buffer particles (``buffer``) light blue, fluid coloured
+    by ``values``; equal axes in m."""
+    wall = ~fluid if buffer is None else ~fluid & ~buffer
+    ax.scatter(x[wall], y[wall], s=size, c="0.6", marker="s", linewidths=0)
+    if buffer is not None and buffer.any():
+        ax.scatter(x[buffer], y[buffer], s=size, c="lightsteelblue", linewidths=0, label="inlet buffer")
     sc = ax.scatter(x[fluid], y[fluid], s=size, c=values[fluid], cmap=cmap, vmin=lim[0], vmax=lim[1],
                     linewidths=0)
     ax.set_aspect("equal")
@@ -41,7 +45,8 @@ def _save(fig, path: Path) -> Path:
 
 
 def snapshot_figure(arrays: dict, t: float, dx: float, path: Path, title: str) -> Path:
-    """Two panels: fluid particles coloured by speed (m/s) and by pressure (kPa); walls grey."""
+    """Two panels: fluid particles coloured by speed (m/s) and by pressure (kPa); walls grey,
+    an inlet's buffer light blue."""
     fluid = arrays["kind"] == FLUID
     x, y = arrays["x"], arrays["y"]
     speed = np.hypot(arrays["u"], arrays["v"])
@@ -59,7 +64,7 @@ def snapshot_figure(arrays: dict, t: float, dx: float, path: Path, title: str) -
     v_lim = (0.0, float(np.percentile(speed[fluid], 99.5))) if fluid.any() else (None, None)
     for ax, values, label, cmap, lim in ((axes[0], speed, "speed (m/s)", "viridis", v_lim),
                                          (axes[1], p_kpa, "pressure (kPa)", "coolwarm", p_lim)):
-        sc = _particles(ax, x, y, fluid, values, size, cmap, lim)
+        sc = _particles(ax, x, y, fluid, values, size, cmap, lim, arrays["kind"] == BUFFER)
         fig.colorbar(sc, ax=ax, label=label, shrink=0.8)
         ax.set_title(f"{title}: {label.split(' ')[0]} at t = {t:.3f} s (dx = {dx} m)")
     return _save(fig, path)

@@ -108,6 +108,16 @@ def _run_statistics(s: dict) -> str:
             ["fluid mass in / present / out (kg/m)",
              f"{s['mass_in_kg_per_m']:.6g} / {s['mass_present_kg_per_m']:.6g} / {s['mass_out_kg_per_m']:.6g}"],
             ["mass balance error (kg/m)", s["mass_balance_error_kg_per_m"]]]
+    inlet = s.get("inlet")
+    if inlet:
+        rows[1] = ["particles (fluid / wall / inlet buffer)",
+                   f"{s['particles']} ({s['fluid_particles']} / {s['wall_particles']})"]
+        rows += [["inflow", f"inlet at x = {inlet['x_line_m']:g} m, {inlet['columns']} buffer columns, "
+                            f"density {inlet['density']}"],
+                 ["inlet: mass in / back (kg/m), particles in", f"{inlet['mass_in_kg_per_m']:.6g} / "
+                  f"{inlet['mass_back_kg_per_m']:.6g}, {inlet['particles_in']}"],
+                 ["inlet: level (m) / buffer speed (m/s) at the end", f"{inlet['level_m']:.4g} / "
+                  f"{inlet['velocity_m_per_s']:.4g}"]]
     if s.get("error"):
         rows.append(["instability", json.dumps(s["error"])])
     return _table(["quantity", "value"], rows)

@@ -36,6 +36,7 @@ from .io.hdf5 import SnapshotFile, state_arrays, write_state
 from .io.series import write_series
 from .io.vtk import VTKSeries
 from .schedules import TimeInterval, WallTimeInterval
+from .state import WALL
 
 log = logging.getLogger(__name__)
 
@@ -357,7 +358,7 @@ class Simulation:
             "error": None if self.error is None else self.error.as_dict(),
             "particles": p.n,
             "fluid_particles": p.n_fluid,
-            "wall_particles": p.n - p.n_fluid,
+            "wall_particles": int(np.count_nonzero(p.kind == WALL)),
             "dx_m": self.case.dx,
             "h_m": self.stepper.h,
             "c0_m_per_s": self.case.eos.c0,

@@ -30,7 +30,7 @@ def surface_profile(gauge: dict, par: dict, dx: float, t0: float, t1: float) -> 
     sel = (x >= a) & (x <= b) & np.isfinite(depth)
     rng = float(depth[sel].max() - depth[sel].min()) if sel.any() else math.nan
     mean = float(depth[sel].mean()) if sel.any() else math.nan
-    return {"x_m": x, "depth_m": depth, "reach_m": [a, b], "mean_depth_m": mean,
+    return {"x_m": x.tolist(), "depth_m": [d if math.isfinite(d) else None for d in depth.tolist()], "reach_m": [a, b], "mean_depth_m": mean,
             "depth_range_m": rng, "depth_range_dx": rng / dx,
             "mean_depth_over_hc": mean / par["critical_depth_m"]}
 

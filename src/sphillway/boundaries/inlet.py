@@ -19,10 +19,12 @@ computed level):
   by dx, and every column holds exactly the rows below the level: rows above it are
   removed, missing rows added (buffer particles are not yet fluid: no mass is counted for
   them).
-* The level z_s: on the vertical line x_line + 2h inside the fluid, the highest point where
+* The level z_s: on the vertical line x_line + 4h inside the fluid, the highest point where
   the kernel sum of the fluid volumes, sum_j V_j W(x - x_j), reaches 0.5 (the kernel's
   half-filled support marks the surface), filtered in time with time constant
-  ``level_tau``.
+  ``level_tau``. The line's kernel support (2h to 6h from the inlet line) leaves out the
+  columns that have just crossed: probed at 2h, the buffer's own height fed back into the
+  level (measured on the channel at dx 0.01: the level held 2 dx above the flow downstream).
 * Fluid that drifts back upstream of the line by more than dx/2 is deleted and counted as
   mass back through the inlet.
 
@@ -47,6 +49,7 @@ log = logging.getLogger(__name__)
 DENSITY_MODES = ("hydrostatic", "mls")
 MLS_MIN_DET = 1e-3  # first-order MLS below this determinant (offsets in units of h) falls back to Shepard
 BACKFLOW_MARGIN = 0.5  # fluid more than this many dx upstream of the line is deleted
+PROBE_DISTANCE = 4.0  # the level is probed this many h downstream of the line
 
 
 class InletError(ValueError):
@@ -301,7 +304,7 @@ class Inlet:
         fluid = p.kind == FLUID
         back = fluid & (p.x < self.x_line - BACKFLOW_MARGIN * self.dx)
         level_fn, mls_fn = self._kernels
-        x_probe = self.x_line + 2.0 * self.h
+        x_probe = self.x_line + PROBE_DISTANCE * self.h
         near = fluid & (np.abs(p.x - x_probe) < 2.0 * self.h)
         measured = level_fn(p.x[near], p.y[near], p.m[near], p.rho[near], x_probe, self.bed, self.top,
                             self.h, 0.25 * self.dx)

@@ -4,7 +4,7 @@ A bed from under the inlet buffer (x < 0, horizontal) to a free overfall at x = 
 downstream of the line x = 0 the bed is flat or falls at ``slope`` (m/m). The inlet
 (:mod:`sphillway.boundaries.inlet`) at x = 0 feeds q(t) with the depth free; the water falls
 over the brink and is removed once it is 2 dx below it (the outlet). The channel starts
-filled to ``depth`` above the bed at the inlet, at rest.
+filled to ``depth`` above the bed, at rest.
 
 On a flat bed with little friction the approach is a nearly horizontal subcritical flow
 whose depth the brink controls (critical depth h_c about 3-4 h_c upstream of it; the depth
@@ -81,7 +81,9 @@ def build(dx: float = 0.01, t_end: float = 4.0, q: float = 0.06, length: float =
     eos = TaitEOS(c0=c0) if c0 else TaitEOS.for_speed(v_max)
     wx, wy = wall_layers(profile, dx)
     fx, fy = fill_above(profile[:3], 0.0, length, depth, dx, base=0.0)
-    frho = hydrostatic_density(fy, depth, eos, scheme.gravity)
+    keep = fy < depth - slope * fx  # the initial water parallel to the bed
+    fx, fy = fx[keep], fy[keep]
+    frho = hydrostatic_density(fy, depth - slope * fx, eos, scheme.gravity)
     kind = np.concatenate([np.full(fx.size, FLUID), np.full(wx.size, WALL)])
     rho = np.concatenate([frho, np.full(wx.size, eos.rho0)])
     particles = Particles.create(np.concatenate([fx, wx]), np.concatenate([fy, wy]), rho, rho * dx * dx, kind)
@@ -95,7 +97,7 @@ def build(dx: float = 0.01, t_end: float = 4.0, q: float = 0.06, length: float =
     return Case(
         name="channel", description=f"inlet-fed open channel {length:g} m, slope {slope:g}, q = {q:g} m^2/s",
         particles=particles, dx=dx, eos=eos, scheme=scheme,
-        domain=Box(x0, length + TAIL + dx, y_end - DROP - 2 * dx),
+        domain=Box(x0, length + TAIL + 2.0, y_end - DROP - 2 * dx),
         t_end=t_end, snapshot_interval=0.25, series_interval=0.02, motions=[],
         outlet=Outlet(length, ymax=y_end - 2 * dx), inlet=inlet, floor=profile,
         series=inlet_series, results=channel_results,

@@ -1,0 +1,173 @@
+"""The inlet buffer (sphillway.boundaries.inlet): exactly q enters whatever the depth, the
+mass balance closes, the line neither piles particles up nor opens gaps, the state resumes
+bitwise, and bad input is refused before compute."""
+import math
+
+import numba
+import numpy as np
+import pytest
+
+from sphillway.backends import BackendError, make_stepper
+from sphillway.boundaries.inlet import Hydrograph, InletError
+from sphillway.cases import CaseError, build_preset
+from sphillway.schedules import IterationInterval
+from sphillway.simulation import Simulation
+from sphillway.state import BUFFER, FLUID
+
+DX = 0.02
+
+
+@pytest.fixture(scope="module")
+def channel_run():
+    """The coarse channel, 3 s: flat bed, inlet, free overfall."""
+    sim = Simulation(build_preset("channel", dx=DX, t_end=3.0), figures=False)
+    summary = sim.run()
+    return sim, summary
+
+
+def test_exactly_q_enters(channel_run):
+    """The buffer carries u_in = q / (n dx) on its n rows: the volume that crossed the line,
+    count x dx^2, is the integral of q(t) (ramp 0.5 s) to within the one column in transit."""
+    sim, summary = channel_run
+    inlet = sim.case.inlet
+    q, ramp, t = 0.06, 0.5, summary["simulated_time_s"]
+    volume = q * (t - 0.5 * ramp)
+    column = inlet.rows() * DX * DX
+    assert abs(inlet.count_in * DX * DX - volume) <= column + 1e-12
+    assert summary["inlet"]["particles_back"] == 0
+
+
+def test_mass_balance_closes_to_round_off(channel_run):
+    _, s = channel_run
+    assert s["status"] == "finished"
+    assert s["mass_in_kg_per_m"] > s["mass_initial_kg_per_m"]
+    assert abs(s["mass_balance_error_kg_per_m"]) < 1e-9 * s["mass_in_kg_per_m"]
+    assert s["mass_out_kg_per_m"] > 0.0  # the water reached the overfall
+
+
+def test_no_pile_up_or_gap_at_the_line(channel_run):
+    """Fluid per unit area in the first 4 columns past the line, under the level, against
+    the lattice's 1 / dx^2: within 10 %."""
+    sim, _ = channel_run
+    p, inlet = sim.particles, sim.case.inlet
+    depth = inlet.level - inlet.bed
+    strip = (p.kind == FLUID) & (p.x >= inlet.x_line) & (p.x < inlet.x_line + 4 * DX) & (p.y < inlet.level)
+    density = np.count_nonzero(strip) / (4 * DX * depth) * DX * DX
+    assert 0.9 < density < 1.1, density
+    buffer = p.kind == BUFFER
+    assert np.count_nonzero(buffer) == inlet.columns * inlet.rows()
+    assert np.all(p.x[buffer] < inlet.x_line) and np.all(p.x[buffer] > inlet.x_line - inlet.width)
+
+
+def test_discharge_downstream_follows_the_inlet(channel_run):
+    """q through the mid-channel section over the last second, from the mass crossings, against
+    the imposed q: the channel drains its initial storage, so within 10 % at this coarse dx
+    and time (the 1 % acceptance is the long dx 0.01 run in docs/validation)."""
+    sim, _ = channel_run
+    g = sim.gauges.samples["discharge"]
+    t, qm = np.asarray(g["t"]), np.asarray(g["q_mass"], float)
+    last = (t > t[-1] - 1.0) & np.isfinite(qm)
+    assert abs(qm[last].mean() / 0.06 - 1.0) < 0.10
+
+
+def test_inlet_run_resumes_bitwise(tmp_path):
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        ref = Simulation(build_preset("channel", dx=0.025, t_end=0.6), figures=False)
+        ref.run()
+        a = Simulation(build_preset("channel", dx=0.025, t_end=0.6), out_dir=tmp_path, figures=False,
+                       snapshots=False, checkpoint_every=IterationInterval(500))
+        assert a.run(stop_step=1234)["status"] == "paused"
+        b = Simulation.resume(tmp_path, figures=False)
+        b.run()
+    finally:
+        numba.set_num_threads(before)
+    assert b.step == ref.step
+    pa, pb = ref.particles, b.particles
+    oa, ob = np.argsort(pa.pid), np.argsort(pb.pid)
+    for k in ("x", "y", "u", "v", "rho", "m", "kind"):
+        assert np.array_equal(getattr(pa, k)[oa], getattr(pb, k)[ob]), k
+    assert ref.case.inlet.state() == b.case.inlet.state()
+
+
+def test_mls_density_matches_hydrostatic_in_still_water():
+    """Little fed (q = 0.005 m^2/s ramped over 5 s) into water 0.2 m deep at rest, before the
+    overfall's drawdown reaches the inlet: the MLS extrapolation of the fluid's density to the
+    buffer gives the hydrostatic pressure rho0 g (z_s - y) to within 10 % of rho0 g depth."""
+    case = build_preset("channel", dx=DX, t_end=0.3, q=0.005, depth=0.2, inlet_density="mls", inlet_ramp=5.0)
+    sim = Simulation(case, figures=False)
+    sim.run()
+    p, inlet, eos = sim.particles, case.inlet, case.eos
+    buffer = p.kind == BUFFER
+    got = eos.pressure(p.rho[buffer])
+    want = eos.pressure(inlet._hydrostatic(p.y[buffer]))
+    scale = eos.rho0 * 9.81 * (inlet.level - inlet.bed)
+    assert np.max(np.abs(got - want)) < 0.10 * scale, np.max(np.abs(got - want)) / scale
+
+
+def test_hydrograph_table_and_ramp(tmp_path):
+    f = tmp_path / "q.csv"
+    f.write_text("t_s,q_m2_per_s\n0,0.02\n2,0.06\n4,0.06\n")
+    hg = Hydrograph.from_csv(f, ramp=1.0)
+    assert hg.q(0.0) == 0.0 and math.isclose(hg.q(0.5), 0.5 * 0.03)
+    assert math.isclose(hg.q(1.0), 0.04) and hg.q(3.0) == 0.06 and hg.q(10.0) == 0.06
+    case = build_preset("meireles-matos", dx=0.025, inflow="inlet", hydrograph=str(f), t_end=0.01)
+    assert case.inlet.hydrograph.peak == 0.06
+
+
+@pytest.mark.parametrize("text, message", [
+    ("t,q\n0,0.02\n0,0.03\n", "times must increase"),
+    ("t,q\n0,-0.01\n", "allowed range 0 to"),
+    ("t,q\n0,abc\n", "two numbers"),
+    ("t,q\n", "no rows"),
+])
+def test_bad_hydrograph_is_refused(tmp_path, text, message):
+    f = tmp_path / "q.csv"
+    f.write_text(text)
+    with pytest.raises(CaseError, match=message):
+        build_preset("meireles-matos", dx=0.025, inflow="inlet", hydrograph=str(f))
+
+
+@pytest.mark.parametrize("preset, options, message", [
+    ("meireles-matos", {"hydrograph": "/nonexistent.csv"}, "no such file"),
+    ("meireles-matos", {"approach_depth": 0.6}, "approach floor cannot lie below"),
+    ("meireles-matos", {"approach_length": 10.5}, "allowed range 0.1 to 10"),
+    ("meireles-matos", {"approach_length": 6.95}, "outside the flume"),
+    ("dahua-45", {"approach_length": 7.99}, "outside the flume"),
+    ("meireles-matos", {"inlet_columns": 2}, "allowed range 3 to 12"),
+    ("meireles-matos", {"inlet_density": "linear"}, "'hydrostatic' or 'mls'"),
+    ("dahua", {"inflow": "pump"}, "'paddle' or 'inlet'"),
+    ("channel", {"q": 0.9}, "allowed range 0.005 to 0.5"),
+])
+def test_bad_inlet_input_is_refused(preset, options, message):
+    options = {"inflow": "inlet", **options} if preset != "channel" else options
+    with pytest.raises(CaseError, match=message):
+        build_preset(preset, dx=0.025, **options)
+
+
+def test_buffer_narrower_than_the_kernel_support_is_refused():
+    from sphillway.scheme import Scheme
+    wide = Scheme.validated(alpha=0.02).with_(h_factor=2.0)  # 2h = 4 dx > 3 columns
+    with pytest.raises(CaseError, match="narrower than the kernel support"):
+        build_preset("channel", dx=DX, inlet_columns=3, scheme=wide)
+
+
+def test_cuda_backend_refuses_the_inlet_before_compute():
+    case = build_preset("channel", dx=DX, t_end=0.01)
+    with pytest.raises(BackendError, match="does not support the inlet"):
+        make_stepper("cuda", case)
+
+
+def test_discharge_gauge_follows_new_particles():
+    """Particles the inlet creates get new ids above every earlier one; the gauge counts their
+    crossings too."""
+    sim = Simulation(build_preset("channel", dx=0.025, t_end=1.0), figures=False)
+    sim.run()
+    assert sim.particles.pid.max() >= sim.case.inlet.next_pid - 1
+    q = np.asarray(sim.gauges.samples["discharge"]["q_mass"], float)
+    assert np.isfinite(q[1:]).all()
+
+
+def test_inlet_error_is_a_value_error():
+    assert issubclass(InletError, ValueError)
