@@ -19,8 +19,8 @@ DX = 0.02
 
 @pytest.fixture(scope="module")
 def channel_run():
-    """The coarse channel, 3 s: flat bed, inlet, free overfall."""
-    sim = Simulation(build_preset("channel", dx=DX, t_end=3.0), figures=False)
+    """The coarse channel, 6 s: flat bed, inlet, free overfall."""
+    sim = Simulation(build_preset("channel", dx=DX, t_end=6.0), figures=False)
     summary = sim.run()
     return sim, summary
 
@@ -60,14 +60,15 @@ def test_no_pile_up_or_gap_at_the_line(channel_run):
 
 
 def test_discharge_downstream_follows_the_inlet(channel_run):
-    """q through the mid-channel section over the last second, from the mass crossings, against
-    the imposed q: the channel drains its initial storage, so within 10 % at this coarse dx
-    and time (the 1 % acceptance is the long dx 0.01 run in docs/validation)."""
+    """q through the mid-channel section over t = 4-6 s, from the mass crossings, against the
+    imposed q: within 3 % (the channel has drained its initial storage by then; 1 s block
+    means scatter by +-1.5 % at this coarse dx; the 1 % acceptance is the dx 0.01 run in
+    docs/validation)."""
     sim, _ = channel_run
     g = sim.gauges.samples["discharge"]
     t, qm = np.asarray(g["t"]), np.asarray(g["q_mass"], float)
-    last = (t > t[-1] - 1.0) & np.isfinite(qm)
-    assert abs(qm[last].mean() / 0.06 - 1.0) < 0.10
+    late = (t > 4.0) & np.isfinite(qm)
+    assert abs(qm[late].mean() / 0.06 - 1.0) < 0.03
 
 
 def test_inlet_run_resumes_bitwise(tmp_path):

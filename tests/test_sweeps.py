@@ -154,3 +154,16 @@ def test_steady_stop_on_the_command_line_checks_its_input(capsys):
     assert main(["run", "meireles-matos", "--dx", "0.025", "--steady-stop", "--steady-window", "1",
                  "--out", "/nonexistent/x"]) == 2
     assert "steady_window = 1.0 s: allowed range >= 2 s" in capsys.readouterr().err
+
+
+def test_a_sweep_varies_the_inflow_and_the_inlet_keys(tmp_path):
+    """Sweep files know the inlet's keys: paddle against inlet, two approach lengths."""
+    spec = tmp_path / "inflow.toml"
+    spec.write_text(TINY.replace("hc = [0.0635, 0.0716]", 'inflow = ["paddle", "inlet"]')
+                    .replace("c0 = 1.0   # far too soft: water is squeezed through the floor, the run stops as unstable",
+                             'inflow = "inlet"\napproach_length = 0.8'))
+    from sphillway.cases import rebuild
+    cases = {v.name: rebuild(v.spec) for v in SweepSpec.load(spec).variants()}  # as a worker rebuilds them
+    assert set(cases) == {"000_inflow-paddle", "001_inflow-inlet", "002_inflow-inlet-approach-length-0.8"}
+    assert cases["000_inflow-paddle"].inlet is None and cases["001_inflow-inlet"].inlet is not None
+    assert cases["002_inflow-inlet-approach-length-0.8"].inlet.x_line == pytest.approx(7.0 - 0.8)

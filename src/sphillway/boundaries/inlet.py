@@ -50,6 +50,7 @@ DENSITY_MODES = ("hydrostatic", "mls")
 MLS_MIN_DET = 1e-3  # first-order MLS below this determinant (offsets in units of h) falls back to Shepard
 BACKFLOW_MARGIN = 0.5  # fluid more than this many dx upstream of the line is deleted
 PROBE_DISTANCE = 4.0  # the level is probed this many h downstream of the line
+BED_GAP = 0.5  # the buffer's lowest row sits this many dx above the bed: the fluid lattice continued (1.0, nearer the DBC stand-off of the flowing fluid, measured no better on the channel at dx 0.01)
 
 
 class InletError(ValueError):
@@ -206,6 +207,7 @@ class Inlet:
     density: str = "hydrostatic"
     level_tau: float = 0.05
     gravity: float = 9.81
+    bed_gap: float = BED_GAP
     # state, carried in the checkpoint
     level: float = math.nan
     shift: float = 0.5
@@ -235,9 +237,13 @@ class Inlet:
         return self.columns * self.dx
 
     def rows(self, level: float | None = None) -> int:
-        """Rows of buffer particles under the level: round((z_s - bed) / dx)."""
+        """Rows of buffer particles under the level, at y_k = bed + (g + k) dx (g = ``bed_gap``):
+        n = round((z_s - bed) / dx - (g - 1/2)), so the top row sits about dx/2 under z_s."""
         z = self.level if level is None else level
-        return max(0, int(round((z - self.bed) / self.dx)))
+        return max(0, int(round((z - self.bed) / self.dx - (self.bed_gap - 0.5))))
+
+    def _row_y(self, k):
+        return self.bed + (self.bed_gap + k) * self.dx
 
     def velocity(self, t: float, level: float | None = None) -> float:
         """u_in = q(t) / (n dx) (m/s): the buffer's n rows carry exactly q."""
@@ -262,11 +268,11 @@ class Inlet:
         have = np.zeros((self.columns, n), bool)
         if bx.size and n:
             j = np.rint((self.x_line + self.shift * self.dx - bx) / self.dx - 1.0).astype(int)
-            k = np.rint((by - self.bed) / self.dx - 0.5).astype(int)
+            k = np.rint((by - self.bed) / self.dx - self.bed_gap).astype(int)
             ok = (j >= 0) & (j < self.columns) & (k >= 0) & (k < n)
             have[j[ok], k[ok]] = True
         jj, kk = np.nonzero(~have)
-        return self._column_x()[jj], self.bed + (kk + 0.5) * self.dx
+        return self._column_x()[jj], self._row_y(kk)
 
     def _hydrostatic(self, y: np.ndarray) -> np.ndarray:
         p = self.eos.rho0 * self.gravity * np.maximum(self.level - y, 0.0)
@@ -311,7 +317,7 @@ class Inlet:
         a = 1.0 - math.exp(-dt / self.level_tau) if self.level_tau > 0.0 else 1.0
         self.level += a * (measured - self.level)
         buffer = p.kind == BUFFER
-        above = buffer & (p.y > self.bed + self.rows() * self.dx)
+        above = buffer & (p.y > self._row_y(self.rows() - 0.5))
         drop = back | above
         if back.any():
             self.count_back += int(np.count_nonzero(back))

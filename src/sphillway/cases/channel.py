@@ -77,7 +77,8 @@ def build(dx: float = 0.01, t_end: float = 4.0, q: float = 0.06, length: float =
     y_end = -slope * length
     profile = [(x0, 0.0), (0.0, 0.0), (length, y_end), (length, y_end - DROP), (length + TAIL, y_end - DROP)]
     check_memory(length * depth / dx ** 2 + 4 * (length - x0) / dx, dx)
-    v_max = math.sqrt(2.0 * G * (depth + slope * length + DROP))
+    # the fastest water: falling from the inlet level to the outlet, 2 dx below the brink
+    v_max = math.sqrt(2.0 * G * (depth + slope * length + 2 * dx))
     eos = TaitEOS(c0=c0) if c0 else TaitEOS.for_speed(v_max)
     wx, wy = wall_layers(profile, dx)
     fx, fy = fill_above(profile[:3], 0.0, length, depth, dx, base=0.0)
