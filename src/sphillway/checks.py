@@ -15,6 +15,13 @@ from .state import FLUID
 
 BAD_WHAT = {1: "non-finite state (NaN/inf)", 2: "fluid particle escaped through a wall"}
 
+#: a fluid particle under the floor profile farther than this many dx from it has escaped:
+#: the wall's two layers lie dx/2 and dx behind the wall line, so this is half a spacing
+#: behind the back layer, where no wall particle pushes it back. (At 1 dx a particle still
+#: sits among the wall particles: measured on the inlet-fed Meireles-Matos case at dx 0.01,
+#: a slow particle in tension reached 1.0 dx at the weir's upstream corner and stayed there.)
+ESCAPE_DEPTH = 1.5
+
 
 class InstabilityError(RuntimeError):
     def __init__(self, what: str, t: float, pid: int = -1, x: float = math.nan, y: float = math.nan):
@@ -120,11 +127,11 @@ def first_bad(x, y, u, v, rho, kind, xmin, xmax, ymin, ymax, floor_x, floor_y, x
 
 def check_state(p, domain, floor, dx: float, t: float) -> None:
     """Raise :class:`InstabilityError` if any particle is not finite, has left the domain
-    box, or lies under the floor profile ``floor`` (:func:`floor_check`) more than one dx
-    from it."""
+    box, or lies under the floor profile ``floor`` (:func:`floor_check`) more than
+    ``ESCAPE_DEPTH`` dx from it."""
     fx, fy, (x0, inv_bin, lowest) = floor
     i, code = first_bad(p.x, p.y, p.u, p.v, p.rho, p.kind, domain.xmin, domain.xmax,
-                        domain.ymin, domain.ymax, fx, fy, x0, inv_bin, lowest, dx)
+                        domain.ymin, domain.ymax, fx, fy, x0, inv_bin, lowest, ESCAPE_DEPTH * dx)
     if i < 0:
         return
     raise InstabilityError(BAD_WHAT[code], t, int(p.pid[i]), float(p.x[i]), float(p.y[i]))

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..boundaries.motion import group_velocities
 from ..cases.case import Case
-from ..checks import BAD_WHAT, InstabilityError, bad_code, floor_check
+from ..checks import BAD_WHAT, ESCAPE_DEPTH, InstabilityError, bad_code, floor_check
 from ..neighbours import SKIN
 from ..state import FLUID, Particles
 from . import cuda_kernels as K
@@ -80,7 +80,7 @@ class CudaStepper:
         self._outlet = (math.inf, -math.inf, math.inf, -math.inf) if o is None else (o.xmin, o.xmax, o.ymin, o.ymax)
         self._floor = xs, ys, (x0, inv_bin, lowest) = floor_check(case)
         self._floor_dev = (dev(np.ascontiguousarray(xs)), dev(np.ascontiguousarray(ys)), x0, inv_bin,
-                           dev(np.ascontiguousarray(lowest)), case.dx)
+                           dev(np.ascontiguousarray(lowest)), ESCAPE_DEPTH * case.dx)
         self._motion_host = np.zeros((4, max(1, len(case.motions))))
         self._motion = dev(self._motion_host)
         self._status = dev(np.zeros(K.STATUS_SIZE))
@@ -196,7 +196,7 @@ class CudaStepper:
         fluid = int(self.I[K.KIND, i]) == FLUID
         xs, ys, (x0, inv_bin, lowest) = self._floor
         code = bad_code(f[K.X], f[K.Y], f[K.U], f[K.V], f[K.RHO], fluid, *self._box, xs, ys, x0,
-                        inv_bin, lowest, self.case.dx)
+                        inv_bin, lowest, ESCAPE_DEPTH * self.case.dx)
         pid, x, y = self._where(i)
         raise InstabilityError(BAD_WHAT.get(code, BAD_WHAT[2]), t, pid, x, y)
 
