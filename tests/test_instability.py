@@ -61,3 +61,16 @@ def test_dt_collapse_is_reported(tmp_path):
     sim.dt_floor = 1.0  # any dt is below this floor
     with pytest.raises(InstabilityError, match=r"time step collapsed to .* \(floor 1 s\) at t = "):
         sim.run()
+
+
+def test_escape_means_behind_the_back_wall_layer():
+    """A fluid particle among the wall's two layers (dx/2 and dx behind the wall line) is
+    still held by them; half a spacing behind the back layer it has escaped."""
+    from sphillway.checks import ESCAPE_DEPTH, bad_code, floor_table
+    dx = 0.01
+    xs, ys = np.array([0.0, 1.0]), np.array([0.0, 0.0])
+    x0, inv_bin, lowest = floor_table(xs, ys, 0.25 * dx)
+    code = lambda y: bad_code(0.5, y, 0.0, 0.0, 1000.0, True, -1.0, 2.0, -1.0, 2.0, xs, ys, x0, inv_bin,
+                              lowest, ESCAPE_DEPTH * dx)
+    assert code(0.5 * dx) == 0 and code(-0.5 * dx) == 0 and code(-1.2 * dx) == 0
+    assert code(-1.6 * dx) == 2
