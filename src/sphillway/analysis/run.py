@@ -78,7 +78,8 @@ def spillway_analysis(run: RunOutput) -> dict:
     q = discharge.get("q_mass_m2_per_s", q_target)
     q = q if q and math.isfinite(q) else q_target
     datum = par["datum_m"]
-    energy = energy_along_chute(run.gauges["chute"], run.gauges["reservoir"], t0, t1, q, datum)
+    energy = energy_along_chute(run.gauges["chute"], run.gauges["reservoir"], t0, t1, q, datum,
+                                par.get("approach_floor_m", 0.0))  # an inlet's approach floor, else y = 0
     profiles = {name[len("velocity_"):]: velocity_profile(g, t0, t1)
                 for name, g in run.gauges.items() if name.startswith("velocity_")}
     pressures = step_pressures(run.gauges["step_pressure"], t0, t1, rho0)
