@@ -30,7 +30,7 @@ from sphillway.physics.viscosity import ArtificialViscosity
 from sphillway.schedules import IterationInterval
 from sphillway.scheme import Scheme
 from sphillway.simulation import Simulation
-from sphillway.state import FLUID, WALL, Particles
+from sphillway.state import BUFFER, FLUID, WALL, Particles
 
 DX = 0.025
 WIDTH, HEIGHT = 0.4, 0.25
@@ -151,10 +151,24 @@ def transfers_per_step(steps: int = 3) -> dict:
     return {k: v / steps for k, v in counts.items()}
 
 
+def tiny_channel() -> Case:
+    """A short inlet-fed channel whose buffer is 0.04 dx from handing its first column to the
+    fluid, so that columns cross the line, new ones enter at the back and the level moves
+    within the compared steps."""
+    from sphillway.cases import build_preset
+    case = build_preset("channel", dx=DX, length=0.4, t_end=1.0, inlet_ramp=0.0)
+    inlet, p = case.inlet, case.particles
+    buffer = p.kind == BUFFER
+    p.x[buffer] += (0.96 - inlet.shift) * DX
+    inlet.shift = 0.96
+    return case
+
+
 def main() -> int:
     out = {"schemes": {}}
     for name, scheme in SCHEMES.items():
         out["schemes"][name] = compare_backends(lambda s=scheme: tiny_case(s), steps=5)
+    out["inlet"] = compare_backends(tiny_channel, steps=12)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         out["nan"] = spoiled_run(nan_velocity, tmp / "nan")

@@ -42,6 +42,16 @@ def test_cuda_kernels_match_cpu_backend(simulated, scheme):
     assert r["agree"]  # compare-backends' own verdict
 
 
+def test_cuda_inlet_matches_cpu_backend(simulated):
+    """The inlet-fed channel: buffer particles as fluid in the kernels, the inlet's update on
+    the host; the same particles (columns converted and created) and the same state."""
+    r = simulated["inlet"]
+    assert r["same_particles"], r
+    assert r["relative_time_difference"] < 1e-12
+    assert r["position_over_dx"] < 1e-10 and r["velocity_over_max_speed"] < 1e-10
+    assert r["density_over_rho0"] < 1e-12 and r["agree"]
+
+
 def test_cuda_instabilities_keep_the_last_good_state(simulated):
     nan, escape, collapse = simulated["nan"], simulated["escape"], simulated["dt_collapse"]
     assert "non-finite state" in nan["error"]

@@ -7,7 +7,6 @@ import numba
 import numpy as np
 import pytest
 
-from sphillway.backends import BackendError, make_stepper
 from sphillway.boundaries.inlet import Hydrograph, InletError
 from sphillway.cases import CaseError, build_preset
 from sphillway.schedules import IterationInterval
@@ -152,12 +151,6 @@ def test_buffer_narrower_than_the_kernel_support_is_refused():
     wide = Scheme.validated(alpha=0.02).with_(h_factor=2.0)  # 2h = 4 dx > 3 columns
     with pytest.raises(CaseError, match="narrower than the kernel support"):
         build_preset("channel", dx=DX, inlet_columns=3, scheme=wide)
-
-
-def test_cuda_backend_refuses_the_inlet_before_compute():
-    case = build_preset("channel", dx=DX, t_end=0.01)
-    with pytest.raises(BackendError, match="does not support the inlet"):
-        make_stepper("cuda", case)
 
 
 def test_discharge_gauge_follows_new_particles():

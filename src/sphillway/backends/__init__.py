@@ -26,9 +26,6 @@ def check_backend(name: str) -> str:
 def make_stepper(name: str, case):
     """The stepper of backend ``name`` for ``case``; :class:`BackendError` if it cannot run."""
     check_backend(name)
-    if name == "cuda" and getattr(case, "inlet", None) is not None:
-        raise BackendError("the cuda backend does not support the inlet buffer yet: run this case with "
-                           "--backend cpu, or with inflow = \"paddle\"")
     if name == "cuda":
         from .cuda_device import require_cuda
         require_cuda()

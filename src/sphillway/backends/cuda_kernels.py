@@ -47,7 +47,7 @@ from ..physics.rates import term_constants
 from ..physics.sps import sps_stress_over_rho2
 from ..physics.viscosity import artificial_pair, laminar_pair
 from ..physics.xsph import xsph_pair
-from ..state import FLUID
+from ..state import BUFFER, FLUID, WALL
 from ..timestep import particle_dt
 from .cuda_device import device_function
 
@@ -204,7 +204,7 @@ def shepard_kernel(kernel):
                 for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
                     row = yy * ncx
                     for j in range(start[row + max(cx - 1, 0)], start[row + min(cx + 1, ncx - 1) + 1]):
-                        if j == i or ints[KIND, j] != FLUID:
+                        if j == i or ints[KIND, j] == WALL:  # inlet buffer particles count as fluid
                             continue
                         dx = xi - F[X, j]
                         dy = yi - F[Y, j]
@@ -261,6 +261,8 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
             inv_h = 1.0 / h
             eta2 = 0.01 * h * h
             fluid_i = ints[KIND, i] == FLUID
+            buffer_i = ints[KIND, i] == BUFFER
+            acts_i = fluid_i or buffer_i  # a buffer particle takes the pair terms as fluid, then discards them
             bxi = base[X, i]
             byi = base[Y, i]
             xi = cur[X, i]
@@ -288,8 +290,8 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
             for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
                 row = yy * ncx
                 for j in range(start[row + max(cx - 1, 0)], start[row + min(cx + 1, ncx - 1) + 1]):
-                    fluid_j = ints[KIND, j] == FLUID
-                    if j == i or not (fluid_i or fluid_j):
+                    fluid_j = ints[KIND, j] != WALL  # fluid or inlet buffer
+                    if j == i or not (acts_i or fluid_j):
                         continue
                     lx = bxi - base[X, j]
                     ly = byi - base[Y, j]
@@ -308,7 +310,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
                     inv_rr = 1.0 / (r2 + eta2)
                     dr += mj * continuity(f, udotr)
                     vmax = max(vmax, abs(h * udotr * inv_rr))
-                    if not fluid_i:
+                    if not acts_i:
                         continue
                     kk = pressure_term(pi2, pressure_of(rhoj, rho0, b) / (rhoj * rhoj))
                     if use_art:
@@ -341,13 +343,13 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
             t1 = 0.0
             t2 = 0.0
             t3 = 0.0
+            if acts_i and use_sps:
+                t1, t2, t3 = sps_stress(a11, a12, a21, a22, rhoi, cs, ci, dl)
             if fluid_i:
                 if use_corr and sh > min_sum:
                     fx /= sh
                     fy /= sh
                 fy -= gravity
-                if use_sps:
-                    t1, t2, t3 = sps_stress(a11, a12, a21, a22, rhoi, cs, ci, dl)
                 pu = base[U, i] if not corrector else ui
                 pv = base[V, i] if not corrector else vi
                 nx = bxi + c * (pu + eps * xs_u)
@@ -355,6 +357,14 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
                 nu = base[U, i] + c * fx
                 nv = base[V, i] + c * fy
                 nrho = base[RHO, i] + c * dr
+            elif buffer_i:  # moves with the velocity and keeps the density the inlet gave it
+                fx = 0.0
+                fy = 0.0
+                nx = bxi + c * base[U, i]
+                ny = byi + c * base[V, i]
+                nu = base[U, i]
+                nv = base[V, i]
+                nrho = base[RHO, i]
             else:
                 fx = 0.0
                 fy = 0.0

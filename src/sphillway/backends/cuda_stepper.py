@@ -10,6 +10,12 @@ else crosses the bus unless an output, a gauge or a checkpoint asks for :attr:`p
 
 Outflow: fluid the corrector finds in the outlet is flagged and dropped by the next cell
 sort; :attr:`particles` leaves it out already.
+
+Inlet (:mod:`sphillway.boundaries.inlet`): its buffer particles take the pair terms as fluid
+and move with their imposed velocity on the device, as on the CPU; the inlet's own update
+(conversion, new columns, level, buffer density) runs on the host after every step, so an
+inlet case copies the whole state down and up once a step: correct, but the GPU then waits
+on the bus (a device-side inlet is future work).
 """
 from __future__ import annotations
 
@@ -186,7 +192,12 @@ class CudaStepper:
         if status[K.BAD] < n:
             self._raise_bad(int(status[K.BAD]), t_new)
         self._removed = int(status[K.REMOVED])
-        return dt_next, self._removed, float(status[K.REMOVED_MASS])
+        removed, mass = self._removed, float(status[K.REMOVED_MASS])
+        if case.inlet is not None:  # on the host: the whole state down and up again
+            p = self.particles
+            case.inlet.update(p, t_new, dt)
+            self.particles = p
+        return dt_next, removed, mass
 
     def _where(self, i: int) -> tuple[int, float, float]:
         return int(self.I[K.PID, i]), float(self.F2[K.X, i]), float(self.F2[K.Y, i])
