@@ -36,7 +36,7 @@ from ..geometry import join, stepped_chute, wes_ogee
 from ..scheme import Scheme
 from .case import Case, CaseError, check_resolution
 from .params import Param, check_params, common, inflow_params
-from .spillway import Spillway, approach_profile, buffer_start, inlet_options, spillway_case
+from .spillway import Spillway, approach_inlet, approach_profile, buffer_start, spillway_case
 
 STEPS = {62: (0.090, 0.060), 45: (0.124, 0.0828), 31: (0.180, 0.120)}
 SLOPE = 1.0 / 1.5  # tan(33.69 deg)
@@ -89,16 +89,9 @@ def _build(name: str, steps: int, tread: float, riser: float, slope: float, dx: 
            approach_depth: float = 0.3, inlet_ramp: float = 0.5, hydrograph: str = "", inlet_columns: int = 4,
            inlet_density: str = "hydrostatic", level_tau: float = 0.05) -> Case:
     check_resolution(dx, riser, "step height", min_particles=2)
-    inlet = None
-    if inflow == "inlet":
-        if approach_depth > weir_height:
-            raise CaseError(f"approach_depth = {approach_depth} m: allowed range 0.02 to the weir height "
-                            f"{weir_height} m (the approach floor cannot lie below the reservoir floor)")
-        inlet = inlet_options(X_FACE - approach_length, approach_depth, q, inlet_ramp, hydrograph,
-                              inlet_columns, inlet_density, level_tau, q_max=0.5)
-        if inlet.x_line - (inlet.columns + 3) * dx < 0.0:
-            raise CaseError(f"approach_length = {approach_length} m: the inlet buffer would start outside the "
-                            f"flume (x < 0); allowed range 0.1 to {X_FACE - (inlet.columns + 3) * dx:.3g} m")
+    inlet = None if inflow != "inlet" else approach_inlet(
+        X_FACE, approach_length, approach_depth, weir_height, dx, q, 0.5, inlet_ramp, hydrograph, inlet_columns,
+        inlet_density, level_tau)
     sp = (geometry(steps, tread, riser, slope, weir_height, tank_length) if inlet is None else
           geometry(steps, tread, riser, slope, weir_height, tank_length, inlet.x_line, approach_depth,
                    inlet.columns, dx))

@@ -24,7 +24,7 @@ from ..geometry import broad_crested_weir, join, stepped_chute
 from ..scheme import Scheme
 from .case import Case, CaseError, check_resolution
 from .params import Param, check_params, common, inflow_params
-from .spillway import Spillway, approach_profile, buffer_start, inlet_options, spillway_case, weir_head
+from .spillway import Spillway, approach_inlet, approach_profile, buffer_start, spillway_case, weir_head
 
 X_PADDLE = 3.5
 X_WEIR = 7.0
@@ -89,16 +89,9 @@ def build(dx: float = 0.02, t_end: float = 12.0, hc: float | None = None, q: flo
     hc = (q * q / G) ** (1.0 / 3.0)
     check_resolution(dx, STEP_HEIGHT, "step height", min_particles=2)
     head = weir_head(q, weir_cd) if prefill_head is None else prefill_head
-    inlet = None
-    if inflow == "inlet":
-        if approach_depth > weir_height:
-            raise CaseError(f"approach_depth = {approach_depth} m: allowed range 0.02 to the weir height "
-                            f"{weir_height} m (the approach floor cannot lie below the reservoir floor)")
-        inlet = inlet_options(X_WEIR - approach_length, approach_depth, q, inlet_ramp, hydrograph,
-                              inlet_columns, inlet_density, level_tau, q_max=0.18)
-        if inlet.x_line - (inlet.columns + 3) * dx < 0.0:
-            raise CaseError(f"approach_length = {approach_length} m: the inlet buffer would start outside the "
-                            f"flume (x < 0); allowed range 0.1 to {X_WEIR - (inlet.columns + 3) * dx:.3g} m")
+    inlet = None if inflow != "inlet" else approach_inlet(
+        X_WEIR, approach_length, approach_depth, weir_height, dx, q, 0.18, inlet_ramp, hydrograph, inlet_columns,
+        inlet_density, level_tau)
     sp = geometry(weir_height) if inlet is None else geometry(weir_height, inlet.x_line, approach_depth,
                                                               inlet.columns, dx)
     return spillway_case(

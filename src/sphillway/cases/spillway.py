@@ -117,6 +117,23 @@ def inlet_options(x_line: float, approach_depth: float, q: float, ramp: float, h
     return InletSetup(x_line, approach_depth, hg, int(columns), density, level_tau)
 
 
+def approach_inlet(x_face: float, approach_length: float, approach_depth: float, weir_height: float,
+                   dx: float, q: float, q_max: float, inlet_ramp: float, hydrograph: str, inlet_columns: int,
+                   inlet_density: str, level_tau: float) -> InletSetup:
+    """The inlet of a spillway preset ``approach_length`` upstream of the weir face at
+    ``x_face`` (m), its floor ``approach_depth`` below the crest: checked against the weir
+    height and the flume's start (x = 0) before anything is built."""
+    if approach_depth > weir_height:
+        raise CaseError(f"approach_depth = {approach_depth} m: allowed range 0.02 to the weir height "
+                        f"{weir_height} m (the approach floor cannot lie below the reservoir floor)")
+    inlet = inlet_options(x_face - approach_length, approach_depth, q, inlet_ramp, hydrograph,
+                          inlet_columns, inlet_density, level_tau, q_max)
+    if buffer_start(inlet.x_line, inlet.columns, dx) < 0.0:
+        raise CaseError(f"approach_length = {approach_length} m: the inlet buffer would start outside the "
+                        f"flume (x < 0); allowed range 0.1 to {x_face - (inlet.columns + 3) * dx:.3g} m")
+    return inlet
+
+
 def spillway_gauges(sp: Spillway, dx: float, h: float, eos, q: float, offset: float) -> list:
     """The gauges of the module docstring."""
     d_c = (q * q / 9.81) ** (1.0 / 3.0)
