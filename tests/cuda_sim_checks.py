@@ -159,8 +159,8 @@ def tiny_channel() -> Case:
     case = build_preset("channel", dx=DX, length=0.4, t_end=1.0, inlet_ramp=0.0)
     inlet, p = case.inlet, case.particles
     buffer = p.kind == BUFFER
-    p.x[buffer] += (0.96 - inlet.shift) * DX
-    inlet.shift = 0.96
+    p.x[buffer] += (0.96 - inlet.shift[0]) * DX
+    inlet.shift[:] = 0.96
     return case
 
 

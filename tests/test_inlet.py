@@ -91,19 +91,32 @@ def test_inlet_run_resumes_bitwise(tmp_path):
     assert ref.case.inlet.state() == b.case.inlet.state()
 
 
-def test_mls_density_matches_hydrostatic_in_still_water():
-    """Little fed (q = 0.005 m^2/s ramped over 5 s) into water 0.2 m deep at rest, before the
-    overfall's drawdown reaches the inlet: the MLS extrapolation of the fluid's density to the
-    buffer gives the hydrostatic pressure rho0 g (z_s - y) to within 10 % of rho0 g depth."""
-    case = build_preset("channel", dx=DX, t_end=0.3, q=0.005, depth=0.2, inlet_density="mls", inlet_ramp=5.0)
-    sim = Simulation(case, figures=False)
-    sim.run()
-    p, inlet, eos = sim.particles, case.inlet, case.eos
-    buffer = p.kind == BUFFER
-    got = eos.pressure(p.rho[buffer])
-    want = eos.pressure(inlet._hydrostatic(p.y[buffer]))
-    scale = eos.rho0 * 9.81 * (inlet.level - inlet.bed)
-    assert np.max(np.abs(got - want)) < 0.10 * scale, np.max(np.abs(got - want)) / scale
+def test_mls_extrapolation_is_exact_for_a_linear_density():
+    """First-order MLS reproduces a linear field: fluid on a lattice right of the line with
+    rho = 1000 + 30 x + 50 y (x, y in m) gives exactly that density at buffer points left of
+    the line (the mirrored ghost point, then the gradient back); with the moment matrix
+    degenerate (one row of fluid) it falls back to the Shepard average."""
+    from sphillway.boundaries.inlet import make_inlet_kernels
+    from sphillway.geometry import fill_rectangle
+    from sphillway.kernels import WENDLAND
+    dx, h = 0.01, 0.013
+    mls = make_inlet_kernels(WENDLAND)[2]
+    x, y = fill_rectangle(0.0, 0.0, 0.2, 0.2, dx)
+    rho = 1000.0 + 30.0 * x + 50.0 * y
+    bx, by = np.array([-0.005, -0.015, -0.035]), np.array([0.1, 0.1, 0.1])
+    got = mls(bx, by, 0.0, x, y, rho * dx * dx, rho, h, np.zeros(3))
+    assert np.allclose(got, 1000.0 + 30.0 * bx + 50.0 * by, rtol=0, atol=1e-9)
+    row = np.abs(y - 0.105) < 1e-9  # one row: no vertical moment, Shepard fallback
+    got = mls(bx[:1], by[:1] + 0.005, 0.0, x[row], y[row], rho[row] * dx * dx, rho[row], h, np.zeros(1))
+    near = row & (np.hypot(x - 0.005, y - 0.105) < 2 * h)
+    assert rho[near].min() <= got[0] <= rho[near].max()
+
+
+def test_mls_inlet_runs_with_its_mass_balance():
+    case = build_preset("channel", dx=DX, t_end=0.5, inlet_density="mls")
+    s = Simulation(case, figures=False).run()
+    assert s["status"] == "finished" and abs(s["mass_balance_error_kg_per_m"]) < 1e-9 * s["mass_in_kg_per_m"]
+    assert case.inlet.count_in > 0
 
 
 def test_hydrograph_table_and_ramp(tmp_path):

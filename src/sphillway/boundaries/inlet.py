@@ -47,6 +47,7 @@ from ..state import BUFFER, FLUID, Particles
 log = logging.getLogger(__name__)
 
 DENSITY_MODES = ("hydrostatic", "mls")
+PROFILES = ("fluid", "uniform")
 MLS_MIN_DET = 1e-3  # first-order MLS below this determinant (offsets in units of h) falls back to Shepard
 BACKFLOW_MARGIN = 0.5  # fluid more than this many dx upstream of the line is deleted
 PROBE_DISTANCE = 4.0  # the level is probed this many h downstream of the line
@@ -140,6 +141,29 @@ def make_inlet_kernels(kernel):
         return bed
 
     @njit(cache=False)
+    def profile(x, y, u, m, rho, x_probe, ys, h):
+        """Kernel average sum_j V_j W u_j / sum_j V_j W of the fluid at (x_probe, ys[k]);
+        NaN where no fluid is within 2h."""
+        num = np.zeros(ys.shape[0])
+        den = np.zeros(ys.shape[0])
+        reach = 2.0 * h
+        for j in range(x.shape[0]):
+            ddx = x[j] - x_probe
+            vol = m[j] / rho[j]
+            for k in range(ys.shape[0]):
+                ddy = y[j] - ys[k]
+                r = math.sqrt(ddx * ddx + ddy * ddy)
+                if r < reach:
+                    w = vol * w_of(r / h, h)
+                    num[k] += w * u[j]
+                    den[k] += w
+        out = np.full(ys.shape[0], np.nan)
+        for k in range(ys.shape[0]):
+            if den[k] > 0.0:
+                out[k] = num[k] / den[k]
+        return out
+
+    @njit(cache=False)
     def mls_density(bx, by, x_line, x, y, m, rho, h, fallback):
         """First-order MLS density at the mirror of each buffer point, extrapolated back."""
         out = fallback.copy()
@@ -187,13 +211,15 @@ def make_inlet_kernels(kernel):
             out[b] = rho_g + grad_x * (bx[b] - gx)
         return out
 
-    return level, mls_density
+    return level, profile, mls_density
 
 
 @dataclass
 class Inlet:
     """A buffer zone feeding q(t) through the vertical line x = ``x_line`` over a horizontal
-    bed at y = ``bed`` (m); see the module docstring. ``top`` (m) bounds the level search."""
+    bed at y = ``bed`` (m); see the module docstring. ``top`` (m) bounds the level search.
+    ``profile``: "uniform" (every row at q / (n dx)) or "fluid" (the rows' speeds in the
+    shape of the fluid's velocity profile on the probe line, scaled to carry q)."""
 
     x_line: float
     bed: float
@@ -207,11 +233,13 @@ class Inlet:
     density: str = "hydrostatic"
     level_tau: float = 0.05
     gravity: float = 9.81
+    profile: str = "fluid"
     bed_gap: float = BED_GAP
     # state, carried in the checkpoint
     level: float = math.nan
-    shift: float = 0.5
-    u_in: float = 0.0
+    shift: np.ndarray = None       # per row: the phase of its columns, in dx
+    row_u: np.ndarray = None       # per row: the speed it moves at now (m/s)
+    shape: np.ndarray = None       # per row: the filtered velocity profile of the fluid (m/s)
     next_pid: int = 0
     mass_in: float = 0.0
     count_in: int = 0
@@ -219,60 +247,87 @@ class Inlet:
     count_back: int = 0
     _kernels: tuple = field(default=None, repr=False, compare=False)
 
-    STATE = ("level", "shift", "u_in", "next_pid", "mass_in", "count_in", "mass_back", "count_back")
+    STATE = ("level", "shift", "row_u", "shape", "next_pid", "mass_in", "count_in", "mass_back", "count_back")
 
     def __post_init__(self):
         if self.density not in DENSITY_MODES:
             raise InletError(f"inlet_density = {self.density!r}: allowed {' or '.join(map(repr, DENSITY_MODES))}")
+        if self.profile not in PROFILES:
+            raise InletError(f"inlet_profile = {self.profile!r}: allowed {' or '.join(map(repr, PROFILES))}")
         if self.columns * self.dx < 2.0 * self.h:
             need = math.ceil(2.0 * self.h / self.dx)
             raise InletError(f"inlet_columns = {self.columns}: the buffer ({self.columns} x dx = "
                              f"{self.columns * self.dx:.4g} m) is narrower than the kernel support 2h = "
                              f"{2 * self.h:.4g} m; allowed range >= {need}")
         self._kernels = make_inlet_kernels(self.kernel)
+        size = self.rows(self.top) + 1
+        self.shift = np.full(size, 0.5)  # columns at x_line - dx/2, - 3 dx/2, ...: the fluid lattice continued
+        self.row_u = np.zeros(size)
+        self.shape = np.zeros(size)
 
     @property
     def width(self) -> float:
         """Buffer width behind the line (m)."""
         return self.columns * self.dx
 
+    @property
+    def u_in(self) -> float:
+        """The buffer's mean speed (m/s): q / (n dx)."""
+        n = self.rows()
+        return float(self.row_u[:n].mean()) if n else 0.0
+
     def rows(self, level: float | None = None) -> int:
         """Rows of buffer particles under the level, at y_k = bed + (g + k) dx (g = ``bed_gap``):
         n = round((z_s - bed) / dx - (g - 1/2)), so the top row sits about dx/2 under z_s."""
         z = self.level if level is None else level
-        return max(0, int(round((z - self.bed) / self.dx - (self.bed_gap - 0.5))))
+        return max(0, min(int(round((z - self.bed) / self.dx - (self.bed_gap - 0.5))),
+                          self.shift.size if self.shift is not None else 1 << 30))
 
     def _row_y(self, k):
         return self.bed + (self.bed_gap + k) * self.dx
 
-    def velocity(self, t: float, level: float | None = None) -> float:
-        """u_in = q(t) / (n dx) (m/s): the buffer's n rows carry exactly q."""
-        n = self.rows(level)
-        return self.hydrograph.q(t) / (n * self.dx) if n else 0.0
+    def _row_of(self, y: np.ndarray) -> np.ndarray:
+        return np.rint((y - self.bed) / self.dx - self.bed_gap).astype(int)
+
+    def _speeds(self, t: float) -> np.ndarray:
+        """Each row's speed: q(t) / (n dx) for a uniform profile; with ``profile = "fluid"``
+        u_k = q(t) s_k / (dx sum_k s_k), s the filtered fluid profile (uniform while the
+        fluid has none, e.g. at rest)."""
+        n = self.rows()
+        u = np.zeros(self.shift.size)
+        if n == 0:
+            return u
+        q = self.hydrograph.q(t)
+        s = np.maximum(self.shape[:n], 0.0)
+        total = s.sum()
+        if self.profile == "uniform" or not total > 0.0:
+            u[:n] = q / (n * self.dx)
+        else:
+            u[:n] = q * s / (self.dx * total)
+        return u
 
     # ----------------------------------------------------------------- set-up
     def start(self, level: float, first_pid: int, t: float = 0.0) -> Particles:
         """The initial buffer under ``level`` (m), numbered from ``first_pid``; sets the state."""
         self.level = float(level)
-        self.shift = 0.5  # columns at x_line - dx/2, - 3 dx/2, ...: the fluid lattice continued
         self.next_pid = int(first_pid)
-        self.u_in = self.velocity(t)
+        self.row_u = self._speeds(t)
         return self._new_particles(*self._missing(np.zeros(0), np.zeros(0)))
 
-    def _column_x(self) -> np.ndarray:
-        return self.x_line - (np.arange(self.columns) + 1.0) * self.dx + self.shift * self.dx
-
     def _missing(self, bx: np.ndarray, by: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Lattice points (column, row below the level) with no buffer particle yet."""
+        """Lattice points (column j, row k below the level) with no buffer particle yet; row
+        k's columns sit at x_line - (j + 1) dx + shift_k dx."""
         n = self.rows()
         have = np.zeros((self.columns, n), bool)
         if bx.size and n:
-            j = np.rint((self.x_line + self.shift * self.dx - bx) / self.dx - 1.0).astype(int)
-            k = np.rint((by - self.bed) / self.dx - self.bed_gap).astype(int)
-            ok = (j >= 0) & (j < self.columns) & (k >= 0) & (k < n)
+            k = self._row_of(by)
+            ok = (k >= 0) & (k < n)
+            j = np.rint((self.x_line + self.shift[np.clip(k, 0, n - 1)] * self.dx - bx) / self.dx - 1.0).astype(int)
+            ok &= (j >= 0) & (j < self.columns)
             have[j[ok], k[ok]] = True
         jj, kk = np.nonzero(~have)
-        return self._column_x()[jj], self._row_y(kk)
+        x = self.x_line - (jj + 1.0) * self.dx + self.shift[kk] * self.dx
+        return x, self._row_y(kk)
 
     def _hydrostatic(self, y: np.ndarray) -> np.ndarray:
         p = self.eos.rho0 * self.gravity * np.maximum(self.level - y, 0.0)
@@ -281,7 +336,7 @@ class Inlet:
     def _new_particles(self, x: np.ndarray, y: np.ndarray) -> Particles:
         rho = self._hydrostatic(y)
         p = Particles.create(x, y, rho, rho * self.dx * self.dx, np.full(x.size, BUFFER),
-                             u=np.full(x.size, self.u_in))
+                             u=self.row_u[self._row_of(y)])
         p.pid = np.arange(self.next_pid, self.next_pid + x.size, dtype=np.int64)
         self.next_pid += x.size
         return p
@@ -289,33 +344,39 @@ class Inlet:
     # ----------------------------------------------------------------- each step
     def update(self, p: Particles, t: float, dt: float) -> None:
         """After a step that ended at t (of length dt): convert, delete back-flow, follow
-        the level, add and remove buffer particles, set the buffer's velocity and density.
+        the level and the fluid's profile, add and remove buffer particles, set the buffer's
+        velocity and density.
 
-        The buffer's phase ``shift`` (in dx) says where its columns are: column j at
-        x_line - (j + 1) dx + shift dx. Columns reaching the line (j < floor(shift)) become
-        fluid; the rest are snapped to the lattice, so the buffer never drifts."""
-        self.shift += self.u_in * dt / self.dx
+        Row k's phase ``shift_k`` (in dx) says where its columns are: column j at
+        x_line - (j + 1) dx + shift_k dx. Columns reaching the line (j < floor(shift_k))
+        become fluid; the rest are snapped to the lattice, so the buffer never drifts."""
+        self.shift += self.row_u * dt / self.dx
         ib = np.flatnonzero(p.kind == BUFFER)
-        j = np.rint((self.x_line + self.shift * self.dx - p.x[ib]) / self.dx - 1.0)
-        whole = math.floor(self.shift)
-        if whole:
-            crossed = ib[j < whole]
-            p.kind[crossed] = FLUID
-            self.count_in += crossed.size
-            self.mass_in += math.fsum(p.m[crossed])
-            keep = j >= whole
-            ib, j = ib[keep], j[keep] - whole
-            self.shift -= whole
-        p.x[ib] = self.x_line - (j + 1.0) * self.dx + self.shift * self.dx
+        k = np.clip(self._row_of(p.y[ib]), 0, self.shift.size - 1)
+        j = np.rint((self.x_line + self.shift[k] * self.dx - p.x[ib]) / self.dx - 1.0)
+        whole = np.floor(self.shift)
+        crossed = j < whole[k]
+        if crossed.any():
+            converted = ib[crossed]
+            p.kind[converted] = FLUID
+            self.count_in += converted.size
+            self.mass_in += math.fsum(p.m[converted])
+            ib, j, k = ib[~crossed], j[~crossed], k[~crossed]
+        j -= whole[k]
+        self.shift -= whole
+        p.x[ib] = self.x_line - (j + 1.0) * self.dx + self.shift[k] * self.dx
         fluid = p.kind == FLUID
         back = fluid & (p.x < self.x_line - BACKFLOW_MARGIN * self.dx)
-        level_fn, mls_fn = self._kernels
+        level_fn, profile_fn, mls_fn = self._kernels
         x_probe = self.x_line + PROBE_DISTANCE * self.h
         near = fluid & (np.abs(p.x - x_probe) < 2.0 * self.h)
-        measured = level_fn(p.x[near], p.y[near], p.m[near], p.rho[near], x_probe, self.bed, self.top,
-                            self.h, 0.25 * self.dx)
+        xs, ys, ms, rs = p.x[near], p.y[near], p.m[near], p.rho[near]
+        measured = level_fn(xs, ys, ms, rs, x_probe, self.bed, self.top, self.h, 0.25 * self.dx)
         a = 1.0 - math.exp(-dt / self.level_tau) if self.level_tau > 0.0 else 1.0
         self.level += a * (measured - self.level)
+        if self.profile == "fluid":
+            u_meas = profile_fn(xs, ys, p.u[near], ms, rs, x_probe, self._row_y(np.arange(self.shape.size)), self.h)
+            self.shape += a * (np.where(np.isfinite(u_meas), u_meas, self.shape) - self.shape)
         buffer = p.kind == BUFFER
         above = buffer & (p.y > self._row_y(self.rows() - 0.5))
         drop = back | above
@@ -325,12 +386,13 @@ class Inlet:
         if drop.any():
             p.select(~drop)
             buffer = p.kind == BUFFER
-        self.u_in = self.velocity(t)
+        self.row_u = self._speeds(t)
+        self.shift[self.rows():] = 0.5  # rows above the level start again on the lattice
         mx, my = self._missing(p.x[buffer], p.y[buffer])
         if mx.size:
             p.append(self._new_particles(mx, my))
             buffer = p.kind == BUFFER
-        p.u[buffer] = self.u_in
+        p.u[buffer] = self.row_u[np.clip(self._row_of(p.y[buffer]), 0, self.shift.size - 1)]
         p.v[buffer] = 0.0
         if self.density == "hydrostatic":
             p.rho[buffer] = self._hydrostatic(p.y[buffer])
@@ -341,19 +403,23 @@ class Inlet:
 
     # ----------------------------------------------------------------- checkpoint
     def state(self) -> dict:
-        return {k: getattr(self, k) for k in self.STATE}
+        return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k in self.STATE
+                for v in [getattr(self, k)]}
 
     def restore(self, state: dict) -> None:
         for k in self.STATE:
-            setattr(self, k, type(getattr(self, k))(state[k]))
+            now = getattr(self, k)
+            setattr(self, k, np.asarray(state[k], float) if isinstance(now, np.ndarray) else type(now)(state[k]))
 
     def summary(self) -> dict:
         """The inlet's tallies for summary.json (kg per m of depth)."""
+        n = self.rows()
         return {"mass_in_kg_per_m": self.mass_in, "particles_in": self.count_in,
                 "mass_back_kg_per_m": self.mass_back, "particles_back": self.count_back,
-                "level_m": self.level, "velocity_m_per_s": self.u_in, **self.describe()}
+                "level_m": self.level, "velocity_m_per_s": self.u_in,
+                "row_velocity_m_per_s": self.row_u[:n].tolist(), **self.describe()}
 
     def describe(self) -> dict:
         return {"x_line_m": self.x_line, "bed_m": self.bed, "columns": self.columns,
-                "width_m": self.width, "density": self.density, "level_tau_s": self.level_tau,
-                "hydrograph": self.hydrograph.describe()}
+                "width_m": self.width, "density": self.density, "profile": self.profile,
+                "level_tau_s": self.level_tau, "hydrograph": self.hydrograph.describe()}

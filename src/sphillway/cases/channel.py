@@ -39,7 +39,7 @@ G = 9.81
 DROP = 0.2  # m, height of the free overfall at the end of the channel
 TAIL = 0.3  # m, floor beyond the overfall (the outlet removes the water before it lands)
 
-_INLET_KEYS = {"inlet_ramp", "hydrograph", "inlet_columns", "inlet_density", "level_tau"}
+_INLET_KEYS = {"inlet_ramp", "hydrograph", "inlet_columns", "inlet_density", "level_tau", "inlet_profile"}
 PARAMETERS = common(dx=0.01, t_end=4.0) + [
     Param("q", 0.06, "m^2/s", "unit discharge fed by the inlet", 0.005, 0.5),
     Param("length", 1.5, "m", "channel length from the inlet line to the free overfall", 0.3, 20.0),
@@ -58,19 +58,20 @@ def channel_results(sim) -> dict:
 
 def build(dx: float = 0.01, t_end: float = 4.0, q: float = 0.06, length: float = 1.5, slope: float = 0.0,
           depth: float | None = None, inlet_ramp: float = 0.5, hydrograph: str = "", inlet_columns: int = 4,
-          inlet_density: str = "hydrostatic", level_tau: float = 0.05, scheme: Scheme | None = None,
+          inlet_density: str = "hydrostatic", level_tau: float = 0.05, inlet_profile: str = "fluid",
+          scheme: Scheme | None = None,
           c0: float | None = None) -> Case:
     """An inlet-fed channel; see the module docstring for the keys (PARAMETERS)."""
     check_params(PARAMETERS, {"dx": dx, "t_end": t_end, "c0": c0, "q": q, "length": length, "slope": slope,
                               "depth": depth, "inlet_ramp": inlet_ramp, "hydrograph": hydrograph,
                               "inlet_columns": inlet_columns, "inlet_density": inlet_density,
-                              "level_tau": level_tau}, "channel")
+                              "level_tau": level_tau, "inlet_profile": inlet_profile}, "channel")
     check_t_end(t_end)
     hc = (q * q / G) ** (1.0 / 3.0)
     depth = 1.6 * hc if depth is None else depth
     check_resolution(dx, depth, "initial depth", min_particles=4)
     setup = inlet_options(0.0, 0.0, q, inlet_ramp, hydrograph, inlet_columns, inlet_density, level_tau,
-                          q_max=0.5)
+                          q_max=0.5, profile=inlet_profile)
     scheme = scheme or Scheme.validated(alpha=ALPHA)
     h = scheme.smoothing_length(dx)
     x0 = buffer_start(0.0, setup.columns, dx)
@@ -90,7 +91,7 @@ def build(dx: float = 0.01, t_end: float = 4.0, q: float = 0.06, length: float =
     particles = Particles.create(np.concatenate([fx, wx]), np.concatenate([fy, wy]), rho, rho * dx * dx, kind)
     try:
         inlet = Inlet(0.0, 0.0, depth + max(depth, 0.2), dx, h, eos, scheme.kernel, setup.hydrograph,
-                      setup.columns, setup.density, setup.level_tau, scheme.gravity)
+                      setup.columns, setup.density, setup.level_tau, scheme.gravity, setup.profile)
     except InletError as e:
         raise CaseError(str(e)) from None
     particles.append(inlet.start(depth, particles.n))

@@ -87,11 +87,12 @@ def _build(name: str, steps: int, tread: float, riser: float, slope: float, dx: 
            weir_height: float, prefill_head: float, paddle_ramp: float, tank_length: float,
            scheme: Scheme | None, c0: float | None, inflow: str = "paddle", approach_length: float = 1.0,
            approach_depth: float = 0.3, inlet_ramp: float = 0.5, hydrograph: str = "", inlet_columns: int = 4,
-           inlet_density: str = "hydrostatic", level_tau: float = 0.05) -> Case:
+           inlet_density: str = "hydrostatic", level_tau: float = 0.05,
+           inlet_profile: str = "fluid") -> Case:
     check_resolution(dx, riser, "step height", min_particles=2)
     inlet = None if inflow != "inlet" else approach_inlet(
         X_FACE, approach_length, approach_depth, weir_height, dx, q, 0.5, inlet_ramp, hydrograph, inlet_columns,
-        inlet_density, level_tau)
+        inlet_density, level_tau, inlet_profile)
     sp = (geometry(steps, tread, riser, slope, weir_height, tank_length) if inlet is None else
           geometry(steps, tread, riser, slope, weir_height, tank_length, inlet.x_line, approach_depth,
                    inlet.columns, dx))

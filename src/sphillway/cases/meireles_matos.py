@@ -71,6 +71,7 @@ def build(dx: float = 0.02, t_end: float = 12.0, hc: float | None = None, q: flo
           paddle_ramp: float = 0.5, inflow: str = "paddle", approach_length: float = 0.5,
           approach_depth: float = 0.15, inlet_ramp: float = 0.5, hydrograph: str = "",
           inlet_columns: int = 4, inlet_density: str = "hydrostatic", level_tau: float = 0.05,
+          inlet_profile: str = "fluid",
           scheme: Scheme | None = None, c0: float | None = None) -> Case:
     """hc: critical depth (m, default 0.0716) or q: unit discharge (m^2/s); weir_height P
     (m); weir_cd: discharge coefficient for the prefill head; prefill_head (m); paddle_ramp (s);
@@ -81,7 +82,7 @@ def build(dx: float = 0.02, t_end: float = 12.0, hc: float | None = None, q: flo
                               "approach_length": approach_length, "approach_depth": approach_depth,
                               "inlet_ramp": inlet_ramp, "hydrograph": hydrograph,
                               "inlet_columns": inlet_columns, "inlet_density": inlet_density,
-                              "level_tau": level_tau}, "meireles-matos")
+                              "level_tau": level_tau, "inlet_profile": inlet_profile}, "meireles-matos")
     if hc is not None and q is not None:
         raise CaseError("give either hc (critical depth, m) or q (unit discharge, m^2/s), not both "
                         "(a case file from `sphillway new` sets hc: remove it to use q)")
@@ -91,7 +92,7 @@ def build(dx: float = 0.02, t_end: float = 12.0, hc: float | None = None, q: flo
     head = weir_head(q, weir_cd) if prefill_head is None else prefill_head
     inlet = None if inflow != "inlet" else approach_inlet(
         X_WEIR, approach_length, approach_depth, weir_height, dx, q, 0.18, inlet_ramp, hydrograph, inlet_columns,
-        inlet_density, level_tau)
+        inlet_density, level_tau, inlet_profile)
     sp = geometry(weir_height) if inlet is None else geometry(weir_height, inlet.x_line, approach_depth,
                                                               inlet.columns, dx)
     return spillway_case(

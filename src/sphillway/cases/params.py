@@ -91,5 +91,8 @@ def inflow_params(approach_length: float, approach_depth: float, depth_hi: float
               "= 2.6 dx)", 3, 12),
         Param("inlet_density", "hydrostatic", "-", "inlet: buffer density, hydrostatic from the level or "
               "first-order MLS extrapolation from the fluid", choices=("hydrostatic", "mls")),
-        Param("level_tau", 0.05, "s", "inlet: time constant of the free-surface level filter", 0.0, 2.0),
+        Param("inlet_profile", "fluid", "-", "inlet: the buffer rows' speeds, in the shape of the fluid's "
+              "velocity profile near the line (scaled to q) or uniform", choices=("fluid", "uniform")),
+        Param("level_tau", 0.05, "s", "inlet: time constant of the free-surface level and profile filters",
+              0.0, 2.0),
     ]

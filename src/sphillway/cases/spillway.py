@@ -93,6 +93,7 @@ class InletSetup:
     columns: int = 4
     density: str = "hydrostatic"
     level_tau: float = 0.05
+    profile: str = "fluid"
 
 
 def approach_profile(x_start: float, floor_y: float, x_face: float) -> list:
@@ -106,7 +107,7 @@ def buffer_start(x_line: float, columns: int, dx: float) -> float:
 
 
 def inlet_options(x_line: float, approach_depth: float, q: float, ramp: float, hydrograph: str,
-                  columns: int, density: str, level_tau: float, q_max: float) -> InletSetup:
+                  columns: int, density: str, level_tau: float, q_max: float, profile: str = "fluid") -> InletSetup:
     """Check the inlet keys of a preset (before anything is built) and make its set-up."""
     if float(columns) != int(columns):
         raise CaseError(f"inlet_columns = {columns}: must be a whole number")
@@ -114,12 +115,12 @@ def inlet_options(x_line: float, approach_depth: float, q: float, ramp: float, h
         hg = Hydrograph.from_csv(hydrograph, ramp, q_max) if hydrograph else Hydrograph.constant(q, ramp)
     except InletError as e:
         raise CaseError(str(e)) from None
-    return InletSetup(x_line, approach_depth, hg, int(columns), density, level_tau)
+    return InletSetup(x_line, approach_depth, hg, int(columns), density, level_tau, profile)
 
 
 def approach_inlet(x_face: float, approach_length: float, approach_depth: float, weir_height: float,
                    dx: float, q: float, q_max: float, inlet_ramp: float, hydrograph: str, inlet_columns: int,
-                   inlet_density: str, level_tau: float) -> InletSetup:
+                   inlet_density: str, level_tau: float, inlet_profile: str) -> InletSetup:
     """The inlet of a spillway preset ``approach_length`` upstream of the weir face at
     ``x_face`` (m), its floor ``approach_depth`` below the crest: checked against the weir
     height and the flume's start (x = 0) before anything is built."""
@@ -127,7 +128,7 @@ def approach_inlet(x_face: float, approach_length: float, approach_depth: float,
         raise CaseError(f"approach_depth = {approach_depth} m: allowed range 0.02 to the weir height "
                         f"{weir_height} m (the approach floor cannot lie below the reservoir floor)")
     inlet = inlet_options(x_face - approach_length, approach_depth, q, inlet_ramp, hydrograph,
-                          inlet_columns, inlet_density, level_tau, q_max)
+                          inlet_columns, inlet_density, level_tau, q_max, inlet_profile)
     if buffer_start(inlet.x_line, inlet.columns, dx) < 0.0:
         raise CaseError(f"approach_length = {approach_length} m: the inlet buffer would start outside the "
                         f"flume (x < 0); allowed range 0.1 to {x_face - (inlet.columns + 3) * dx:.3g} m")
@@ -201,7 +202,8 @@ def spillway_case(sp: Spillway, *, name: str, description: str, q: float, head: 
     else:
         try:
             feed = Inlet(inlet.x_line, floor_y, level + 0.5 * depth + 0.2, dx, h, eos, scheme.kernel,
-                         inlet.hydrograph, inlet.columns, inlet.density, inlet.level_tau, scheme.gravity)
+                         inlet.hydrograph, inlet.columns, inlet.density, inlet.level_tau, scheme.gravity,
+                         inlet.profile)
         except InletError as e:
             raise CaseError(str(e)) from None
         particles.append(feed.start(level, particles.n))
