@@ -83,6 +83,11 @@ def _key_results(a: dict) -> str:
             ["critical depth d_c, d_c/h", f"{_fmt(a['critical_depth_m'])} m, {_fmt(a['d_c_over_h'], 3)}"],
             ["dissipation efficiency, end of chute / toe", f"{_pct(e['efficiency_chute_end'])} / {_pct(e['efficiency_toe'])}"],
             ["velocity at the end of the chute", f"{_fmt((e['velocity_m_per_s'] or [None])[-2], 3)} m/s"]]
+    c = a.get("cavities")
+    if c and c.get("snapshots"):
+        rows.append(["step cavities: mean fill fraction / with a recirculating eddy",
+                     f"{_fmt(c['mean_fill_fraction'], 2)} / {c['cavities_with_eddy']} of {len(c['steps'])} "
+                     f"({c['snapshots']} snapshots)"])
     r = a.get("resolution")
     warn = ""
     if r:

@@ -18,6 +18,7 @@ import numpy as np
 from .. import validation
 from ..gauges import read_gauges
 from ..io.series import read_series
+from .cavity import cavity_flow
 from .design import FRICTION_FACTORS, StepGeometry, design_relations, residual_energy_chanson
 from .discharge import discharge_summary, relative_error_pct
 from .energy import energy_along_chute
@@ -104,6 +105,11 @@ def spillway_analysis(run: RunOutput) -> dict:
     out["skimming_flow_expected"] = all(d_c / riser > r["value"] for r in skim)
     out["chanson_dissipation_toe"] = {f"{f:g}": residual_energy_chanson(geometry, f)[1].value
                                       for f in FRICTION_FACTORS}
+    if (run.dir / "snapshots.h5").exists():
+        from ..io.hdf5 import read_snapshots
+        geo = run.gauges["chute"]["geometry"]
+        edges = np.column_stack([geo["x"], geo["y"]])
+        out["cavities"] = cavity_flow(read_snapshots(run.dir / "snapshots.h5"), edges, t0, t1)
     return out
 
 

@@ -6,18 +6,26 @@ algorithm of Tafuni et al. 2018, CMAME 342:604-624, with the flow rate imposed u
 computed level):
 
 * ``columns`` columns of particles at spacing dx behind the vertical inlet line x = x_line
-  over a horizontal bed (width columns dx >= the kernel support 2h), moving downstream at
-  u_in = q(t) / (n dx), n the rows below the free-surface level z_s: exactly q enters
-  whatever the depth. Their neighbours see them as fluid; their own rates are discarded
+  over a horizontal bed (width columns dx >= the kernel support 2h), in rows k = 0..n-1 under
+  the free-surface level z_s, row k moving downstream at u_k with sum_k u_k dx = q(t):
+  exactly q enters whatever the depth. ``profile = "uniform"``: u_k = q / (n dx);
+  ``"fluid"`` (default): u_k proportional to the fluid's velocity profile on the probe line
+  (the kernel average sum_j V_j W u_j / sum_j V_j W at each row's height, filtered in time
+  like the level). A uniform buffer feeds the layer next to the bed faster than the no-slip
+  wall lets it move on: measured on the inlet-fed Meireles-Matos case at dx 0.01 (12 s),
+  that layer collected in the corner at the weir's foot and erupted at t = 8 s (200 kPa,
+  8 m/s); with the fluid's profile the corner stayed at its hydrostatic pressure and q at the
+  crest came 2 points closer to the target. Each row keeps its own phase.
+  Buffer particles are neighbours of the fluid as fluid; their own rates are discarded
   (:mod:`sphillway.integrators`), and their density is reset every step:
   hydrostatic from the level, rho = rho0 max[1, (1 + rho0 g (z_s - y) / B)^(1/7)], or
   extrapolated from the fluid by first-order MLS at the ghost point mirrored through the
   inlet line (x_g = 2 x_line - x_b), rho_b = rho_g + d rho/dx (x_b - x_g), with the Shepard
   average where the moment matrix is near singular (det < 1e-3 in units of h).
 * A buffer particle that crosses the line becomes fluid (keeping u, rho); its mass is
-  counted as mass in. A new column is created at the back each time the buffer has moved
-  by dx, and every column holds exactly the rows below the level: rows above it are
-  removed, missing rows added (buffer particles are not yet fluid: no mass is counted for
+  counted as mass in. A row gets a new particle at its back each time it has moved by dx,
+  and every column holds exactly the rows below the level: rows above it are removed,
+  missing rows added (buffer particles are not yet fluid: no mass is counted for
   them).
 * The level z_s: on the vertical line x_line + 4h inside the fluid, the highest point where
   the kernel sum of the fluid volumes, sum_j V_j W(x - x_j), reaches 0.5 (the kernel's

@@ -1,0 +1,74 @@
+"""The water held in the step cavities and whether it recirculates (Gu et al. 2017 Fig. 4),
+from the particle snapshots of a run over its steady window.
+
+Cavity k (1..N) is the triangle under the pseudo-bottom between the outer edge of step k-1,
+the nook of step k and the outer edge of step k: area A = l h / 2.
+
+* Fill fraction: the fluid volume in the triangle, sum_b m_b / rho_b, over A, averaged over
+  the snapshots in the window.
+* Recirculation: the mean angular velocity of the cavity water about the triangle's
+  centroid, Omega = sum V [(x - x_c) v - (y - y_c) u] / sum V r^2 (rad/s; negative =
+  clockwise, the sense the stream above drives for flow in +x), and the mean velocity along
+  the tread of the water in the lowest third of the cavity, u_tread (m/s; negative = back
+  toward the riser). An eddy is reported where, over the wet snapshots (fill >= 0.1),
+  Omega < 0 and u_tread < 0 in their mean, and Omega < 0 in at least 3/4 of them.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+MIN_FILL = 0.1  # a cavity with less water than this fraction is dry for the eddy test
+
+
+def _inside(x, y, a, b):
+    """Points under the pseudo-bottom from edge a to edge b and above b's tread (b below a)."""
+    (xa, ya), (xb, yb) = a, b
+    slope = (yb - ya) / (xb - xa)
+    return (x > xa) & (x < xb) & (y > yb) & (y < ya + slope * (x - xa))
+
+
+def cavity_flow(snapshots: list, edges: np.ndarray, t0: float, t1: float) -> dict:
+    """Fill fraction, mean angular velocity and tread velocity of every cavity over the
+    snapshots (t, arrays) with t0 <= t <= t1; ``edges`` (N + 1, 2) the step edges (m)."""
+    edges = np.asarray(edges, float)
+    n = edges.shape[0] - 1
+    chosen = [(t, a) for t, a in snapshots if t0 - 1e-9 <= t <= t1 + 1e-9]
+    fill = np.full((len(chosen), n), np.nan)
+    omega = np.full((len(chosen), n), np.nan)
+    u_tread = np.full((len(chosen), n), np.nan)
+    for s, (_, a) in enumerate(chosen):
+        fluid = a["kind"] == 0
+        x, y, u, v = a["x"][fluid], a["y"][fluid], a["u"][fluid], a["v"][fluid]
+        vol = a["m"][fluid] / a["rho"][fluid]
+        for k in range(n):
+            p, q = edges[k], edges[k + 1]
+            riser, tread = p[1] - q[1], q[0] - p[0]
+            area = 0.5 * riser * tread
+            sel = _inside(x, y, p, q)
+            fill[s, k] = vol[sel].sum() / area
+            if not sel.any():
+                continue
+            xc, yc = (2 * p[0] + q[0]) / 3.0, (p[1] + 2 * q[1]) / 3.0  # centroid of (p, nook, q)
+            rx, ry, w = x[sel] - xc, y[sel] - yc, vol[sel]
+            omega[s, k] = np.sum(w * (rx * v[sel] - ry * u[sel])) / max(np.sum(w * (rx * rx + ry * ry)), 1e-30)
+            low = y[sel] < q[1] + riser / 3.0
+            if low.any():
+                u_tread[s, k] = np.sum(w[low] * u[sel][low]) / np.sum(w[low])
+    wet = fill >= MIN_FILL
+    out = {"t_window_s": [t0, t1], "snapshots": len(chosen), "steps": list(range(1, n + 1)),
+           "fill_fraction": np.nanmean(fill, axis=0).tolist() if chosen else [],
+           "omega_rad_per_s": [], "u_tread_m_per_s": [], "eddy": [], "criterion": __doc__.split("* Recirculation:")[1].strip()}
+    for k in range(n):
+        w = wet[:, k]
+        om, ut = omega[w, k], u_tread[w, k]
+        om_mean = float(np.nanmean(om)) if w.any() else math.nan
+        ut_mean = float(np.nanmean(ut)) if w.any() and np.isfinite(ut).any() else math.nan
+        eddy = bool(w.any() and om_mean < 0 and ut_mean < 0 and np.mean(om < 0) >= 0.75)
+        out["omega_rad_per_s"].append(om_mean)
+        out["u_tread_m_per_s"].append(ut_mean)
+        out["eddy"].append(eddy)
+    out["mean_fill_fraction"] = float(np.nanmean(fill)) if chosen else math.nan
+    out["cavities_with_eddy"] = int(sum(out["eddy"]))
+    return out
