@@ -312,7 +312,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
                     vmax = max(vmax, abs(h * udotr * inv_rr))
                     if not acts_i:
                         continue
-                    kk = pressure_term(pi2, pressure_of(rhoj, rho0, b) / (rhoj * rhoj))
+                    kk = pressure_term(pi2, pressure_of(rhoj, rho0, b) / (rhoj * rhoj), not fluid_j)
                     if use_art:
                         kk += artificial_term(udotr, inv_rr, rhoi, rhoj, alpha, c0, h)
                     px = -kk * f * dx

@@ -133,7 +133,7 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction):
                         cf = continuity_pair(f, udotr)
                         dr += mj * cf
                         drho[j] += mi * cf
-                        kk = pressure_pair(pi2, prho2[j])
+                        kk = pressure_pair(pi2, prho2[j], fi * fj == 0.0)
                         if use_art:
                             kk += artificial_pair(udotr, inv_rr, rhoi, rhoj, alpha, c0, h)
                         px = -kk * f * dx
