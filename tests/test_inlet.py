@@ -127,6 +127,9 @@ def test_hydrograph_table_and_ramp(tmp_path):
     assert math.isclose(hg.q(1.0), 0.04) and hg.q(3.0) == 0.06 and hg.q(10.0) == 0.06
     case = build_preset("meireles-matos", dx=0.025, inflow="inlet", hydrograph=str(f), t_end=0.01)
     assert case.inlet.hydrograph.peak == 0.06
+    from sphillway.cases.casefile import load_case_file
+    (tmp_path / "case.toml").write_text('[case]\npreset = "channel"\nhydrograph = "q.csv"\n')
+    assert load_case_file(tmp_path / "case.toml").inlet.hydrograph.values == (0.02, 0.06, 0.06)
 
 
 @pytest.mark.parametrize("text, message", [

@@ -123,6 +123,8 @@ def _cmd_run(args) -> int:
     from .cases import CaseError, build_preset
     from .simulation import Simulation
     extra = {k: getattr(args, k) for k in ("hc", "q", "inflow", "hydrograph") if getattr(args, k) is not None}
+    if args.hydrograph:  # absolute, so that resume finds it from anywhere
+        extra["hydrograph"] = str(Path(args.hydrograph).resolve())
     try:
         if args.case.endswith(".toml") or Path(args.case).is_file():
             from .cases.casefile import load_case_file

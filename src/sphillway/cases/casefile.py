@@ -124,6 +124,8 @@ def load_case_file(path, **overrides) -> Case:
     if name not in PRESET_PARAMETERS:
         raise unknown_key(name, PRESET_PARAMETERS, f"{path} [case] preset")
     check_params(PRESET_PARAMETERS[name], case_values, f"{path} [case]")
+    if case_values.get("hydrograph"):  # a relative path is relative to the case file, kept absolute for resume
+        case_values["hydrograph"] = str((path.parent / case_values["hydrograph"]).resolve())
     scheme = scheme_from_values(data.get("scheme", {}), PRESET_ALPHA[name])
     case_values.update({k: v for k, v in overrides.items() if v is not None})
     case = build_preset(name, scheme=scheme, **case_values)
