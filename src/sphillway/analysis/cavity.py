@@ -4,8 +4,11 @@ from the particle snapshots of a run over its steady window.
 Cavity k (1..N) is the triangle under the pseudo-bottom between the outer edge of step k-1,
 the nook of step k and the outer edge of step k: area A = l h / 2.
 
-* Fill fraction: the fluid volume in the triangle, sum_b m_b / rho_b, over A, averaged over
-  the snapshots in the window.
+* Fill fraction: the share of the triangle's dx-cells (centres inside it) where the fluid
+  fills at least half the kernel support (sum_b V_b W >= 1/2, h = 1.3 dx: the free-surface
+  value), averaged over the snapshots in the window. (The fluid volume sum m_b / rho_b
+  over A overstates it where the particles cluster: at dx 0.005 m a full cavity of the
+  Meireles-Matos chute held 1.2-1.3 particles per dx^2 at rho ~ rho0.)
 * Recirculation: the mean angular velocity of the cavity water about the triangle's
   centroid, Omega = sum V [(x - x_c) v - (y - y_c) u] / sum V r^2 (rad/s; negative =
   clockwise, the sense the stream above drives for flow in +x), and the mean velocity along
@@ -16,8 +19,11 @@ the nook of step k and the outer edge of step k: area A = l h / 2.
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
+
+from ..gauges.sampling import kernel_average
 
 MIN_FILL = 0.1  # a cavity with less water than this fraction is dry for the eddy test
 
@@ -29,25 +35,46 @@ def _inside(x, y, a, b):
     return (x > xa) & (x < xb) & (y > yb) & (y < ya + slope * (x - xa))
 
 
-def cavity_flow(snapshots: list, edges: np.ndarray, t0: float, t1: float) -> dict:
+def _cells(a, b, dx: float):
+    """Centres of the dx-cells of the lattice anchored at the nook whose centres lie in the cavity."""
+    (xa, ya), (xb, yb) = a, b
+    xs = xa + (np.arange(int(round((xb - xa) / dx))) + 0.5) * dx
+    ys = yb + (np.arange(int(round((ya - yb) / dx))) + 0.5) * dx
+    cx, cy = (c.ravel() for c in np.meshgrid(xs, ys))
+    keep = _inside(cx, cy, a, b)
+    return cx[keep], cy[keep]
+
+
+def _wet(a: dict, cx, cy, h: float) -> float:
+    """Share of the points (cx, cy) where the fluid fills at least half the kernel support,
+    sum_b V_b W >= 1/2 (the free-surface value)."""
+    if cx.size == 0:
+        return np.nan
+    p = SimpleNamespace(**{k: a[k] for k in ("x", "y", "m", "rho", "kind")})
+    _, filled = kernel_average(cx, cy, p, [], h)
+    return float(np.mean(filled >= 0.5))
+
+
+def cavity_flow(snapshots: list, edges: np.ndarray, t0: float, t1: float, dx: float) -> dict:
     """Fill fraction, mean angular velocity and tread velocity of every cavity over the
-    snapshots (t, arrays) with t0 <= t <= t1; ``edges`` (N + 1, 2) the step edges (m)."""
+    snapshots (t, arrays) with t0 <= t <= t1; ``edges`` (N + 1, 2) the step edges (m), dx
+    the particle spacing (m)."""
     edges = np.asarray(edges, float)
     n = edges.shape[0] - 1
     chosen = [(t, a) for t, a in snapshots if t0 - 1e-9 <= t <= t1 + 1e-9]
     fill = np.full((len(chosen), n), np.nan)
     omega = np.full((len(chosen), n), np.nan)
     u_tread = np.full((len(chosen), n), np.nan)
+    cells = [_cells(edges[k], edges[k + 1], dx) for k in range(n)]
     for s, (_, a) in enumerate(chosen):
         fluid = a["kind"] == 0
         x, y, u, v = a["x"][fluid], a["y"][fluid], a["u"][fluid], a["v"][fluid]
         vol = a["m"][fluid] / a["rho"][fluid]
         for k in range(n):
             p, q = edges[k], edges[k + 1]
-            riser, tread = p[1] - q[1], q[0] - p[0]
-            area = 0.5 * riser * tread
+            riser = p[1] - q[1]
             sel = _inside(x, y, p, q)
-            fill[s, k] = vol[sel].sum() / area
+            fill[s, k] = _wet(a, *cells[k], 1.3 * dx)
             if not sel.any():
                 continue
             xc, yc = (2 * p[0] + q[0]) / 3.0, (p[1] + 2 * q[1]) / 3.0  # centroid of (p, nook, q)

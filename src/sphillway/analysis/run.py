@@ -109,7 +109,7 @@ def spillway_analysis(run: RunOutput) -> dict:
         from ..io.hdf5 import read_snapshots
         geo = run.gauges["chute"]["geometry"]
         edges = np.column_stack([geo["x"], geo["y"]])
-        out["cavities"] = cavity_flow(read_snapshots(run.dir / "snapshots.h5"), edges, t0, t1)
+        out["cavities"] = cavity_flow(read_snapshots(run.dir / "snapshots.h5"), edges, t0, t1, dx)
     return out
 
 
