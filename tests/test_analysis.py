@@ -125,3 +125,30 @@ def test_chanson_residual_energy_is_the_energy_of_darcy_weisbach_uniform_flow():
     f = 0.2
     d = (f * s.q ** 2 / (8 * G * math.sin(s.theta))) ** (1 / 3)
     assert residual_energy_chanson(s, f)[0].value == pytest.approx(d * math.cos(s.theta) + s.q ** 2 / (2 * G * d * d))
+
+
+def test_cavity_fill_and_eddy_on_a_synthetic_cavity():
+    """A cavity filled on the lattice and turning clockwise as a solid body (the sense the
+    stream drives): fill near 1 (the cells next to the walls read half-filled kernels), an
+    eddy; the same water at rest below half the cavity's height (3/4 of its area): no eddy,
+    about 3/4 filled."""
+    import numpy as np
+    from sphillway.analysis.cavity import cavity_flow
+    from sphillway.geometry import fill_rectangle
+    dx = 0.005
+    edges = np.array([[0.0, 0.05], [0.1, 0.0]])
+    x, y = fill_rectangle(0.0, 0.0, 0.1, 0.05, dx)
+    keep = y < 0.05 - 0.5 * x
+    x, y = x[keep], y[keep]
+    xc, yc = 0.1 / 3, 0.05 / 3
+    u, v = 2.0 * (y - yc), -2.0 * (x - xc)  # clockwise, 2 rad/s
+    full = {"x": x, "y": y, "u": u, "v": v, "m": np.full(x.size, 1000 * dx * dx), "rho": np.full(x.size, 1000.0),
+            "kind": np.zeros(x.size, np.int8)}
+    r = cavity_flow([(1.0, full)], edges, 0.0, 2.0, dx)
+    assert r["fill_fraction"][0] > 0.85 and r["eddy"] == [True]
+    assert abs(r["omega_rad_per_s"][0] + 2.0) < 0.05
+    low = y < 0.025
+    half = {k: (a[low] if a.shape == x.shape else a) for k, a in full.items()}
+    half["u"], half["v"] = np.zeros(low.sum()), np.zeros(low.sum())
+    r = cavity_flow([(1.0, half)], edges, 0.0, 2.0, dx)
+    assert 0.55 < r["fill_fraction"][0] < 0.85 and r["eddy"] == [False]
