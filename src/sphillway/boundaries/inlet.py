@@ -268,7 +268,7 @@ class Inlet:
                              f"{self.columns * self.dx:.4g} m) is narrower than the kernel support 2h = "
                              f"{2 * self.h:.4g} m; allowed range >= {need}")
         self._kernels = make_inlet_kernels(self.kernel)
-        size = self.rows(self.top) + 1
+        size = self._rows_below(self.top) + 1
         self.shift = np.full(size, 0.5)  # columns at x_line - dx/2, - 3 dx/2, ...: the fluid lattice continued
         self.row_u = np.zeros(size)
         self.shape = np.zeros(size)
@@ -287,9 +287,10 @@ class Inlet:
     def rows(self, level: float | None = None) -> int:
         """Rows of buffer particles under the level, at y_k = bed + (g + k) dx (g = ``bed_gap``):
         n = round((z_s - bed) / dx - (g - 1/2)), so the top row sits about dx/2 under z_s."""
-        z = self.level if level is None else level
-        return max(0, min(int(round((z - self.bed) / self.dx - (self.bed_gap - 0.5))),
-                          self.shift.size if self.shift is not None else 1 << 30))
+        return min(self._rows_below(self.level if level is None else level), self.shift.size)
+
+    def _rows_below(self, z: float) -> int:
+        return max(0, int(round((z - self.bed) / self.dx - (self.bed_gap - 0.5))))
 
     def _row_y(self, k):
         return self.bed + (self.bed_gap + k) * self.dx

@@ -24,13 +24,12 @@ import math
 import numpy as np
 
 from ..boundaries import Outlet
-from ..boundaries.inlet import Inlet, InletError
 from ..gauges import DischargeGauge, FreeSurfaceGauge
 from ..geometry import fill_above, hydrostatic_density, wall_layers
 from ..physics.eos import TaitEOS
 from ..scheme import Scheme
 from ..state import FLUID, WALL, Particles
-from .case import Box, Case, CaseError, check_memory, check_resolution, check_t_end
+from .case import Box, Case, check_memory, check_resolution, check_t_end
 from .params import Param, check_params, common, inflow_params
 from .spillway import buffer_start, inlet_options, inlet_series
 
@@ -89,11 +88,7 @@ def build(dx: float = 0.01, t_end: float = 4.0, q: float = 0.06, length: float =
     kind = np.concatenate([np.full(fx.size, FLUID), np.full(wx.size, WALL)])
     rho = np.concatenate([frho, np.full(wx.size, eos.rho0)])
     particles = Particles.create(np.concatenate([fx, wx]), np.concatenate([fy, wy]), rho, rho * dx * dx, kind)
-    try:
-        inlet = Inlet(0.0, 0.0, depth + max(depth, 0.2), dx, h, eos, scheme.kernel, setup.hydrograph,
-                      setup.columns, setup.density, setup.level_tau, scheme.gravity, setup.profile)
-    except InletError as e:
-        raise CaseError(str(e)) from None
+    inlet = setup.make(0.0, depth + max(depth, 0.2), dx, scheme, eos)
     particles.append(inlet.start(depth, particles.n))
     x_reach = (4.0 * h, length - 5.0 * hc)
     return Case(

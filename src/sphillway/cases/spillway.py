@@ -79,7 +79,7 @@ def paddle_series(p, case) -> dict:
 
 def inlet_series(p, case) -> dict:
     inlet = case.inlet
-    return {"inlet_level": inlet.level, "inlet_q": inlet.u_in * inlet.rows() * inlet.dx, "inlet_u": inlet.u_in}
+    return {"inlet_level": inlet.level, "inlet_q": float(inlet.row_u.sum() * inlet.dx), "inlet_u": inlet.u_in}
 
 
 @dataclass(frozen=True)
@@ -94,6 +94,15 @@ class InletSetup:
     density: str = "hydrostatic"
     level_tau: float = 0.05
     profile: str = "fluid"
+
+    def make(self, bed: float, top: float, dx: float, scheme: Scheme, eos: TaitEOS) -> Inlet:
+        """The inlet over a bed at y = ``bed`` with its level search up to ``top`` (m);
+        an impossible buffer (narrower than the kernel support) is a :class:`CaseError`."""
+        try:
+            return Inlet(self.x_line, bed, top, dx, scheme.smoothing_length(dx), eos, scheme.kernel,
+                         self.hydrograph, self.columns, self.density, self.level_tau, scheme.gravity, self.profile)
+        except InletError as e:
+            raise CaseError(str(e)) from None
 
 
 def approach_profile(x_start: float, floor_y: float, x_face: float) -> list:
@@ -200,12 +209,7 @@ def spillway_case(sp: Spillway, *, name: str, description: str, q: float, head: 
                   "x_paddle_m": sp.x_upstream}
         motions, series, feed = [LinearMotion(u=u_p, ramp=paddle_ramp)], paddle_series, None
     else:
-        try:
-            feed = Inlet(inlet.x_line, floor_y, level + 0.5 * depth + 0.2, dx, h, eos, scheme.kernel,
-                         inlet.hydrograph, inlet.columns, inlet.density, inlet.level_tau, scheme.gravity,
-                         inlet.profile)
-        except InletError as e:
-            raise CaseError(str(e)) from None
+        feed = inlet.make(floor_y, level + 0.5 * depth + 0.2, dx, scheme, eos)
         particles.append(feed.start(level, particles.n))
         inflow = {"inflow": "inlet", "x_inlet_m": inlet.x_line, "approach_floor_m": floor_y,
                   "approach_depth_m": inlet.approach_depth, "inlet": feed.describe()}
