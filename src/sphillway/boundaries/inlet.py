@@ -384,8 +384,9 @@ class Inlet:
         a = 1.0 - math.exp(-dt / self.level_tau) if self.level_tau > 0.0 else 1.0
         self.level += a * (measured - self.level)
         if self.profile == "fluid":
-            u_meas = profile_fn(xs, ys, p.u[near], ms, rs, x_probe, self._row_y(np.arange(self.shape.size)), self.h)
-            self.shape += a * (np.where(np.isfinite(u_meas), u_meas, self.shape) - self.shape)
+            k = min(self.rows() + 2, self.shape.size)  # the rows in use and the next two a rising level adds
+            u_meas = profile_fn(xs, ys, p.u[near], ms, rs, x_probe, self._row_y(np.arange(k)), self.h)
+            self.shape[:k] += a * (np.where(np.isfinite(u_meas), u_meas, self.shape[:k]) - self.shape[:k])
         buffer = p.kind == BUFFER
         above = buffer & (p.y > self._row_y(self.rows() - 0.5))
         drop = back | above
