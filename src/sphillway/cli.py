@@ -8,20 +8,56 @@ import logging
 import sys
 from pathlib import Path
 
+from .cases.case import CaseError
+from .cases.params import CHECKPOINT_EVERY, STEADY_TOLERANCE, STEADY_WINDOW, Param
+from .io.run_folder import RunFolderError
 from .schedules import WallTimeInterval
 
 log = logging.getLogger("sphillway")
 
 
+class _Parser(argparse.ArgumentParser):
+    """Usage errors as one line, ``sphillway: error: ...`` (exit 2), like every other input error."""
+
+    def error(self, message: str):
+        self.exit(2, f"sphillway: error: {message} (see: {self.prog} --help)\n")
+
+
 def _positive_int(text: str) -> int:
-    v = int(text)
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
     if v < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
     return v
 
 
+def _checked(param: Param):
+    """An argparse type: a number checked against ``param``'s range (the same bound as in
+    case and sweep files)."""
+    def convert(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{param.name} = {text!r}: must be a number ({param.allowed()})") from None
+        try:
+            param.check(value)
+        except CaseError as e:
+            raise argparse.ArgumentTypeError(str(e)) from None
+        return value
+    convert.__name__ = param.name
+    return convert
+
+
+def _folder(text: str) -> Path:
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty folder name: give a folder")
+    return Path(text)
+
+
 def _parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="sphillway", description="WCSPH for flow over hydraulic structures")
+    ap = _Parser(prog="sphillway", description="WCSPH for flow over hydraulic structures")
     ap.add_argument("-v", "--verbose", action="store_true", help="debug logging")
     sub = ap.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run a preset case")
@@ -36,38 +72,47 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--hydrograph", help="inlet: CSV of time (s), q (m^2/s) to feed instead of a constant q")
     run.add_argument("--kernel", choices=["wendland", "cubic"], help="smoothing kernel (default wendland)")
     run.add_argument("--alpha", type=float, help="artificial viscosity alpha (0 to 1); default: the preset's")
-    run.add_argument("--out", type=Path, default=None, help="output folder (default runs/CASE)")
+    run.add_argument("--out", type=_folder, default=None, help="output folder, new or empty (default runs/CASE)")
+    run.add_argument("--overwrite", action="store_true",
+                     help="replace the run already in --out (the folder is emptied first)")
     run.add_argument("--threads", type=_positive_int, default=None, help="threads (default: all cores)")
     run.add_argument("--backend", choices=["cpu", "cuda"], default=None,
                      help="where the time step runs: cpu (default) or cuda (one NVIDIA GPU, numba-cuda)")
     run.add_argument("--no-snapshots", action="store_true", help="skip HDF5/VTK particle snapshots")
-    run.add_argument("--checkpoint-every", type=float, default=120.0,
-                     help="wall seconds between checkpoints (default 120)")
+    run.add_argument("--checkpoint-every", type=_checked(CHECKPOINT_EVERY), default=CHECKPOINT_EVERY.default,
+                     help=f"wall seconds between checkpoints ({CHECKPOINT_EVERY.allowed()}; default 120)")
     run.add_argument("--steady-stop", action="store_true",
                      help="spillways: stop once the discharge hydrograph has settled (docs/analysis.md)")
-    run.add_argument("--steady-tolerance", type=float, default=0.05,
-                     help="steady stop: relative spread of the 1 s block means (default 0.05)")
-    run.add_argument("--steady-window", type=float, default=3.0,
-                     help="steady stop: seconds of steady flow before stopping (default 3)")
+    run.add_argument("--steady-tolerance", type=_checked(STEADY_TOLERANCE), default=STEADY_TOLERANCE.default,
+                     help=f"steady stop: relative spread of the 1 s block means ({STEADY_TOLERANCE.allowed()}; "
+                          f"default 0.05)")
+    run.add_argument("--steady-window", type=_checked(STEADY_WINDOW), default=STEADY_WINDOW.default,
+                     help=f"steady stop: seconds of steady flow before stopping ({STEADY_WINDOW.allowed()} s; "
+                          f"default 3)")
     resume = sub.add_parser("resume", help="continue a run from its checkpoint")
-    resume.add_argument("out", type=Path, help="the run's output folder")
-    resume.add_argument("--t-end", type=float, help="new end time (s); default the run's")
+    resume.add_argument("out", type=_folder, help="the run's output folder")
+    resume.add_argument("--t-end", type=float, help="new end time (s), beyond where the run stands; default the "
+                        "run's (a finished run needs a later one)")
     resume.add_argument("--threads", type=_positive_int, default=None)
     resume.add_argument("--backend", choices=["cpu", "cuda"], default=None,
                         help="backend to continue on (default: the one the run used)")
-    resume.add_argument("--checkpoint-every", type=float, default=120.0)
+    resume.add_argument("--checkpoint-every", type=_checked(CHECKPOINT_EVERY), default=None,
+                        help="wall seconds between checkpoints (default: the run's)")
     sub.add_parser("cases", help="list the preset cases")
     new = sub.add_parser("new", help="print a preset as a commented TOML case file")
     new.add_argument("preset")
     for name, text in (("plot", "make every figure of a run folder from its saved output"),
                        ("report", "write a self-contained HTML report of a run folder")):
         cmd = sub.add_parser(name, help=text)
-        cmd.add_argument("out", type=Path, help="the run's output folder")
+        cmd.add_argument("out", type=_folder, help="the run's output folder")
         cmd.add_argument("--scale", type=float, default=1.0,
                          help="Froude length ratio prototype/model for prototype units (e.g. 10 for 1:10)")
     sweep = sub.add_parser("sweep", help="run a family of variants on Dask and compare them")
     sweep.add_argument("spec", type=Path, help="sweep file (see 'sphillway new-sweep dahua')")
-    sweep.add_argument("--out", type=Path, required=True, help="output folder (one sub-folder a run)")
+    sweep.add_argument("--out", type=_folder, required=True,
+                       help="output folder (one sub-folder a run): new, empty, or this sweep's to continue it")
+    sweep.add_argument("--overwrite", action="store_true",
+                       help="replace another sweep already in --out (the folder is emptied first)")
     sweep.add_argument("--scheduler", help="address of a running Dask scheduler (default: a LocalCluster here)")
     sweep.add_argument("--workers", type=_positive_int, help="LocalCluster workers (default: one per core)")
     new_sweep = sub.add_parser("new-sweep", help="print a commented example sweep file")
@@ -104,7 +149,7 @@ def _set_threads(n: int | None) -> None:
     import numba
     if n is not None:
         if n > numba.config.NUMBA_NUM_THREADS:
-            raise SystemExit(f"--threads = {n}: allowed range 1 to {numba.config.NUMBA_NUM_THREADS}")
+            raise CaseError(f"--threads = {n}: allowed range 1 to {numba.config.NUMBA_NUM_THREADS}")
         numba.set_num_threads(n)
 
 
@@ -113,51 +158,40 @@ def _scheme(args):
     if args.kernel is None and args.alpha is None:
         return None
     from .cases import PRESET_ALPHA
+    from .cases.casefile import scheme_parameters
+    from .cases.params import check_params
     from .scheme import Scheme
     alpha = PRESET_ALPHA.get(args.case, 0.02) if args.alpha is None else args.alpha
+    check_params(scheme_parameters(alpha), {"alpha": alpha}, "--alpha")
     scheme = Scheme.validated(alpha)
     return scheme.with_(kernel=Scheme.kernel_named(args.kernel)) if args.kernel else scheme
 
 
 def _cmd_run(args) -> int:
-    from .cases import CaseError, build_preset
+    from .cases import build_preset
     from .simulation import Simulation
     extra = {k: getattr(args, k) for k in ("hc", "q", "inflow", "hydrograph") if getattr(args, k) is not None}
     if args.hydrograph:  # absolute, so that resume finds it from anywhere
         extra["hydrograph"] = str(Path(args.hydrograph).resolve())
-    try:
-        if args.case.endswith(".toml") or Path(args.case).is_file():
-            from .cases.casefile import load_case_file
-            if args.kernel or args.alpha is not None:
-                raise CaseError("--kernel/--alpha apply to presets; set them in the case file's [scheme]")
-            case = load_case_file(args.case, dx=args.dx, t_end=args.t_end, c0=args.c0, **extra)
-        else:
-            scheme = _scheme(args)
-            case = build_preset(args.case, dx=args.dx, t_end=args.t_end, c0=args.c0, scheme=scheme, **extra)
-    except (CaseError, ValueError, OSError) as e:
-        print(f"sphillway: error: {e}", file=sys.stderr)
-        return 2
+    if args.case.endswith(".toml") or Path(args.case).is_file():
+        from .cases.casefile import load_case_file
+        if args.kernel or args.alpha is not None:
+            raise CaseError("--kernel/--alpha apply to presets; set them in the case file's [scheme]")
+        case = load_case_file(args.case, dx=args.dx, t_end=args.t_end, c0=args.c0, **extra)
+    else:
+        case = build_preset(args.case, dx=args.dx, t_end=args.t_end, c0=args.c0, scheme=_scheme(args), **extra)
     steady = None
     if args.steady_stop:
         from .analysis.steady_stop import SteadyStop
-        try:
-            steady = SteadyStop(tolerance=args.steady_tolerance, window=args.steady_window)
-        except ValueError as e:
-            print(f"sphillway: error: {e}", file=sys.stderr)
-            return 2
+        steady = SteadyStop(tolerance=args.steady_tolerance, window=args.steady_window)
         if not case.gauges:
-            print(f"sphillway: error: --steady-stop needs a discharge gauge; case {case.name!r} has none "
-                  f"(allowed for the spillway presets)", file=sys.stderr)
-            return 2
+            raise CaseError(f"--steady-stop needs a discharge gauge; case {case.name!r} has none "
+                            f"(allowed for the spillway presets)")
     _set_threads(args.threads)
     out = args.out or Path("runs") / case.name
-    from .backends import BackendError
-    try:
-        sim = Simulation(case, out_dir=out, snapshots=not args.no_snapshots, backend=args.backend,
-                         checkpoint_every=WallTimeInterval(args.checkpoint_every), steady_stop=steady)
-    except BackendError as e:
-        print(f"sphillway: error: {e}", file=sys.stderr)
-        return 2
+    sim = Simulation(case, out_dir=out, snapshots=not args.no_snapshots, backend=args.backend,
+                     checkpoint_every=WallTimeInterval(args.checkpoint_every), steady_stop=steady,
+                     overwrite=args.overwrite)
     return _finish_run(sim, out)
 
 
@@ -186,19 +220,15 @@ def _finish_run(sim, out: Path) -> int:
 
 
 def _cmd_from_saved_output(args) -> int:
-    """``plot`` and ``report``: the run folder and the scale are checked before any work."""
+    """``plot`` and ``report``: the run folder (consistent, with a summary) and the scale
+    are checked before any work."""
     from .analysis.scaling import FroudeScale
-    problem = None
-    if not (args.out / "summary.json").exists():
-        problem = f"{args.out} holds no summary.json: not a finished or stopped sphillway run"
-    else:
-        try:
-            FroudeScale(args.scale)
-        except ValueError as e:
-            problem = f"--{e}"  # the option's name: --scale
-    if problem:
-        print(f"sphillway: error: {problem}", file=sys.stderr)
-        return 2
+    from .io.run_folder import RunFolder
+    RunFolder.open(args.out).summary()
+    try:
+        FroudeScale(args.scale)
+    except ValueError as e:
+        raise CaseError(f"--{e}") from None  # the option's name: --scale
     if args.command == "plot":
         from .figures import plot_run
         for path in plot_run(args.out, args.scale):
@@ -210,43 +240,29 @@ def _cmd_from_saved_output(args) -> int:
 
 
 def _cmd_resume(args) -> int:
-    from .backends import BackendError
     from .simulation import Simulation
     _set_threads(args.threads)
-    try:
-        sim = Simulation.resume(args.out, t_end=args.t_end, backend=args.backend,
-                                checkpoint_every=WallTimeInterval(args.checkpoint_every))
-    except (FileNotFoundError, ValueError, BackendError) as e:
-        print(f"sphillway: error: {e}", file=sys.stderr)
-        return 2
+    every = None if args.checkpoint_every is None else WallTimeInterval(args.checkpoint_every)
+    sim = Simulation.resume(args.out, t_end=args.t_end, backend=args.backend, checkpoint_every=every)
     return _finish_run(sim, args.out)
 
 
 def _cmd_new(args) -> int:
-    from .cases import CaseError
     from .cases.casefile import case_template
-    try:
-        sys.stdout.write(case_template(args.preset))
-    except CaseError as e:
-        print(f"sphillway: error: {e}", file=sys.stderr)
-        return 2
+    sys.stdout.write(case_template(args.preset))
     return 0
 
 
 def _cmd_sweep(args) -> int:
     import time
 
-    from .cases import CaseError
     from .sweeps import SweepSpec, run_sweep, write_page
-    try:
-        spec = SweepSpec.load(args.spec)
-        variants = spec.variants()
-    except CaseError as e:
-        print(f"sphillway: error: {e}", file=sys.stderr)
-        return 2
     from .sweeps.runner import record_session
+    spec = SweepSpec.load(args.spec)
+    variants = spec.variants()
     t0 = time.perf_counter()
-    rows = run_sweep(spec, args.out, scheduler=args.scheduler, workers=args.workers, variants=variants)
+    rows = run_sweep(spec, args.out, scheduler=args.scheduler, workers=args.workers, variants=variants,
+                     overwrite=args.overwrite)
     wall = time.perf_counter() - t0
     sessions = record_session(args.out, wall, rows)
     page = write_page(spec, variants, rows, args.out, sessions=sessions)
@@ -256,14 +272,17 @@ def _cmd_sweep(args) -> int:
     print(f"sweep wall time: {wall:.0f} s")
     print(f"table: {(args.out / 'sweep.csv').resolve()}")
     print(f"page: {page.resolve()}")
+    if failed:
+        print(f"sphillway: {len(failed)} of {len(variants)} runs did not finish (their errors are in the table)",
+              file=sys.stderr)
+        return 1
     return 0
 
 
 def _cmd_new_sweep(args) -> int:
     from .sweeps import EXAMPLES
     if args.example not in EXAMPLES:
-        print(f"sphillway: error: example = {args.example!r}: allowed {', '.join(EXAMPLES)}", file=sys.stderr)
-        return 2
+        raise CaseError(f"example = {args.example!r}: allowed {', '.join(EXAMPLES)}")
     sys.stdout.write(EXAMPLES[args.example])
     return 0
 
@@ -278,8 +297,7 @@ def _cmd_bench(args) -> int:
             if args.skip_without_gpu:
                 print(f"GPU benchmark: not measured ({e})")
                 return 0
-            print(f"sphillway: error: {e}", file=sys.stderr)
-            return 2
+            raise
     else:
         from .benchmark import run_benchmark
         results = run_benchmark(args.dx, args.t_end, args.threads, args.repeat)
@@ -288,14 +306,9 @@ def _cmd_bench(args) -> int:
 
 
 def _cmd_compare_backends(args) -> int:
-    from .backends import BackendError
     from .backends.compare import compare_backends
-    from .cases import CaseError, build_preset
-    try:
-        results = compare_backends(lambda: build_preset(args.case, dx=args.dx, t_end=1e3), args.steps)
-    except (CaseError, ValueError, BackendError) as e:
-        print(f"sphillway: error: {e}", file=sys.stderr)
-        return 2
+    from .cases import build_preset
+    results = compare_backends(lambda: build_preset(args.case, dx=args.dx, t_end=1e3), args.steps)
     print(json.dumps(results, indent=2))
     return 0 if results["agree"] else 1
 
@@ -311,7 +324,15 @@ def main(argv: list[str] | None = None) -> int:
     commands = {"run": _cmd_run, "resume": _cmd_resume, "cases": _cmd_cases, "new": _cmd_new,
                 "plot": _cmd_from_saved_output, "report": _cmd_from_saved_output, "sweep": _cmd_sweep, "new-sweep": _cmd_new_sweep,
                 "bench": _cmd_bench, "compare-backends": _cmd_compare_backends}
-    return commands[args.command](args)
+    from .backends import BackendError
+    try:
+        return commands[args.command](args)
+    except (CaseError, RunFolderError, BackendError) as e:
+        print(f"sphillway: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("sphillway: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

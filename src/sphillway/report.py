@@ -258,7 +258,9 @@ def write_report(run_dir, scale: float = 1.0) -> Path:
         body += ["<h2>Dam-break front against Koshizuka & Oka (1996)</h2>",
                  _table(["T", "Z this run", "Z experiment", "deviation (%)"],
                         [list(r) for r in zip(f["T"], f["Z_sph"], f["Z_exp"], f["deviation_pct"])]),
-                 f"<p>Normalised average error {100 * f['normalised_average_error']:.2f} %.</p>"]
+                 "<p>Normalised average error " + (f"{100 * f['normalised_average_error']:.2f} %.</p>"
+                                                    if f["normalised_average_error"] is not None else
+                                                    "not defined: the run ended before the first measured point.</p>")]
     body += ["<h2>Figures</h2>"] + [_figure_html(Path(p)) for p in figures]
     page = (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
             f"<style>{STYLE}</style><script>{SCRIPT}</script></head><body>" + "\n".join(body) + "</body></html>")

@@ -31,8 +31,9 @@ from .backends import check_backend, make_stepper
 from .cases.case import Case
 from .checks import InstabilityError
 from .gauges import GaugeRecorder
-from .io.checkpoint import read_checkpoint, write_checkpoint
+from .io.checkpoint import write_checkpoint
 from .io.hdf5 import SnapshotFile, state_arrays, write_state
+from .io.run_folder import RunFolder, RunFolderError
 from .io.series import write_series
 from .io.vtk import VTKSeries
 from .schedules import TimeInterval, WallTimeInterval
@@ -54,11 +55,18 @@ def _fmt_duration(s: float) -> str:
 class Simulation:
     def __init__(self, case: Case, out_dir: str | Path | None = None, t_end: float | None = None,
                  snapshots: bool = True, figures: bool = True, progress_seconds: float = 5.0,
-                 checkpoint_every=None, steady_stop=None, backend: str | None = None):
+                 checkpoint_every=None, steady_stop=None, backend: str | None = None,
+                 overwrite: bool = False, folder: RunFolder | None = None):
+        """``out_dir`` must be new or empty, or hold a run and ``overwrite`` be given (it is
+        emptied; :mod:`sphillway.io.run_folder`); ``folder`` is the opened folder of a
+        resumed run (:meth:`resume`)."""
         self.case = case
         self.t_end = case.t_end if t_end is None else t_end
         self.backend = check_backend(backend or case.backend)
         self.stepper = make_stepper(self.backend, case)
+        self.folder = folder
+        if folder is None and out_dir is not None:
+            self.folder = RunFolder.create(out_dir, case.spec, overwrite)
         self.out_dir = Path(out_dir) if out_dir is not None else None
         self.t = 0.0
         self.step = 0
@@ -81,6 +89,7 @@ class Simulation:
         self.gauges = GaugeRecorder(case.gauges, case.gauge_interval)
         self.outflow_rows: list[dict] = []
         self._checkpoints = checkpoint_every or WallTimeInterval(DEFAULT_CHECKPOINT_S)
+        self._finishing = False
         self._stop_requested = False
         self._resumed = False
         self.steady_stop = steady_stop  # sphillway.analysis.steady_stop.SteadyStop or None
@@ -98,7 +107,12 @@ class Simulation:
     # ----------------------------------------------------------------- outputs
     def _attrs(self) -> dict:
         return {"case": self.case.name, "dx": self.case.dx, "h": self.stepper.h,
-                "c0": self.case.eos.c0, "rho0": self.case.eos.rho0}
+                "c0": self.case.eos.c0, "rho0": self.case.eos.rho0, **self._stamp()}
+
+    def _stamp(self) -> dict:
+        """The run folder's case digest and the version, recorded in every results file."""
+        stamp = self.folder.stamp() if self.folder is not None else {}
+        return {k: v for k, v in stamp.items() if v is not None}
 
     def _open_outputs(self) -> None:
         if self.out_dir is None:
@@ -246,15 +260,19 @@ class Simulation:
             self.error = e
             log.error("instability: %s; writing the last good state", e)
             self._write_last_good()
+        try:
+            self._finishing = True  # a further Ctrl-C now waits for the files below
+            if self.status in ("interrupted", "paused", "finished") and self.out_dir is not None:
+                self.write_checkpoint()  # at the end of a finished run too: resume extends it from there
+            if self.status in ("interrupted", "paused") and self.out_dir is not None:
+                log.warning("%s at t = %.6g s (step %d); continue with: sphillway resume %s",
+                            self.status, self.t, self.step, self.out_dir)
+            wall = time.perf_counter() - wall0
+            summary = self.summary(wall, startup or 0.0, cpu_steps, wall_steps, particle_steps)
+            self._finish(summary)
         finally:
             restore()
-        if self.status in ("interrupted", "paused") and self.out_dir is not None:
-            self.write_checkpoint()
-            log.warning("%s at t = %.6g s (step %d); continue with: sphillway resume %s",
-                        self.status, self.t, self.step, self.out_dir)
-        wall = time.perf_counter() - wall0
-        summary = self.summary(wall, startup or 0.0, cpu_steps, wall_steps, particle_steps)
-        self._finish(summary)
+            self._finishing = False
         if self.error is not None:
             raise self.error
         return summary
@@ -267,7 +285,10 @@ class Simulation:
             return lambda: None
 
         def request_stop(signum, frame):
-            log.warning("signal %d: stopping after this step", signum)
+            if self._finishing or self._stop_requested:
+                log.warning("signal %d: already stopping; writing the checkpoint and results first", signum)
+            else:
+                log.warning("signal %d: stopping after this step", signum)
             self._stop_requested = True
         old = {sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
         return lambda: [signal.signal(sig, h) for sig, h in old.items()]
@@ -283,25 +304,36 @@ class Simulation:
                  "series_next": self._series_schedule.next_time(self.t),
                  "snapshots": self.snapshots, "spec": self.case.spec, "resumed_at": self.resumed_at,
                  "steady_stop": None if self.steady_stop is None else self.steady_stop.settings(),
-                 "backend": self.backend}
+                 "stop": self.stop_record, "status": self.status, "backend": self.backend,
+                 "checkpoint_every_s": getattr(self._checkpoints, "seconds", None), **self._stamp()}
         path = write_checkpoint(self.out_dir, self.particles, state, self.gauges.datasets())
         if self.gauges:
-            self.gauges.write(self.out_dir / "gauges.h5")
+            self.gauges.write(self.out_dir / "gauges.h5", self._stamp())
         log.debug("checkpoint at t = %.6g s: %s", self.t, path)
         return path
 
     @classmethod
     def resume(cls, out_dir: str | Path, t_end: float | None = None, **kwargs) -> "Simulation":
-        """A simulation continuing from ``out_dir/checkpoint.h5``; call :meth:`run`."""
+        """A simulation continuing from ``out_dir/checkpoint.h5`` to ``t_end`` (default: the
+        run's); call :meth:`run`. A run is only ever extended: ``t_end`` must lie beyond where
+        the run stands, and a finished run needs a later ``t_end`` (it continues from its end).
+        The folder's files must agree (:meth:`RunFolder.open`); RunFolderError otherwise."""
         from .cases import rebuild
-        particles, state = read_checkpoint(Path(out_dir))
+        folder = RunFolder.open(out_dir)
+        particles, state = folder.checkpoint()
         if not state.get("spec"):
-            raise ValueError(f"the checkpoint in {out_dir} has no case spec: it cannot be rebuilt")
+            raise RunFolderError(f"the checkpoint in {out_dir} has no case spec: it cannot be rebuilt")
+        t_end = _resume_end(folder, state, t_end)
         case = rebuild(state["spec"])
         case.particles = particles
         kwargs.setdefault("backend", state.get("backend", "cpu"))
-        sim = cls(case, out_dir=out_dir, t_end=t_end or state["t_end"],
-                  snapshots=state["snapshots"], **kwargs)
+        if kwargs.get("checkpoint_every") is None and state.get("checkpoint_every_s"):
+            kwargs["checkpoint_every"] = WallTimeInterval(state["checkpoint_every_s"])
+        if state.get("stop") and kwargs.get("steady_stop") is None:
+            log.info("the run was stopped as steady at t = %.4g s; extended to t = %g s without the steady stop",
+                     state["t"], t_end)
+            state["steady_stop"] = None
+        sim = cls(case, out_dir=out_dir, t_end=t_end, snapshots=state["snapshots"], folder=folder, **kwargs)
         sim.t, sim.step, sim.dt = state["t"], state["step"], state["dt"]
         sim.mass_initial = state.get("mass_initial", state.get("mass_in"))  # older checkpoints: mass_in
         sim.mass_out = state["mass_out"]
@@ -394,6 +426,7 @@ class Simulation:
             "results": self.case.results(self) if self.case.results is not None else None,
             "scheme": self.case.scheme.describe(),
             "parameters": self.case.parameters,
+            **self._stamp(),
         }
 
     def _finish(self, summary: dict) -> None:
@@ -404,13 +437,34 @@ class Simulation:
         if self.outflow_rows:
             write_series(self.out_dir / "outflow.csv", self.outflow_rows)
         if self.gauges:
-            self.gauges.write(self.out_dir / "gauges.h5")
+            self.gauges.write(self.out_dir / "gauges.h5", self._stamp())
         (self.out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
         if self.figures:
             from .figures import plot_run
             summary["figures"] = [p.name for p in plot_run(self.out_dir)]
             (self.out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
         log.info("results in %s", self.out_dir.resolve())
+
+
+def _resume_end(folder: RunFolder, state: dict, t_end: float | None) -> float:
+    """The end time of a resumed run, checked: beyond where the run stands (its checkpoint,
+    and the end of a finished result, which must never be replaced by a shorter one)."""
+    summary = folder.summary_or_none()
+    reached = max(state["t"], summary["simulated_time_s"] if summary else 0.0)
+    finished = state.get("status") == "finished" or (summary is not None and summary["status"] == "finished"
+                                                     and summary["simulated_time_s"] >= state["t"])
+    if t_end is None:
+        if finished:
+            raise RunFolderError(f"the run in {folder.path} finished at t = {reached:.6g} s: give --t-end above "
+                                 f"{reached:.6g} s to extend it")
+        return state["t_end"]
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > reached * (1 + 1e-12)):
+        raise RunFolderError(f"t_end = {t_end!r} s: allowed above {reached:.6g} s, where the run in {folder.path} "
+                             f"stands (a result is only ever extended)")
+    if summary is not None and summary["simulated_time_s"] > state["t"] * (1 + 1e-12):
+        log.warning("the last checkpoint is at t = %.6g s, before the result's end (%.6g s; written by sphillway "
+                    "0.1): recomputing from the checkpoint", state["t"], summary["simulated_time_s"])
+    return float(t_end)
 
 
 def _threading_layer() -> str:

@@ -157,7 +157,8 @@ def with_prototype(result: dict, scale: FroudeScale) -> dict:
         "critical_depth_m": scale.to_prototype(result["critical_depth_m"], "length"),
         "upstream_head_m": scale.to_prototype(e["upstream_head_m"], "length"),
         "chute_end_velocity_m_per_s": scale.to_prototype(np.asarray(e["velocity_m_per_s"])[-2], "velocity"),
-        "steady_from_s": scale.to_prototype(result["discharge"]["steady_window"]["t0_s"], "time"),
+        "steady_from_s": (scale.to_prototype(result["discharge"]["steady_window"]["t0_s"], "time")
+                          if "steady_window" in result["discharge"] else None),  # None: no steady window yet
         "efficiency_chute_end": e["efficiency_chute_end"],
     }
     return result

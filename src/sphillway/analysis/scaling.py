@@ -21,6 +21,7 @@ Gu et al. (2017): the Dahua laboratory model is 1:40 of the dam, the numerical m
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 EXPONENTS = {"length": 1.0, "velocity": 0.5, "time": 0.5, "unit_discharge": 1.5, "discharge": 2.5,
@@ -37,8 +38,9 @@ class FroudeScale:
     ratio: float = 1.0
 
     def __post_init__(self):
-        if not self.ratio > 0:
-            raise ValueError(f"scale = {self.ratio}: the length ratio must be > 0 (allowed range > 0, e.g. 10 for 1:10)")
+        if isinstance(self.ratio, bool) or not isinstance(self.ratio, (int, float)) or not 0 < self.ratio < math.inf:
+            raise ValueError(f"scale = {self.ratio}: the length ratio prototype/model must be a finite number > 0 "
+                             f"(e.g. 10 for 1:10)")
 
     def factor(self, quantity: str) -> float:
         """prototype value / model value for ``quantity`` (a key of ``EXPONENTS``)."""

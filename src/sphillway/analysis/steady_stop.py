@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..cases.params import STEADY_TOLERANCE, STEADY_WINDOW
 from .steady import steady_window
 
 
@@ -26,10 +27,8 @@ class SteadyStop:
     quantity: str = "q_mass"
 
     def __post_init__(self):
-        if not 0.0 < self.tolerance < 1.0:
-            raise ValueError(f"steady_tolerance = {self.tolerance}: allowed range 0 < tolerance < 1")
-        if not self.window >= 2.0:
-            raise ValueError(f"steady_window = {self.window} s: allowed range >= 2 s (two 1 s blocks)")
+        STEADY_TOLERANCE.check(self.tolerance)
+        STEADY_WINDOW.check(self.window)
         self._next = self.check_every
 
     def settled(self, samples: dict, t: float) -> dict | None:

@@ -86,8 +86,11 @@ class Hydrograph:
         path = Path(path)
         if not path.is_file():
             raise InletError(f"hydrograph = {str(path)!r}: no such file (a CSV of time (s), q (m^2/s))")
-        with path.open(newline="") as f:
-            rows = [r for r in csv.reader(f) if r and not r[0].lstrip().startswith("#")]
+        try:
+            with path.open(newline="") as f:
+                rows = [r for r in csv.reader(f) if r and not r[0].lstrip().startswith("#")]
+        except (OSError, UnicodeDecodeError, csv.Error) as e:
+            raise InletError(f"hydrograph {path}: cannot be read as a CSV of time (s), q (m^2/s): {e}") from None
         try:
             table = [(float(r[0]), float(r[1])) for r in rows[1:]]
         except (ValueError, IndexError):

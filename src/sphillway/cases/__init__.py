@@ -44,6 +44,8 @@ DESCRIPTIONS = {
 def build_preset(name: str, **kwargs) -> Case:
     """Build preset ``name``; an unknown name or key is rejected with the nearest valid one
     (the builder checks the values)."""
+    if not isinstance(name, str):
+        raise CaseError(f"case = {name!r}: must be the name of a preset, one of {', '.join(sorted(PRESETS))}")
     if name not in PRESETS:
         near = difflib.get_close_matches(name, PRESETS, n=1)
         hint = f" (did you mean {near[0]!r}?)" if near else ""

@@ -23,6 +23,7 @@ import tomllib
 from pathlib import Path
 
 from ..backends import BACKENDS
+from ..kernels import KERNELS
 from ..physics.correction import KernelCorrection
 from ..physics.filters import ShepardFilter
 from ..physics.sps import SPSTurbulence
@@ -36,21 +37,21 @@ from .params import Param, check_params, unknown_key
 
 def scheme_parameters(alpha: float) -> list[Param]:
     return [
-        Param("kernel", "wendland", "-", "smoothing kernel", allowed_text='"wendland" or "cubic"'),
+        Param("kernel", "wendland", "-", "smoothing kernel", choices=tuple(KERNELS)),
         Param("h_factor", 1.3, "-", "smoothing length h = h_factor * dx (the paper: 1.3)", 0.5, 2.5),
         Param("cfl", 0.2, "-", "Courant number of the variable time step", 0.01, 0.5),
         Param("alpha", alpha, "-", "Monaghan artificial viscosity alpha (0 = off)", 0.0, 1.0),
         Param("nu0", 1e-6, "m^2/s", "laminar kinematic viscosity, Lo & Shao 2002 (0 = off)", 0.0, 1.0),
         Param("sps", True, "-", "SPS turbulence closure, C_s 0.12, C_I 0.0066"),
         Param("xsph_eps", 0.5, "-", "XSPH velocity correction epsilon (0 = off)", 0.0, 1.0),
-        Param("shepard_every", 30, "steps", "Shepard density filter period (0 = off)", 0, 10000),
+        Param("shepard_every", 30, "steps", "Shepard density filter period (0 = off)", 0, 10000, integer=True),
         Param("kernel_correction", False, "-", "Bonet-Lok constant kernel correction (see Scheme.validated)"),
     ]
 
 
 RUN_PARAMETERS = [
     Param("backend", "cpu", "-", "where the time step runs: cpu (numba threads) or cuda (one NVIDIA GPU; "
-          "pip install 'sphillway[cuda]')", allowed_text='"cpu" or "cuda"'),
+          "pip install 'sphillway[cuda]')", choices=tuple(BACKENDS)),
 ]
 
 
@@ -59,8 +60,6 @@ def scheme_from_values(values: dict, alpha: float = 0.0) -> Scheme:
     params = scheme_parameters(alpha)
     check_params(params, values, "[scheme]")
     v = {p.name: p.default for p in params} | values
-    if v["kernel"] not in ("wendland", "cubic"):
-        raise CaseError(f"kernel = {v['kernel']!r}: allowed \"wendland\" or \"cubic\"")
     return Scheme(
         kernel=Scheme.kernel_named(v["kernel"]), h_factor=float(v["h_factor"]), cfl=float(v["cfl"]),
         artificial=ArtificialViscosity(float(v["alpha"])) if v["alpha"] > 0 else None,
@@ -109,18 +108,19 @@ def load_case_file(path, **overrides) -> Case:
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as e:
         raise CaseError(f"{path}: not valid TOML: {e}") from None
-    for section in data:
+    for section, table in data.items():
         if section not in ("case", "scheme", "run"):
             raise unknown_key(section, ["case", "scheme", "run"], f"{path} (sections)")
+        if not isinstance(table, dict):
+            raise CaseError(f"{path}: {section} = {table!r}: must be a [{section}] table")
     run = dict(data.get("run", {}))
     check_params(RUN_PARAMETERS, run, f"{path} [run]")
     backend = run.get("backend", "cpu")
-    if backend not in BACKENDS:
-        raise CaseError(f"{path} [run] backend = {backend!r}: allowed {' or '.join(map(repr, BACKENDS))}")
     case_values = dict(data.get("case", {}))
     name = case_values.pop("preset", None)
-    if name is None:
-        raise CaseError(f"{path}: [case] needs preset = one of {', '.join(sorted(PRESET_PARAMETERS))}")
+    if not isinstance(name, str):
+        raise CaseError(f"{path}: [case] preset = {name!r}: must be the name of a preset, one of "
+                        f"{', '.join(sorted(PRESET_PARAMETERS))}")
     if name not in PRESET_PARAMETERS:
         raise unknown_key(name, PRESET_PARAMETERS, f"{path} [case] preset")
     check_params(PRESET_PARAMETERS[name], case_values, f"{path} [case]")

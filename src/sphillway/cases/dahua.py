@@ -55,7 +55,7 @@ PARAMETERS = common(dx=0.03, t_end=20.0) + [
 ] + inflow_params(approach_length=1.0, approach_depth=0.3, depth_hi=2.0)
 
 CUSTOM_PARAMETERS = PARAMETERS + [
-    Param("steps", 45, "-", "number of steps over the 3.72 m drop (a whole number)", 5, 200),
+    Param("steps", 45, "-", "number of steps over the 3.72 m drop (a whole number)", 5, 200, integer=True),
     Param("chute_angle", 33.69, "deg", "chute angle theta (the paper: 1V:1.5H = 33.69)", 15.0, 60.0),
 ]
 

@@ -36,10 +36,12 @@ X_OUTLET = 8.9
 X_VELOCITY = 8.1  # velocity profile section (Gu et al. 2017 Fig. 5)
 ALPHA = 0.05  # artificial viscosity of the preset's scheme (DESIGN §6 prototype)
 G = 9.81
+HC_MIN, HC_MAX = 0.02, 0.15  # m: h_c from 1/2.5 to 3 step heights (0.05 m)
 
 PARAMETERS = common(dx=0.02, t_end=12.0) + [
-    Param("hc", 0.0716, "m", "critical depth h_c; q = sqrt(g h_c^3) (give hc or q)", 0.02, 0.15),
-    Param("q", None, "m^2/s", "target unit discharge (give hc or q)", 0.005, 0.18),
+    Param("hc", 0.0716, "m", "critical depth h_c; q = sqrt(g h_c^3) (give hc or q)", HC_MIN, HC_MAX),
+    Param("q", None, "m^2/s", "target unit discharge (give hc or q); its range is that of hc",
+          math.sqrt(G * HC_MIN ** 3), math.sqrt(G * HC_MAX ** 3)),
     Param("weir_height", 0.5, "m", "height P of the broad crest above the reservoir floor", 0.2, 1.5),
     Param("weir_cd", 0.7, "-", "discharge coefficient used to choose the prefill head", 0.3, 1.2),
     Param("prefill_head", None, "m", "initial water level above the crest; default from weir_cd", 0.01, 0.5),

@@ -20,11 +20,14 @@ class Param:
     hi: float = math.inf
     allowed_text: str = ""
     choices: tuple = ()  # the allowed values of a string key
+    integer: bool = False  # a count: 30.5 is refused, not truncated
 
     def check(self, value) -> None:
+        """Raise CaseError naming the key unless ``value`` has the key's type (true/false,
+        a string among the choices, a whole number, a finite number) and lies in its range."""
         if value is None:
             return
-        if isinstance(self.default, bool) or isinstance(value, bool):
+        if isinstance(self.default, bool):
             if not isinstance(value, bool):
                 raise CaseError(f"{self.name} = {value!r}: must be true or false")
             return
@@ -34,10 +37,13 @@ class Param:
             if self.choices and value not in self.choices:
                 raise CaseError(f"{self.name} = {value!r}: allowed {self.allowed()}")
             return
-        if not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise CaseError(f"{self.name} = {value!r}: must be a number ({self.unit})")
+        unit = "" if self.unit in ("-", "steps") else f" {self.unit}"
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            kind = "a whole number" if self.integer else "a finite number"
+            raise CaseError(f"{self.name} = {_shown(value)}: must be {kind} ({self.allowed()}{unit})")
+        if self.integer and not isinstance(value, int):
+            raise CaseError(f"{self.name} = {value!r}: must be a whole number ({self.allowed()}{unit})")
         if not self.lo <= value <= self.hi:
-            unit = "" if self.unit == "-" else f" {self.unit}"
             raise CaseError(f"{self.name} = {value}{unit}: allowed range {self.lo:g} to {self.hi:g}{unit}")
 
     def allowed(self) -> str:
@@ -48,6 +54,13 @@ class Param:
         if isinstance(self.default, bool):
             return "true or false"
         return f"{self.lo:g} to {self.hi:g}"
+
+
+def _shown(value) -> str:
+    """A value as the user wrote it in TOML (true, not True)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(value)
 
 
 def unknown_key(key: str, known, where: str) -> CaseError:
@@ -88,7 +101,7 @@ def inflow_params(approach_length: float, approach_depth: float, depth_hi: float
         Param("hydrograph", "", "-", "inlet: CSV of time (s), q (m^2/s) to feed instead of a constant q "
               "(empty: the constant q)", allowed_text="a CSV path or empty"),
         Param("inlet_columns", 4, "-", "inlet: buffer columns behind the line (width >= the kernel support 2h "
-              "= 2.6 dx)", 3, 12),
+              "= 2.6 dx)", 3, 12, integer=True),
         Param("inlet_density", "hydrostatic", "-", "inlet: buffer density, hydrostatic from the level or "
               "first-order MLS extrapolation from the fluid", choices=("hydrostatic", "mls")),
         Param("inlet_profile", "fluid", "-", "inlet: the buffer rows' speeds, in the shape of the fluid's "
@@ -96,3 +109,11 @@ def inflow_params(approach_length: float, approach_depth: float, depth_hi: float
         Param("level_tau", 0.05, "s", "inlet: time constant of the free-surface level and profile filters",
               0.0, 2.0),
     ]
+
+
+# How a run is driven (command line and sweep files): one definition of each bound.
+CHECKPOINT_EVERY = Param("checkpoint_every", 120.0, "s", "wall seconds between checkpoints", 0.1, 86400.0)
+STEADY_TOLERANCE = Param("steady_tolerance", 0.05, "-", "steady stop: relative spread of the 1 s block means "
+                         "of the discharge", 0.001, 0.5)
+STEADY_WINDOW = Param("steady_window", 3.0, "s", "steady stop: simulated seconds of steady flow before "
+                      "stopping (two 1 s blocks at least)", 2.0, 1000.0)

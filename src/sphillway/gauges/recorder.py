@@ -77,11 +77,13 @@ class GaugeRecorder:
                     g.restore({k: gg["state"][k][()] for k in gg["state"]})
 
     # -------------------------------------------------------------- output
-    def write(self, path: Path) -> Path:
-        """``gauges.h5`` (layout in the module docstring), atomically."""
+    def write(self, path: Path, attrs: dict | None = None) -> Path:
+        """``gauges.h5`` (layout in the module docstring), atomically, with ``attrs`` on
+        the root (the run folder's case digest)."""
         path = Path(path)
         tmp = path.with_name(path.name + ".tmp")
         with h5py.File(tmp, "w") as f:
+            f.attrs.update(attrs or {})
             for g in self.gauges:
                 grp = f.create_group(g.name)
                 grp.attrs["description"] = g.description

@@ -4,6 +4,9 @@ By default a ``LocalCluster`` on this machine: one worker process per core, one 
 worker, one numba thread per run; with ``scheduler`` an existing cluster
 (``dask scheduler`` / ``dask worker ADDRESS``). Nothing is lost:
 
+* the sweep's folder must be new, empty, or hold this same sweep (the same variants and
+  steady stop, recorded in ``sweep_spec.json``), which is then continued; another sweep's
+  folder is refused unless ``overwrite`` (it is emptied first);
 * a variant whose folder holds a finished ``summary.json`` is skipped (its row is read);
 * a variant whose folder holds a ``checkpoint.h5`` resumes from it: after an interrupted
   sweep, and when Dask re-runs the task of a worker that died mid-run on another worker;
@@ -36,14 +39,54 @@ DONE = ("finished", "unstable")  # a rerun would give the same: recorded, not re
 
 def finished_row(out: Path) -> dict | None:
     """The row of a run folder whose run has ended (finished, or stopped by an
-    instability), else None (never started, interrupted, or failed without a summary)."""
-    path = out / "summary.json"
-    if not path.exists():
+    instability), else None (never started, interrupted, or failed without a readable
+    summary)."""
+    from ..io.run_folder import RunFolder, RunFolderError
+    if not (out / "summary.json").exists():
         return None
-    summary = json.loads(path.read_text())
+    try:
+        summary = RunFolder.open(out).summary()
+    except RunFolderError as e:
+        log.warning("%s: %s; the run is started again", out.name, e)
+        return None
     if summary.get("status") not in DONE:
         return None
     return row_from_output(out, summary)
+
+
+SPEC_FILE = "sweep_spec.json"
+
+
+def sweep_record(spec: SweepSpec, variants: list[Variant]) -> dict:
+    """What ``sweep_spec.json`` records: the variants (name, options, case spec and its
+    digest) and the steady stop, which decide the runs' results."""
+    from ..io.run_folder import case_digest
+    return {"base": spec.base, "rank_by": spec.rank_by, "steady_stop": spec.steady_settings(),
+            "variants": [v.__dict__ | {"case_digest": case_digest(v.spec)} for v in variants]}
+
+
+def prepare_sweep_folder(out_dir, spec: SweepSpec, variants: list[Variant], overwrite: bool = False) -> Path:
+    """The sweep's folder, checked (see the module docstring) and with its ``sweep_spec.json``."""
+    from ..io.run_folder import RunFolderError, check_folder_path, clear_folder, read_json
+    out_dir = check_folder_path(Path(out_dir))
+    record = sweep_record(spec, variants)
+
+    def runs(r):
+        return [(v["name"], v.get("case_digest")) for v in r.get("variants", [])]
+    if any(out_dir.iterdir()):
+        earlier = read_json(out_dir / SPEC_FILE, "sweep record") if (out_dir / SPEC_FILE).exists() else None
+        same = earlier is not None and runs(earlier) == runs(record) and earlier.get("steady_stop") == record["steady_stop"]
+        if same:
+            log.info("sweep: continuing the sweep in %s", out_dir)
+        elif not overwrite:
+            what = ("another sweep (other variants or steady stop)" if earlier is not None
+                    else "files that are not a sweep's")
+            raise RunFolderError(f"{out_dir} already holds {what}: give --overwrite to replace it, or another "
+                                 f"folder (--out)")
+        else:
+            clear_folder(out_dir, lambda p: (p / SPEC_FILE).exists(), "sweep folder")
+    (out_dir / SPEC_FILE).write_text(json.dumps(record, indent=1))
+    return out_dir
 
 
 def row_from_output(out: Path, summary: dict) -> dict:
@@ -95,8 +138,8 @@ def run_variant(name: str, spec: dict, out_dir: str, steady: dict | None, checkp
     try:
         if (out / "checkpoint.h5").exists():
             sim = Simulation.resume(out, checkpoint_every=ckpt, steady_stop=stop)
-        else:
-            sim = Simulation(rebuild(spec), out_dir=out, checkpoint_every=ckpt, steady_stop=stop)
+        else:  # a new run; what the folder holds is this variant's, from a run that stopped before its checkpoint
+            sim = Simulation(rebuild(spec), out_dir=out, checkpoint_every=ckpt, steady_stop=stop, overwrite=True)
         try:
             summary = sim.run()
         except InstabilityError:
@@ -163,15 +206,13 @@ def _cluster(scheduler: str | None, workers: int | None):
 
 
 def run_sweep(spec: SweepSpec, out_dir, scheduler: str | None = None, workers: int | None = None,
-              progress_seconds: float = 10.0, variants: list[Variant] | None = None) -> dict:
-    """Run every variant of ``spec`` (``variants``, if already built) under ``out_dir``;
-    returns {variant: row}."""
+              progress_seconds: float = 10.0, variants: list[Variant] | None = None,
+              overwrite: bool = False) -> dict:
+    """Run every variant of ``spec`` (``variants``, if already built) under ``out_dir``
+    (checked by :func:`prepare_sweep_folder`); returns {variant: row}."""
     from dask.distributed import wait
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     variants = variants or spec.variants()  # validates every variant before any compute
-    (out_dir / "sweep_spec.json").write_text(json.dumps({"base": spec.base, "rank_by": spec.rank_by,
-                                                          "variants": [v.__dict__ for v in variants]}, indent=1))
+    out_dir = prepare_sweep_folder(out_dir, spec, variants, overwrite)
     rows, todo = {}, []
     for v in variants:
         row = finished_row(out_dir / v.name)

@@ -34,14 +34,26 @@ from pathlib import Path
 
 from ..cases import CaseError, PRESETS, build_preset
 from ..cases.casefile import load_case_file
-from ..cases.params import unknown_key
+from ..cases.params import CHECKPOINT_EVERY, STEADY_TOLERANCE, STEADY_WINDOW, Param, check_params, unknown_key
+from ..io.run_folder import case_digest
 
 RANKINGS = {
     "efficiency_chute_end": "highest energy dissipation efficiency at the end of the chute",
     "efficiency_toe": "highest energy dissipation efficiency at the toe (including the jump)",
     "min_vertical_pressure_pa": "highest (least negative) minimum pressure on the vertical step faces",
 }
-SWEEP_KEYS = ("base", "rank_by", "steady_stop", "steady_tolerance", "steady_window", "checkpoint_every")
+SWEEP_PARAMETERS = [
+    Param("base", "", "-", "the base case: a preset name or a TOML case file", allowed_text="a preset or a case file"),
+    Param("rank_by", "efficiency_chute_end", "-", "the criterion the variants are ranked by",
+          choices=tuple(RANKINGS)),
+    Param("steady_stop", True, "-", "stop each run once its discharge hydrograph has settled"),
+    STEADY_TOLERANCE,
+    STEADY_WINDOW,
+    Param(CHECKPOINT_EVERY.name, 60.0, CHECKPOINT_EVERY.unit, CHECKPOINT_EVERY.meaning, CHECKPOINT_EVERY.lo,
+          CHECKPOINT_EVERY.hi),
+]
+SWEEP_KEYS = tuple(p.name for p in SWEEP_PARAMETERS)
+SECTIONS = {"sweep": dict, "base_options": dict, "vary": dict, "variants": list}
 
 
 @dataclass
@@ -71,24 +83,26 @@ class SweepSpec:
             data = tomllib.loads(path.read_text())
         except (OSError, tomllib.TOMLDecodeError) as e:
             raise CaseError(f"{path}: cannot read the sweep file: {e}") from None
-        for section in data:
-            if section not in ("sweep", "base_options", "vary", "variants"):
-                raise unknown_key(section, ["sweep", "base_options", "vary", "variants"], f"{path} (sections)")
+        for section, table in data.items():
+            if section not in SECTIONS:
+                raise unknown_key(section, list(SECTIONS), f"{path} (sections)")
+            if not isinstance(table, SECTIONS[section]) or (section == "variants"
+                                                            and not all(isinstance(v, dict) for v in table)):
+                form = "[[variants]] tables" if section == "variants" else f"a [{section}] table"
+                raise CaseError(f"{path}: {section} must be {form}")
         sweep = data.get("sweep", {})
-        for key in sweep:
-            if key not in SWEEP_KEYS:
-                raise unknown_key(key, SWEEP_KEYS, f"{path} [sweep]")
+        check_params(SWEEP_PARAMETERS, sweep, f"{path} [sweep]")
         if "base" not in sweep:
             raise CaseError(f"{path}: [sweep] needs base = a preset ({', '.join(sorted(PRESETS))}) or a case file")
         for key, values in data.get("vary", {}).items():
             if not isinstance(values, list) or not values:
                 raise CaseError(f"{path} [vary] {key} = {values!r}: must be a non-empty list of values")
-        spec = cls(base=sweep["base"], base_options=data.get("base_options", {}), grid=data.get("vary", {}),
+        if not data.get("vary") and not data.get("variants"):
+            raise CaseError(f"{path}: nothing to vary: give [vary] lists (a grid) or [[variants]] tables "
+                            f"(to run the base alone, use sphillway run)")
+        return cls(base=sweep["base"], base_options=data.get("base_options", {}), grid=data.get("vary", {}),
                    listed=data.get("variants", []), source=path,
                    **{k: sweep[k] for k in SWEEP_KEYS[1:] if k in sweep})
-        if spec.rank_by not in RANKINGS:
-            raise unknown_key(spec.rank_by, RANKINGS, f"{path} [sweep] rank_by")
-        return spec
 
     def _base_path(self) -> Path | None:
         if self.base in PRESETS:
@@ -104,8 +118,7 @@ class SweepSpec:
     def combinations(self) -> list[dict]:
         keys = list(self.grid)
         grid = [dict(zip(keys, values)) for values in itertools.product(*self.grid.values())] if keys else []
-        combos = grid + [dict(v) for v in self.listed]
-        return combos or [{}]
+        return grid + [dict(v) for v in self.listed]
 
     def variants(self) -> list[Variant]:
         """Every variant, built and validated (raises CaseError naming the variant)."""
@@ -128,6 +141,12 @@ class SweepSpec:
             except (CaseError, ValueError) as e:
                 raise CaseError(f"variant {name} ({label}): {e}") from None
             out.append(Variant(name, options, case.spec))
+        seen = {}
+        for v in out:
+            twin = seen.setdefault(case_digest(v.spec), v)
+            if twin is not v:
+                raise CaseError(f"variants {twin.name} and {v.name} are the same case: remove one (a sweep runs "
+                                f"each case once)")
         return out
 
     def steady_settings(self) -> dict | None:

@@ -1,0 +1,213 @@
+"""A run folder: the files of one run, and the record of what wrote them.
+
+The rules, the same for ``run``, ``sweep`` (each variant's folder) and ``resume``:
+
+* A new run goes into a new or empty folder. A folder that already holds a run is refused
+  unless ``overwrite`` is asked, which empties it first; a folder holding files that are not
+  a run's is refused even then (``--overwrite`` never deletes what sphillway did not write).
+* ``run.json`` records what wrote the folder: the sphillway version, the case, and the case
+  digest (SHA-256 of the case spec: preset, options, scheme). Every file that carries
+  results records the same digest: ``summary.json`` (``case_digest``), the checkpoint's
+  state, and the root attributes of ``gauges.h5`` and ``snapshots.h5``.
+* ``resume`` and ``report`` open the folder with :meth:`RunFolder.open`, which refuses a
+  folder whose files disagree (or cannot be read), naming the file and the reason.
+
+A folder written before ``run.json`` existed (sphillway 0.1) carries no digests: it is
+read as it is, with a warning that it cannot be checked.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import shutil
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+
+log = logging.getLogger(__name__)
+
+MANIFEST = "run.json"
+SUMMARY = "summary.json"
+CHECKPOINT = "checkpoint.h5"
+RUN_MARKERS = (MANIFEST, SUMMARY, CHECKPOINT)  # any of these makes a folder a run's
+DIGESTED_H5 = ("gauges.h5", "snapshots.h5")  # root attribute case_digest
+
+
+class RunFolderError(ValueError):
+    """A run folder that cannot be used as asked (occupied, unreadable, inconsistent)."""
+
+
+def case_digest(spec) -> str:
+    """SHA-256 (first 16 hex digits) of a case spec in canonical JSON."""
+    return hashlib.sha256(json.dumps(spec, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def version() -> str:
+    from .. import __version__
+    return __version__
+
+
+def read_json(path: Path, what: str) -> dict:
+    """A JSON object from ``path``, or RunFolderError naming the file."""
+    try:
+        data = json.loads(Path(path).read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise RunFolderError(f"{path}: cannot read the {what}: {e}") from None
+    if not isinstance(data, dict):
+        raise RunFolderError(f"{path}: the {what} is not a JSON object")
+    return data
+
+
+def is_run_folder(path: Path) -> bool:
+    return any((Path(path) / name).exists() for name in RUN_MARKERS)
+
+
+def check_folder_path(path: Path, what: str = "output folder") -> Path:
+    """``path`` as a folder that exists (created if need be) and can be written, else
+    RunFolderError with the reason."""
+    path = Path(path)
+    if str(path) == "":
+        raise RunFolderError(f"the {what} is an empty name: give a folder (--out DIR)")
+    if path.exists() and not path.is_dir():
+        raise RunFolderError(f"{what} {path} is a file, not a folder: give a folder (--out DIR)")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / ".sphillway-write-test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as e:
+        raise RunFolderError(f"{what} {path} cannot be written: {e.strerror or e}") from None
+    return path
+
+
+def clear_folder(path: Path, marker_test, what: str) -> None:
+    """Empty ``path`` when ``marker_test(path)`` says sphillway wrote it, else refuse."""
+    if not marker_test(path):
+        raise RunFolderError(f"{path} holds files that are not a sphillway {what}: --overwrite only replaces "
+                             f"a {what}; give an empty or new folder")
+    for entry in path.iterdir():
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry)
+        else:
+            entry.unlink()
+    log.info("--overwrite: emptied %s", path)
+
+
+def describe_run(path: Path) -> str:
+    """A short account of the run in ``path`` for messages: case and how far it got."""
+    summary = path / SUMMARY
+    try:
+        s = json.loads(summary.read_text())
+        return f"case {s['case']}, {s['status']} at t = {s['simulated_time_s']:.4g} s"
+    except (OSError, ValueError, KeyError, TypeError):
+        return "a run (no readable summary)"
+
+
+@dataclass
+class RunFolder:
+    """An existing, consistent run folder (see the module docstring)."""
+
+    path: Path
+    digest: str | None  # None: a folder from before run.json (not checked)
+    manifest: dict
+
+    @classmethod
+    def create(cls, path, spec, overwrite: bool = False) -> "RunFolder":
+        """A folder for a new run of the case ``spec``: new or empty, or (``overwrite``) a
+        run folder emptied; writes ``run.json``."""
+        path = check_folder_path(Path(path))
+        if any(path.iterdir()):
+            if not overwrite:
+                occupant = describe_run(path) if is_run_folder(path) else "files that are not a sphillway run"
+                raise RunFolderError(f"{path} already holds {occupant}: give --overwrite to replace it, "
+                                     f"'sphillway resume {path}' to continue it, or another folder (--out)")
+            clear_folder(path, is_run_folder, "run folder")
+        digest = case_digest(spec)
+        manifest = {"written_by": "sphillway", "version": version(), "case_digest": digest,
+                    "case": (spec or {}).get("preset"), "spec": spec,
+                    "created_utc": datetime.now(timezone.utc).isoformat(timespec="seconds")}
+        (path / MANIFEST).write_text(json.dumps(manifest, indent=1))
+        return cls(path, digest, manifest)
+
+    @classmethod
+    def open(cls, path) -> "RunFolder":
+        """An existing run folder whose files agree with its ``run.json``; RunFolderError
+        naming the file that does not (or cannot be read)."""
+        path = Path(path)
+        if not path.is_dir():
+            raise RunFolderError(f"{path} is not a folder" if path.exists() else f"no run folder {path}")
+        if not is_run_folder(path):
+            raise RunFolderError(f"{path} holds no sphillway run (no {MANIFEST}, {SUMMARY} or {CHECKPOINT})")
+        if not (path / MANIFEST).exists():
+            log.warning("%s has no %s (written by sphillway 0.1): its files cannot be checked against each other",
+                        path, MANIFEST)
+            return cls(path, None, {})
+        manifest = read_json(path / MANIFEST, "run record")
+        digest = manifest.get("case_digest")
+        if not isinstance(digest, str):
+            raise RunFolderError(f"{path / MANIFEST}: no case_digest: not written by sphillway")
+        folder = cls(path, digest, manifest)
+        folder._check_files()
+        return folder
+
+    # ------------------------------------------------------------------ checks
+    def _disagree(self, name: str, found) -> RunFolderError:
+        return RunFolderError(f"{self.path / name} was written by another run (case digest {found}, the folder's "
+                              f"{MANIFEST} says {self.digest}): the folder mixes two runs; rerun into a new "
+                              f"folder or with --overwrite")
+
+    def _check_files(self) -> None:
+        import h5py
+        if (self.path / SUMMARY).exists():
+            found = self.summary().get("case_digest")
+            if found != self.digest:
+                raise self._disagree(SUMMARY, found)
+        for name in (CHECKPOINT, *DIGESTED_H5):
+            file = self.path / name
+            if not file.exists():
+                continue
+            try:
+                with h5py.File(file, "r") as f:
+                    found = f.attrs.get("case_digest")
+                    if name == CHECKPOINT:
+                        found = json.loads(f.attrs["state"]).get("case_digest")
+            except (OSError, KeyError, ValueError, TypeError) as e:
+                raise RunFolderError(f"{file} cannot be read ({e}): corrupt, or not written by sphillway") from None
+            found = found.decode() if isinstance(found, bytes) else found
+            if found != self.digest:
+                raise self._disagree(name, found)
+
+    # ------------------------------------------------------------------ contents
+    def summary(self) -> dict:
+        """``summary.json`` (RunFolderError if missing or malformed)."""
+        file = self.path / SUMMARY
+        if not file.exists():
+            raise RunFolderError(f"{self.path} holds no {SUMMARY}: the run has not finished or stopped yet")
+        summary = read_json(file, "run summary")
+        for key in ("case", "status", "simulated_time_s"):
+            if key not in summary:
+                raise RunFolderError(f"{file}: no {key!r}: not a sphillway run summary")
+        return summary
+
+    def summary_or_none(self) -> dict | None:
+        return self.summary() if (self.path / SUMMARY).exists() else None
+
+    def checkpoint(self):
+        """(particles, state) of ``checkpoint.h5``; RunFolderError if missing or unreadable."""
+        from .checkpoint import read_checkpoint
+        if not (self.path / CHECKPOINT).exists():
+            raise RunFolderError(f"no {CHECKPOINT} in {self.path}: nothing to resume")
+        try:
+            particles, state = read_checkpoint(self.path)
+        except (OSError, KeyError, ValueError, TypeError) as e:
+            raise RunFolderError(f"{self.path / CHECKPOINT} cannot be read ({e}): corrupt, or not written by "
+                                 f"sphillway") from None
+        for key in ("t", "step", "dt", "t_end", "spec"):
+            if key not in state:
+                raise RunFolderError(f"{self.path / CHECKPOINT}: its state has no {key!r}: not a sphillway checkpoint")
+        return particles, state
+
+    def stamp(self) -> dict:
+        """What every results file records: {case_digest, sphillway_version}."""
+        return {"case_digest": self.digest, "sphillway_version": version()}
