@@ -22,13 +22,14 @@ chromium:
 # The built-in default case: the Meireles-Matos stepped spillway, h_c = 0.0716 m, fed by an
 # inlet 0.5 m upstream of the weir, at dx = 0.01 m for the paper's 12 s (about 6 minutes on
 # 2 cores). Writes summary.json, gauges.h5, analysis.json, CSVs, snapshots (HDF5, VTK),
-# figures and report.html to runs/meireles-matos, and prints the report's path.
+# figures and report.html to runs/meireles-matos (replacing an earlier make run there), and
+# prints the report's path.
 run: install
-	$(BIN)/sphillway run meireles-matos --inflow inlet --dx 0.01 --t-end 12 --out runs/meireles-matos
+	$(BIN)/sphillway run meireles-matos --inflow inlet --dx 0.01 --t-end 12 --out runs/meireles-matos --overwrite
 
 # The dam-break validation run (about 2 minutes on 2 cores).
 run-dam-break: install
-	$(BIN)/sphillway run dam-break --dx 0.01 --t-end 0.62 --out runs/dam-break
+	$(BIN)/sphillway run dam-break --dx 0.01 --t-end 0.62 --out runs/dam-break --overwrite
 
 test: install chromium
 	$(BIN)/python -m pytest -q

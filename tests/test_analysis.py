@@ -102,7 +102,7 @@ def test_froude_scaling():
     assert fs.to_prototype(20.0, "time") == pytest.approx(20.0 * math.sqrt(10))
     assert fs.to_prototype(1000.0, "pressure") == pytest.approx(1.0e4)
     assert fs.to_model(fs.to_prototype(0.3, "length"), "length") == pytest.approx(0.3)
-    with pytest.raises(ValueError, match="must be > 0"):
+    with pytest.raises(ValueError, match="must be a finite number > 0"):
         FroudeScale(0.0)
 
 

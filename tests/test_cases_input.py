@@ -93,7 +93,7 @@ def test_cli_scheme_options(tmp_path, capsys):
     assert s["scheme"]["kernel"] == "cubic" and s["scheme"]["artificial"] == {"alpha": 0.2}
     assert s["c0_m_per_s"] == 30.0
     assert main(["run", "hydrostatic-tank", "--alpha", "3", "--out", str(out)]) == 2
-    assert "scheme.artificial.alpha = 3.0: allowed range [0, 1]" in capsys.readouterr().err
+    assert "alpha = 3.0: allowed range 0 to 1" in capsys.readouterr().err
 
 
 def test_option_of_another_preset_is_rejected(capsys):

@@ -88,7 +88,7 @@ def test_report_in_prototype_units(run_dir):
 
 def test_report_and_plot_reject_bad_input(tmp_path, capsys):
     assert main(["report", str(tmp_path)]) == 2
-    assert "holds no summary.json" in capsys.readouterr().err
+    assert "holds no sphillway run" in capsys.readouterr().err
     (tmp_path / "summary.json").write_text("{}")
     assert main(["plot", str(tmp_path), "--scale", "-1"]) == 2
     assert "--scale = -1.0" in capsys.readouterr().err

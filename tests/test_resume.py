@@ -101,4 +101,7 @@ def test_ctrl_c_writes_checkpoint_and_exits_cleanly(tmp_path):
 def test_resume_without_checkpoint_is_a_clear_error(tmp_path, capsys):
     from sphillway.cli import main
     assert main(["resume", str(tmp_path)]) == 2
+    assert "holds no sphillway run" in capsys.readouterr().err
+    (tmp_path / "run.json").write_text('{"case_digest": "0"}')  # a run folder that has no checkpoint yet
+    assert main(["resume", str(tmp_path)]) == 2
     assert "no checkpoint.h5" in capsys.readouterr().err

@@ -40,7 +40,7 @@ def test_tiny_sweep_records_a_failure_and_reruns_nothing(tmp_path, capsys):
     spec = tmp_path / "tiny.toml"
     spec.write_text(TINY)
     out = tmp_path / "out"
-    assert main(["sweep", str(spec), "--out", str(out), "--workers", "2"]) == 0
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "2"]) == 1  # one run did not finish
     table = rows(out / "sweep.csv")
     assert set(table) == {"000_hc-0.0635", "001_hc-0.0716", "002_c0-1.0"}
     assert table["000_hc-0.0635"]["status"] == table["001_hc-0.0716"]["status"] == "finished"
@@ -55,7 +55,7 @@ def test_tiny_sweep_records_a_failure_and_reruns_nothing(tmp_path, capsys):
     assert "2 of 3 runs finished; not finished: 002_c0-1.0" in printed
     stamps = {n: (out / n / "summary.json").stat().st_mtime_ns for n in table}
     t0 = time.perf_counter()
-    assert main(["sweep", str(spec), "--out", str(out)]) == 0  # everything is done: no cluster, no run
+    assert main(["sweep", str(spec), "--out", str(out)]) == 1  # everything is done: no cluster, no run
     assert time.perf_counter() - t0 < 30
     assert stamps == {n: (out / n / "summary.json").stat().st_mtime_ns for n in table}
 
@@ -151,9 +151,12 @@ def test_a_run_with_a_steady_stop_ends_when_it_fires(tmp_path):
 def test_steady_stop_on_the_command_line_checks_its_input(capsys):
     assert main(["run", "dam-break", "--dx", "0.1", "--steady-stop", "--out", "/nonexistent/x"]) == 2
     assert "--steady-stop needs a discharge gauge" in capsys.readouterr().err
-    assert main(["run", "meireles-matos", "--dx", "0.025", "--steady-stop", "--steady-window", "1",
-                 "--out", "/nonexistent/x"]) == 2
-    assert "steady_window = 1.0 s: allowed range >= 2 s" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as stop:  # a usage error, found while parsing the command line
+        main(["run", "meireles-matos", "--dx", "0.025", "--steady-stop", "--steady-window", "1",
+              "--out", "/nonexistent/x"])
+    assert stop.value.code == 2
+    assert "sphillway: error: argument --steady-window: steady_window = 1.0 s: allowed range 2 to 1000 s" in \
+        capsys.readouterr().err
 
 
 def test_a_sweep_varies_the_inflow_and_the_inlet_keys(tmp_path):

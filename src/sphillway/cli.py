@@ -224,11 +224,11 @@ def _cmd_from_saved_output(args) -> int:
     are checked before any work."""
     from .analysis.scaling import FroudeScale
     from .io.run_folder import RunFolder
-    RunFolder.open(args.out).summary()
     try:
         FroudeScale(args.scale)
     except ValueError as e:
         raise CaseError(f"--{e}") from None  # the option's name: --scale
+    RunFolder.open(args.out).summary()
     if args.command == "plot":
         from .figures import plot_run
         for path in plot_run(args.out, args.scale):

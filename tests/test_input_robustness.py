@@ -1,0 +1,317 @@
+"""Never mix two runs, never replace a result, every bad input a message (issue 12).
+
+Each case drives the command line as a user would: it either runs correctly or ends in one
+``sphillway: error:`` line naming the field, file or folder (exit 2), with no traceback and
+no result replaced. The last test fuzzes case files: random types and values for every key
+of every preset, each accepted only in range or refused with the key named."""
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import pytest
+import tomli_w
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from sphillway.cases import COARSEST_DX, PRESET_PARAMETERS, PRESET_ALPHA, CaseError
+from sphillway.cases.casefile import RUN_PARAMETERS, load_case_file, scheme_parameters
+from sphillway.cli import main
+
+SHORT = ["--dx", "0.05", "--t-end", "0.01"]  # a dam break of ~70 steps, a few seconds with its figures
+
+
+def run_cli(capsys, *argv) -> tuple[int, str]:
+    try:
+        rc = main([str(a) for a in argv])
+    except SystemExit as e:  # argparse's usage errors
+        rc = e.code
+    return rc, capsys.readouterr().err
+
+
+def refused(capsys, *argv, names=()) -> str:
+    """The command ends in exactly one 'sphillway: error:' line naming ``names``, exit 2."""
+    rc, err = run_cli(capsys, *argv)
+    lines = [line for line in err.splitlines() if line.startswith("sphillway: error:")]
+    assert rc == 2 and len(lines) == 1 and "Traceback" not in err, err
+    for name in names:
+        assert name in lines[0], lines[0]
+    return lines[0]
+
+
+def case_file(tmp_path, name="case.toml", **sections) -> Path:
+    path = tmp_path / name
+    path.write_text(tomli_w.dumps(sections))
+    return path
+
+
+def summary(folder) -> dict:
+    return json.loads((Path(folder) / "summary.json").read_text())
+
+
+def checkpoint_state(folder) -> dict:
+    with h5py.File(Path(folder) / "checkpoint.h5", "r") as f:
+        return json.loads(f.attrs["state"])
+
+
+# --------------------------------------------------------------------------- 1. run folders
+def test_a_reused_out_folder_is_refused_unless_overwrite(tmp_path, capsys):
+    out = tmp_path / "S"
+    assert run_cli(capsys, "run", "dam-break", *SHORT, "--out", out)[0] == 0
+    first = summary(out)
+    assert first["case_digest"] == json.loads((out / "run.json").read_text())["case_digest"]
+    line = refused(capsys, "run", "hydrostatic-tank", "--dx", "0.05", "--t-end", "0.01", "--out", out,
+                   names=[str(out), "--overwrite", "dam-break"])
+    assert "finished" in line and summary(out) == first  # nothing computed, nothing replaced
+    rc, _ = run_cli(capsys, "run", "hydrostatic-tank", "--dx", "0.05", "--t-end", "0.01", "--out", out,
+                    "--overwrite", "--no-snapshots")
+    assert rc == 0 and summary(out)["case"] == "hydrostatic-tank"
+    assert not (out / "snapshots.h5").exists() and not (out / "front_vs_experiment.png").exists()  # emptied first
+
+
+def test_overwrite_never_deletes_what_sphillway_did_not_write(tmp_path, capsys):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "thesis.tex").write_text("years of work")
+    refused(capsys, "run", "dam-break", *SHORT, "--out", mine, names=[str(mine), "not a sphillway run"])
+    refused(capsys, "run", "dam-break", *SHORT, "--out", mine, "--overwrite", names=[str(mine), "empty or new"])
+    assert (mine / "thesis.tex").read_text() == "years of work"
+
+
+def test_resume_refuses_a_folder_whose_files_disagree(tmp_path, capsys):
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert run_cli(capsys, "run", "dam-break", *SHORT, "--out", a, "--no-snapshots")[0] == 0
+    assert run_cli(capsys, "run", "hydrostatic-tank", "--dx", "0.05", "--t-end", "0.01", "--out", b,
+                   "--no-snapshots")[0] == 0
+    (b / "checkpoint.h5").write_bytes((a / "checkpoint.h5").read_bytes())  # a foreign checkpoint
+    refused(capsys, "resume", b, "--t-end", "0.02", names=["checkpoint.h5", "another run"])
+    (b / "summary.json").write_text((a / "summary.json").read_text())
+    refused(capsys, "report", b, names=["summary.json", "another run"])
+
+
+@pytest.mark.parametrize("content", [b"", b"not hdf5 at all", "foreign"])
+def test_a_corrupt_empty_or_foreign_checkpoint_is_a_message(tmp_path, capsys, content):
+    out = tmp_path / "run"
+    assert run_cli(capsys, "run", "dam-break", *SHORT, "--out", out, "--no-snapshots")[0] == 0
+    if content == "foreign":
+        with h5py.File(out / "checkpoint.h5", "w") as f:
+            f["x"] = [1.0, 2.0]
+    else:
+        (out / "checkpoint.h5").write_bytes(content)
+    refused(capsys, "resume", out, "--t-end", "0.02", names=["checkpoint.h5"])
+
+
+@pytest.mark.parametrize("text", ["{not json", "[1, 2]", '{"case": "dam-break"}'])
+def test_a_malformed_summary_is_a_message_for_report_plot_and_resume(tmp_path, capsys, text):
+    out = tmp_path / "run"
+    assert run_cli(capsys, "run", "dam-break", *SHORT, "--out", out, "--no-snapshots")[0] == 0
+    (out / "summary.json").write_text(text)
+    for command in (["report", out], ["plot", out], ["resume", out, "--t-end", "0.02"]):
+        refused(capsys, *command, names=["summary.json"])
+
+
+@pytest.mark.parametrize("bad", ["file", "/dev/null", "/proc/sphillway-cannot-write", ""])
+def test_an_out_that_cannot_be_a_folder_is_a_message(tmp_path, capsys, bad):
+    if bad == "file":
+        bad = tmp_path / "a-file"
+        bad.write_text("x")
+    refused(capsys, "run", "dam-break", *SHORT, "--out", bad, names=["folder"])
+    spec = case_file(tmp_path, "sweep.toml", sweep={"base": "dam-break"}, vary={"dx": [0.05]})
+    refused(capsys, "sweep", spec, "--out", bad, names=["folder"])
+
+
+def test_a_sweep_continues_its_own_folder_and_refuses_another(tmp_path, capsys):
+    out = tmp_path / "sw"
+    spec = case_file(tmp_path, "sweep.toml", sweep={"base": "dam-break", "steady_stop": False},
+                     base_options={"t_end": 0.01}, vary={"dx": [0.05]})
+    assert run_cli(capsys, "sweep", spec, "--out", out, "--workers", "1")[0] == 0
+    assert run_cli(capsys, "sweep", spec, "--out", out)[0] == 0  # the same sweep: continued (nothing to do)
+    other = case_file(tmp_path, "other.toml", sweep={"base": "dam-break", "steady_stop": False},
+                      base_options={"t_end": 0.012}, vary={"dx": [0.05]})
+    refused(capsys, "sweep", other, "--out", out, names=[str(out), "another sweep", "--overwrite"])
+    run_dir = out / "000_dx-0.05"
+    assert summary(run_dir)["t_end_s"] == 0.01  # the first sweep's result is untouched
+    assert run_cli(capsys, "sweep", other, "--out", out, "--overwrite", "--workers", "1")[0] == 0
+    assert summary(run_dir)["t_end_s"] == 0.012
+
+
+# --------------------------------------------------------------------------- 2. types
+@pytest.mark.parametrize("section, key, value", [
+    ("case", "hc", True), ("case", "weir_height", False), ("scheme", "h_factor", True),
+    ("scheme", "alpha", True), ("scheme", "shepard_every", 30.5), ("case", "preset", 42),
+    ("case", "inlet_columns", 4.5), ("run", "backend", True),
+])
+def test_booleans_fractions_and_numbers_where_they_do_not_belong(tmp_path, capsys, section, key, value):
+    sections = {"case": {"preset": "meireles-matos", "dx": 0.025, "t_end": 0.01}}
+    sections.setdefault(section, {})[key] = value
+    path = case_file(tmp_path, **sections)
+    refused(capsys, "run", path, "--out", tmp_path / "out", names=[key])
+    assert not (tmp_path / "out").exists()  # refused before anything was built or written
+
+
+@pytest.mark.parametrize("key, value", [("hc", True), ("weir_height", False), ("alpha", True)])
+def test_a_sweeps_base_options_are_checked_the_same_way(tmp_path, capsys, key, value):
+    spec = case_file(tmp_path, "sweep.toml", sweep={"base": "meireles-matos"},
+                     base_options={"dx": 0.025, key: value}, vary={"t_end": [0.01]})
+    refused(capsys, "sweep", spec, "--out", tmp_path / "sw", names=[key])
+
+
+# --------------------------------------------------------------------------- 3. resume
+def test_resume_only_extends_a_result(tmp_path, capsys):
+    out = tmp_path / "R"
+    assert run_cli(capsys, "run", "dam-break", *SHORT, "--out", out, "--no-snapshots",
+                   "--checkpoint-every", "7.5")[0] == 0
+    before = (out / "summary.json").read_text()
+    for t_end in ("-1", "nan", "inf", "0.0001", "0.01"):
+        refused(capsys, "resume", out, "--t-end", t_end, names=["t_end", "0.01"])
+    refused(capsys, "resume", out, names=["finished", "--t-end"])
+    assert (out / "summary.json").read_text() == before  # nothing replaced
+    # a finished run resumed to a later time continues from its end (its final checkpoint)
+    assert checkpoint_state(out)["t"] == pytest.approx(0.01)
+    rc, _ = run_cli(capsys, "resume", out, "--t-end", "0.02")
+    s = summary(out)
+    assert rc == 0 and s["status"] == "finished" and s["simulated_time_s"] == pytest.approx(0.02)
+    assert s["resumed_at_s"] == [pytest.approx(0.01)] and s["steps"] > json.loads(before)["steps"]
+    assert checkpoint_state(out)["checkpoint_every_s"] == 7.5  # the run's own interval, kept by resume
+
+
+def test_a_steady_stopped_run_extended_runs_on_to_the_new_end(tmp_path):
+    from sphillway.analysis.steady_stop import SteadyStop
+    from sphillway.cases import build_preset
+    from sphillway.simulation import Simulation
+    Simulation(build_preset("dam-break", dx=0.05, t_end=0.01), out_dir=tmp_path, figures=False,
+               snapshots=False).run()
+    with h5py.File(tmp_path / "checkpoint.h5", "r+") as f:  # as if the steady stop had fired at its end
+        state = json.loads(f.attrs["state"])
+        f.attrs["state"] = json.dumps(state | {"stop": {"reason": "steady"}, "steady_stop": SteadyStop().settings()})
+    more = Simulation.resume(tmp_path, t_end=0.015, figures=False)
+    assert more.steady_stop is None
+    assert more.run()["simulated_time_s"] == pytest.approx(0.015)
+
+
+# --------------------------------------------------------------------------- 4. runs that end early
+def test_runs_ending_before_their_first_result_still_report(tmp_path, capsys):
+    x = tmp_path / "X"
+    rc, _ = run_cli(capsys, "run", "dam-break", "--dx", "0.05", "--t-end", "0.02", "--out", x)
+    assert rc == 0 and "ended before the first measured point" in (x / "report.html").read_text()
+    m = tmp_path / "M"
+    assert run_cli(capsys, "run", "meireles-matos", "--dx", "0.025", "--t-end", "0.002", "--out", m,
+                   "--no-snapshots")[0] == 0
+    rc, _ = run_cli(capsys, "report", m, "--scale", "10")
+    assert rc == 0 and (m / "report_prototype10.html").exists()
+
+
+def test_a_sweep_with_runs_not_finished_exits_nonzero(tmp_path, capsys):
+    spec = case_file(tmp_path, "sweep.toml", sweep={"base": "meireles-matos", "steady_stop": False},
+                     base_options={"dx": 0.025, "t_end": 0.15}, vary={"c0": [1.0]})  # unstable: squeezed through
+    rc, err = run_cli(capsys, "sweep", spec, "--out", tmp_path / "sw", "--workers", "1")
+    assert rc == 1 and "1 of 1 runs did not finish" in err
+
+
+# --------------------------------------------------------------------------- 6. values that mean nothing
+@pytest.mark.parametrize("argv, names", [
+    (["--checkpoint-every", "-1"], ["checkpoint_every"]), (["--checkpoint-every", "0"], ["checkpoint_every"]),
+    (["--checkpoint-every", "nan"], ["checkpoint_every"]), (["--checkpoint-every", "inf"], ["checkpoint_every"]),
+    (["--steady-stop", "--steady-window", "inf"], ["steady_window"]),
+    (["--steady-stop", "--steady-tolerance", "0"], ["steady_tolerance"]),
+    (["--q", "0.005"], ["q", "0.00885889"]), (["--hc", "nan"], ["hc"]), (["--dx", "inf"], ["dx"]),
+    (["--alpha", "-0.1"], ["alpha"]), (["--threads", "0"], ["--threads"]), (["--threads", "two"], ["--threads"]),
+])
+def test_command_line_values_out_of_range(tmp_path, capsys, argv, names):
+    refused(capsys, "run", "meireles-matos", *argv, "--out", tmp_path / "out", names=names)
+    assert not (tmp_path / "out").exists()
+
+
+def test_report_scale_must_be_a_finite_ratio(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert run_cli(capsys, "run", "dam-break", *SHORT, "--out", out, "--no-snapshots")[0] == 0
+    for scale in ("inf", "0", "-10", "nan"):
+        refused(capsys, "report", out, "--scale", scale, names=["scale"])
+
+
+@pytest.mark.parametrize("sections, names", [
+    ({"sweep": {"base": "dam-break", "checkpoint_every": -5}, "vary": {"dx": [0.05]}}, ["checkpoint_every"]),
+    ({"sweep": {"base": "dam-break", "steady_window": math.inf}, "vary": {"dx": [0.05]}}, ["steady_window"]),
+    ({"sweep": {"base": "dam-break"}, "vary": {}}, ["nothing to vary"]),
+    ({"sweep": {"base": "dam-break"}}, ["nothing to vary"]),
+    ({"sweep": {"base": "dam-break"}, "vary": {"dx": [0.05, 0.05]}}, ["000_dx-0.05", "001_dx-0.05", "same case"]),
+    ({"sweep": {"base": "dam-break"}, "vary": {"preset": [42]}}, ["42"]),
+    ({"sweep": {"base": 7}, "vary": {"dx": [0.05]}}, ["base"]),
+    ({"sweep": {"base": "dam-break"}, "vary": [1, 2]}, ["vary"]),
+])
+def test_sweep_files_that_mean_nothing(tmp_path, capsys, sections, names):
+    spec = case_file(tmp_path, "sweep.toml", **sections)
+    refused(capsys, "sweep", spec, "--out", tmp_path / "sw", names=names)
+    assert not (tmp_path / "sw").exists()
+
+
+# --------------------------------------------------------------------------- 5. Ctrl-C, twice
+def test_ctrl_c_pressed_again_while_a_run_finishes_is_not_a_traceback(tmp_path):
+    out = tmp_path / "run"
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    proc = subprocess.Popen([sys.executable, "-m", "sphillway.cli", "run", "dam-break", "--dx", "0.05",
+                             "--t-end", "50", "--out", str(out)], stderr=subprocess.PIPE, text=True, env=env)
+    deadline = time.time() + 120
+    while not (out / "run.json").exists() and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(4.0)  # in the time loop
+    for _ in range(4):  # the first stops the run; the others land while it writes its checkpoint and figures
+        proc.send_signal(signal.SIGINT)
+        time.sleep(0.3)
+    err = proc.communicate(timeout=120)[1]
+    assert proc.returncode == 130 and "Traceback" not in err, err
+    assert "already stopping" in err
+    assert summary(out)["status"] == "interrupted" and (out / "checkpoint.h5").exists()
+
+
+# --------------------------------------------------------------------------- fuzz
+def _values(param):
+    """Random values of every type for a key, and some in its range."""
+    typed = st.one_of(st.booleans(), st.integers(-10**6, 10**6), st.floats(allow_nan=True, allow_infinity=True),
+                      st.text(max_size=6), st.lists(st.integers(0, 3), max_size=2),
+                      st.dictionaries(st.sampled_from("ab"), st.integers(0, 3), max_size=1))
+    if param.choices:
+        return st.one_of(typed, st.sampled_from(param.choices))
+    if math.isfinite(param.lo) and math.isfinite(param.hi):
+        in_range = st.integers(int(math.ceil(param.lo)), int(param.hi)) if param.integer else \
+            st.floats(param.lo, param.hi)
+        return st.one_of(typed, in_range)
+    return typed
+
+
+KEYS = [(preset, section, p) for preset in sorted(PRESET_PARAMETERS)
+        for section, params in (("case", PRESET_PARAMETERS[preset]), ("scheme", scheme_parameters(PRESET_ALPHA[preset])),
+                                ("run", RUN_PARAMETERS))
+        for p in params if p.name not in ("dx", "t_end", "hydrograph")]
+
+
+@settings(max_examples=1500, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                                                   HealthCheck.too_slow])
+@given(data=st.data(), which=st.sampled_from(KEYS))
+def test_fuzz_every_key_of_every_preset_is_in_range_or_refused_by_name(tmp_path, data, which):
+    preset, section, param = which
+    value = data.draw(_values(param), label=param.name)
+    sections = {"case": {"preset": preset, "dx": COARSEST_DX[preset], "t_end": 0.01}}
+    sections.setdefault(section, {})[param.name] = value
+    path = tmp_path / "fuzz.toml"
+    path.write_text(tomli_w.dumps(sections))
+    try:
+        param.check(value)
+        in_range = True
+    except CaseError:
+        in_range = False
+    try:
+        case = load_case_file(path)
+    except CaseError as e:
+        if not in_range:  # refused for this key's value: the message names the key
+            assert param.name in str(e), (str(e), param.name, value)
+        else:  # an in-range value refused with another (a combination): still a message naming a key
+            assert " = " in str(e) or "key" in str(e), str(e)
+        return
+    assert in_range, f"{preset} [{section}] {param.name} = {value!r} was accepted out of range"
+    assert case.particles.n > 0
