@@ -161,6 +161,23 @@ def test_a_sweeps_base_options_are_checked_the_same_way(tmp_path, capsys, key, v
     refused(capsys, "sweep", spec, "--out", tmp_path / "sw", names=[key])
 
 
+@pytest.mark.parametrize("what", ["missing", "folder", "binary"])
+def test_a_case_file_that_cannot_be_read_is_a_message(tmp_path, capsys, what):
+    path = tmp_path / "case.toml"
+    if what == "folder":
+        path.mkdir()
+    elif what == "binary":
+        path.write_bytes(b"\xff\xfe\x00")
+    refused(capsys, "run", path, "--out", tmp_path / "out", names=[str(path)])
+
+
+def test_a_hydrograph_without_the_inlet_is_refused_not_ignored(tmp_path, capsys):
+    csv = tmp_path / "q.csv"
+    csv.write_text("t,q\n0,0.05\n10,0.05\n")
+    refused(capsys, "run", "meireles-matos", "--hydrograph", csv, "--out", tmp_path / "out",
+            names=["hydrograph", "--inflow inlet"])
+
+
 # --------------------------------------------------------------------------- 3. resume
 def test_resume_only_extends_a_result(tmp_path, capsys):
     out = tmp_path / "R"

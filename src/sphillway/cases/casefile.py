@@ -108,6 +108,8 @@ def load_case_file(path, **overrides) -> Case:
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as e:
         raise CaseError(f"{path}: not valid TOML: {e}") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise CaseError(f"case file {path}: cannot be read: {e}") from None
     for section, table in data.items():
         if section not in ("case", "scheme", "run"):
             raise unknown_key(section, ["case", "scheme", "run"], f"{path} (sections)")

@@ -35,7 +35,7 @@ from ..gauges import Chute
 from ..geometry import join, stepped_chute, wes_ogee
 from ..scheme import Scheme
 from .case import Case, CaseError, check_resolution
-from .params import Param, check_params, common, inflow_params
+from .params import Param, check_inflow, check_params, common, inflow_params
 from .spillway import Spillway, approach_inlet, approach_profile, buffer_start, spillway_case
 
 STEPS = {62: (0.090, 0.060), 45: (0.124, 0.0828), 31: (0.180, 0.120)}
@@ -90,6 +90,7 @@ def _build(name: str, steps: int, tread: float, riser: float, slope: float, dx: 
            inlet_density: str = "hydrostatic", level_tau: float = 0.05,
            inlet_profile: str = "fluid") -> Case:
     check_resolution(dx, riser, "step height", min_particles=2)
+    check_inflow(inflow, hydrograph)
     inlet = None if inflow != "inlet" else approach_inlet(
         X_FACE, approach_length, approach_depth, weir_height, dx, q, 0.5, inlet_ramp, hydrograph, inlet_columns,
         inlet_density, level_tau, inlet_profile)

@@ -23,7 +23,7 @@ from ..gauges import Chute
 from ..geometry import broad_crested_weir, join, stepped_chute
 from ..scheme import Scheme
 from .case import Case, CaseError, check_resolution
-from .params import Param, check_params, common, inflow_params
+from .params import Param, check_inflow, check_params, common, inflow_params
 from .spillway import Spillway, approach_inlet, approach_profile, buffer_start, spillway_case, weir_head
 
 X_PADDLE = 3.5
@@ -92,6 +92,7 @@ def build(dx: float = 0.02, t_end: float = 12.0, hc: float | None = None, q: flo
     hc = (q * q / G) ** (1.0 / 3.0)
     check_resolution(dx, STEP_HEIGHT, "step height", min_particles=2)
     head = weir_head(q, weir_cd) if prefill_head is None else prefill_head
+    check_inflow(inflow, hydrograph)
     inlet = None if inflow != "inlet" else approach_inlet(
         X_WEIR, approach_length, approach_depth, weir_height, dx, q, 0.18, inlet_ramp, hydrograph, inlet_columns,
         inlet_density, level_tau, inlet_profile)

@@ -88,6 +88,13 @@ def common(dx: float, t_end: float) -> list[Param]:
     ]
 
 
+def check_inflow(inflow: str, hydrograph: str) -> None:
+    """A hydrograph feeds an inlet: with the paddle it would be silently ignored."""
+    if hydrograph and inflow != "inlet":
+        raise CaseError(f"hydrograph = {hydrograph!r} feeds an inlet, but inflow = {inflow!r}: give inflow = "
+                        f"\"inlet\" (--inflow inlet) with it")
+
+
 def inflow_params(approach_length: float, approach_depth: float, depth_hi: float) -> list[Param]:
     """The keys of a spillway's inflow: the paper's paddle or the inlet (DESIGN §7)."""
     return [

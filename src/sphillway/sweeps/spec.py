@@ -81,7 +81,7 @@ class SweepSpec:
         path = Path(path)
         try:
             data = tomllib.loads(path.read_text())
-        except (OSError, tomllib.TOMLDecodeError) as e:
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
             raise CaseError(f"{path}: cannot read the sweep file: {e}") from None
         for section, table in data.items():
             if section not in SECTIONS:
