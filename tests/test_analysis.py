@@ -152,3 +152,43 @@ def test_cavity_fill_and_eddy_on_a_synthetic_cavity():
     half["u"], half["v"] = np.zeros(low.sum()), np.zeros(low.sum())
     r = cavity_flow([(1.0, half)], edges, 0.0, 2.0, dx)
     assert 0.55 < r["fill_fraction"][0] < 0.85 and r["eddy"] == [False]
+
+
+def test_crest_critical_section_of_a_synthetic_weir_flow():
+    """Water on a horizontal crest whose depth falls linearly from 1.5 h_c to 0.6 h_c with
+    U = q / d: the flow turns critical where d = h_c (Fr = q / sqrt(g d^3) = 1)."""
+    from sphillway.analysis.crest import crest_section
+    dx, q = 0.002, 0.06
+    h_c = (q * q / 9.81) ** (1 / 3)
+    crest_y, x0, x1 = 0.5, 7.0, 7.5
+    xs, ys, us = [], [], []
+    for x in np.arange(x0 + dx / 2, x1, dx):
+        d = h_c * (1.5 - 0.9 * (x - x0) / (x1 - x0))
+        for y in np.arange(crest_y + dx / 2, crest_y + d, dx):
+            xs.append(x), ys.append(y), us.append(q / d)
+    n = len(xs)
+    arrays = {"x": np.array(xs), "y": np.array(ys), "u": np.array(us), "kind": np.zeros(n, int)}
+    profile = [(0.0, 0.0), (x0, 0.0), (x0, crest_y), (x1, crest_y), (x1, crest_y - 0.05), (8.0, crest_y - 0.05)]
+    c = crest_section([(1.0, arrays)], profile, x0, x1, 0.0, 2.0, dx, q)
+    assert c["critical_found"]
+    assert c["d_critical_m"] == pytest.approx(h_c, abs=dx)  # the depth resolves to the particle spacing
+    d_expected = lambda x: h_c * (1.5 - 0.9 * (x - x0) / (x1 - x0))  # noqa: E731
+    assert d_expected(c["x_critical_m"]) == pytest.approx(h_c, abs=dx)
+    assert c["brink_depth_m"] == pytest.approx(0.6 * h_c, abs=2 * dx)
+
+
+@pytest.mark.parametrize("p_true, hs", [(2.0, (0.02, 0.015, 0.01)), (1.0, (0.04, 0.02, 0.01)),
+                                        (1.5, (0.03, 0.02, 0.0125))])
+def test_observed_order_and_richardson_value_of_an_exact_series(p_true, hs):
+    """f(h) = f0 + C h^p: the procedure returns p and f0 exactly, for any ratios."""
+    from sphillway.analysis.convergence import observed_order
+    f0, c = 0.85, -400.0
+    r = observed_order(hs, [f0 + c * h ** p_true for h in hs])
+    assert r["converged"] == "monotonic"
+    assert r["p"] == pytest.approx(p_true, rel=1e-8)
+    assert r["f_extrapolated"] == pytest.approx(f0, rel=1e-10)
+
+
+def test_observed_order_flags_oscillation():
+    from sphillway.analysis.convergence import observed_order
+    assert observed_order([0.02, 0.015, 0.01], [0.5, 0.6, 0.55])["converged"] == "oscillatory"

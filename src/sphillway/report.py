@@ -88,6 +88,12 @@ def _key_results(a: dict) -> str:
         rows.append(["step cavities: mean fill fraction / with a recirculating eddy",
                      f"{_fmt(c['mean_fill_fraction'], 2)} / {c['cavities_with_eddy']} of {len(c['steps'])} "
                      f"({c['snapshots']} snapshots)"])
+    cr = a.get("crest")
+    if cr and cr.get("snapshots"):
+        rows.append(["depth at the critical section over the crest (Fr = 1) / h_c",
+                     f"{_fmt(cr['d_critical_m'], 3)} m / {_fmt(cr['h_c_target_m'], 3)} m "
+                     f"({_fmt(cr['d_critical_error_pct'], 2)} %) at x = {_fmt(cr['x_critical_m'], 4)} m"
+                     if cr.get("critical_found") else "Fr does not reach 1 over the crest"])
     r = a.get("resolution")
     warn = ""
     if r:

@@ -58,3 +58,38 @@ def step_pressures(gauge: dict, t0: float, t1: float, rho0: float, g: float = 9.
                 row["min_fraction"] = float(f[ok][np.argmin(pm[ok])]) if ok.any() else math.nan
             out.append(row)
     return out
+
+
+def probes_at_offset(geometry: dict, offset0: float, offset: float) -> tuple[np.ndarray, np.ndarray]:
+    """The step-pressure probes moved from ``offset0`` to ``offset`` (m) off their faces:
+    along +y on the horizontal faces (face 0), along +x on the vertical faces (face 1)."""
+    face = np.asarray(geometry["face"])
+    x, y = np.asarray(geometry["x"], float).copy(), np.asarray(geometry["y"], float).copy()
+    shift = offset - offset0
+    y[face == 0] += shift
+    x[face == 1] += shift
+    return x, y
+
+
+def step_pressures_at_offsets(snapshots: list, geometry: dict, offset0: float, offsets, h: float, t0: float,
+                              t1: float, rho0: float) -> dict:
+    """:func:`step_pressures` with the probes ``offsets`` (m) off the faces, sampled from the
+    particle snapshots (t, arrays) of the steady window instead of the gauge record: how much
+    the values near a dynamic-boundary wall depend on where they are read (issue 13)."""
+    from types import SimpleNamespace
+
+    from ..gauges.sampling import kernel_average
+    chosen = [(t, a) for t, a in snapshots if t0 - 1e-9 <= t <= t1 + 1e-9]
+    out = {}
+    for offset in offsets:
+        px, py = probes_at_offset(geometry, offset0, offset)
+        p, fill = [], []
+        for _, a in chosen:
+            parts = SimpleNamespace(**{k: a[k] for k in ("x", "y", "m", "rho", "kind")})
+            avg, s = kernel_average(px, py, parts, [a["p"]], h)
+            p.append(avg[0])
+            fill.append(s)
+        gauge = {"t": [t for t, _ in chosen], "p": np.array(p), "fill": np.array(fill),
+                 "geometry": dict(geometry) | {"x": px, "y": py}}
+        out[f"{offset:.6g}"] = step_pressures(gauge, t0, t1, rho0) if chosen else []
+    return out

@@ -19,11 +19,12 @@ from .. import validation
 from ..gauges import read_gauges
 from ..io.series import read_series
 from .cavity import cavity_flow
+from .crest import crest_section
 from .design import FRICTION_FACTORS, StepGeometry, design_relations, residual_energy_chanson
 from .discharge import discharge_summary, relative_error_pct
 from .energy import energy_along_chute
 from .hydraulics import critical_depth, normalised_average_error
-from .pressure import step_pressures
+from .pressure import step_pressures, step_pressures_at_offsets
 from .scaling import FroudeScale
 from .velocity import velocity_profile
 
@@ -52,6 +53,9 @@ class RunOutput:
     @property
     def is_spillway(self) -> bool:
         return "discharge" in self.gauges and "chute" in self.gauges
+
+
+PRESSURE_OFFSETS_DX = (0.5, 1.0, 2.0, 3.0)  # probe offsets off the step faces compared (issue 13)
 
 
 def _clean(obj):
@@ -109,7 +113,19 @@ def spillway_analysis(run: RunOutput) -> dict:
         from ..io.hdf5 import read_snapshots
         geo = run.gauges["chute"]["geometry"]
         edges = np.column_stack([geo["x"], geo["y"]])
-        out["cavities"] = cavity_flow(read_snapshots(run.dir / "snapshots.h5"), edges, t0, t1, dx)
+        snapshots = read_snapshots(run.dir / "snapshots.h5")
+        out["cavities"] = cavity_flow(snapshots, edges, t0, t1, dx)
+        if "profile_m" in par and "x_weir_m" in par:
+            out["crest"] = crest_section(snapshots, par["profile_m"], par["x_weir_m"], float(geo["x"][0]), t0, t1,
+                                         dx, q_target, discharge.get("q_mass_m2_per_s"))
+        gauge = run.gauges["step_pressure"]
+        out["step_pressures_by_offset"] = {
+            "offsets_dx": list(PRESSURE_OFFSETS_DX),
+            "note": "the step-pressure probes read from the snapshots at these offsets (in dx) off the faces; "
+                    "the gauge's own offset is probe_offset_m",
+            "by_offset_m": step_pressures_at_offsets(snapshots, gauge["geometry"], par["probe_offset_m"],
+                                                     [k * dx for k in PRESSURE_OFFSETS_DX],
+                                                     run.summary["h_m"], t0, t1, rho0)}
     return out
 
 

@@ -1,0 +1,106 @@
+"""The validation campaign at the paper's resolution (issue 13): the runs, in two lanes that
+each run one one-thread run at a time (two lanes = the two cores of a small machine).
+
+    .venv/bin/python scripts/validation_campaign.py list
+    nohup .venv/bin/python scripts/validation_campaign.py run --lane A > runs/validation/A.log 2>&1 &
+    nohup .venv/bin/python scripts/validation_campaign.py run --lane B > runs/validation/B.log 2>&1 &
+
+Each run goes to ``runs/validation/NAME``. A lane starts what has no folder, resumes what was
+stopped (its checkpoint), and skips what has finished, so stopping a lane (or the machine)
+loses at most the time since the last checkpoint; start it again to go on. Every run is a
+plain ``sphillway run`` with documented defaults: nothing here is tuned to the paper's
+numbers.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "runs" / "validation"
+SPHILLWAY = str(Path(sys.executable).with_name("sphillway"))
+CHECKPOINT_S = "300"
+
+# Table 1 of Gu et al. (2017): the three critical depths; the inlet feeds the spillway
+TABLE1_HC = (0.07935, 0.0716, 0.0635)
+
+
+def _mm(hc: float, dx: float) -> tuple[str, list[str]]:
+    return f"mm_hc{hc:g}_dx{dx:g}", ["meireles-matos", "--inflow", "inlet", "--hc", str(hc), "--dx", str(dx),
+                                     "--t-end", "12"]
+
+
+def _dahua(steps: int, dx: float) -> tuple[str, list[str]]:
+    # the paper's 20 s, no steady stop: the crest gauge settles long before the chute flow does
+    return f"dahua{steps}_dx{dx:g}", [f"dahua-{steps}", "--inflow", "inlet", "--dx", str(dx), "--t-end", "20"]
+
+
+def _dam_break(dx: float) -> tuple[str, list[str]]:
+    return f"dam_break_dx{dx:g}", ["dam-break", "--dx", str(dx), "--t-end", "0.62"]
+
+
+#: the runs of each lane, in order (cheap ones first, so that every item has a first number soon)
+LANES = {
+    "A": [_mm(0.07935, 0.01), _mm(0.0635, 0.01), _mm(0.0716, 0.01), _dam_break(0.01), _mm(0.0716, 0.005),
+          _mm(0.07935, 0.005), _mm(0.0635, 0.005), _mm(0.0716, 0.0067), _mm(0.07935, 0.0067),
+          _mm(0.0635, 0.0067), _mm(0.0716, 0.004)],
+    "B": [_dahua(45, 0.02), _dahua(31, 0.02), _dahua(62, 0.02), _dahua(45, 0.015), _dahua(31, 0.015),
+          _dahua(62, 0.015), _dam_break(0.005), _dahua(45, 0.01), _dahua(31, 0.01), _dahua(62, 0.01)],
+}
+
+
+def state(folder: Path) -> str:
+    """'new', 'finished', 'unstable' or 'stopped' (a checkpoint to resume from)."""
+    summary = folder / "summary.json"
+    if not folder.exists():
+        return "new"
+    if summary.exists():
+        status = json.loads(summary.read_text()).get("status")
+        if status in ("finished", "unstable"):
+            return status
+    return "stopped" if (folder / "checkpoint.h5").exists() else "new"
+
+
+def run_lane(lane: str) -> None:
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    for name, args in LANES[lane]:
+        folder = OUT / name
+        s = state(folder)
+        if s in ("finished", "unstable"):
+            print(f"{name}: {s}, skipped", flush=True)
+            continue
+        if s == "stopped":
+            cmd = [SPHILLWAY, "resume", str(folder), "--threads", "1"]
+        else:
+            cmd = [SPHILLWAY, "run", *args, "--threads", "1", "--checkpoint-every", CHECKPOINT_S,
+                   "--out", str(folder), "--overwrite"]
+        print(f"{name}: {' '.join(cmd)}", flush=True)
+        rc = subprocess.call(cmd, env=env, cwd=ROOT)
+        print(f"{name}: exit {rc}", flush=True)
+        if rc == 130:  # interrupted: the lane stops with it
+            return
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="command", required=True)
+    sub.add_parser("list", help="every run and where it stands")
+    run = sub.add_parser("run", help="run one lane's queue")
+    run.add_argument("--lane", choices=sorted(LANES), required=True)
+    args = ap.parse_args()
+    OUT.mkdir(parents=True, exist_ok=True)
+    if args.command == "list":
+        for lane, runs in LANES.items():
+            for name, cmd in runs:
+                print(f"{lane} {name:24s} {state(OUT / name):9s} sphillway run {' '.join(cmd)}")
+        return 0
+    run_lane(args.lane)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
