@@ -39,13 +39,16 @@ def _dahua(steps: int, dx: float) -> tuple[str, list[str]]:
     return f"dahua{steps}_dx{dx:g}", [f"dahua-{steps}", "--inflow", "inlet", "--dx", str(dx), "--t-end", "20"]
 
 
-def _dam_break(dx: float) -> tuple[str, list[str]]:
-    return f"dam_break_dx{dx:g}", ["dam-break", "--dx", str(dx), "--t-end", "0.62"]
+def _dam_break(dx: float, alpha: float | None = None) -> tuple[str, list[str]]:
+    """The dam break; ``alpha``: another artificial viscosity than the preset's (a scheme
+    option tried on the late-time front, not a value fitted to it)."""
+    name = f"dam_break_dx{dx:g}" + ("" if alpha is None else f"_alpha{alpha:g}")
+    return name, ["dam-break", "--dx", str(dx), "--t-end", "0.62"] + ([] if alpha is None else ["--alpha", str(alpha)])
 
 
 #: the runs of each lane, in order (cheap ones first, so that every item has a first number soon)
 LANES = {
-    "A": [_mm(0.07935, 0.01), _mm(0.0635, 0.01), _mm(0.0716, 0.01), _dam_break(0.01), _mm(0.0716, 0.005),
+    "A": [_mm(0.07935, 0.01), _mm(0.0635, 0.01), _mm(0.0716, 0.01), _dam_break(0.01), _dam_break(0.01, alpha=0.0), _mm(0.0716, 0.005),
           _mm(0.07935, 0.005), _mm(0.0635, 0.005), _mm(0.0716, 0.0067), _mm(0.07935, 0.0067),
           _mm(0.0635, 0.0067), _mm(0.0716, 0.004)],
     "B": [_dahua(45, 0.02), _dahua(31, 0.02), _dahua(62, 0.02), _dahua(45, 0.015), _dahua(31, 0.015),

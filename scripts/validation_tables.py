@@ -1,0 +1,198 @@
+"""The tables of the validation campaign (issue 13) from the run folders of
+``scripts/validation_campaign.py``, as Markdown, with the figures they need.
+
+    .venv/bin/python scripts/validation_tables.py                 # prints the tables
+    .venv/bin/python scripts/validation_tables.py --figures docs/validation/paper_resolution
+
+A run not there (or not finished) is a row marked "not run" / "running (t = ... s)".
+Every number is read from the run's own output by ``sphillway.analysis`` (analysis.json is
+rewritten); nothing is typed in but the paper's values (``sphillway.validation``).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+from validation_campaign import LANES, OUT, TABLE1_HC  # noqa: E402
+
+from sphillway import validation  # noqa: E402
+from sphillway.analysis.convergence import observed_order  # noqa: E402
+from sphillway.analysis.run import analyse  # noqa: E402
+
+MM_DX = (0.01, 0.0067, 0.005, 0.004)
+DAHUA_DX = (0.02, 0.015, 0.01)
+DAHUA_STEPS = (31, 45, 62)
+
+
+def _f(v, fmt=".4g", unit=""):
+    return "–" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:{fmt}}{unit}"
+
+
+def _status(folder: Path) -> tuple[str, dict | None]:
+    s = folder / "summary.json"
+    if not s.exists():
+        return ("running" if (folder / "checkpoint.h5").exists() else "not run"), None
+    summary = json.loads(s.read_text())
+    if summary["status"] != "finished":
+        return f"{summary['status']} at t = {summary['simulated_time_s']:.3g} s", summary
+    return "finished", summary
+
+
+def _cost(summary: dict) -> str:
+    return f"{summary['cpu_s'] / 60:.0f} CPU-min, {summary['wall_s'] / 60:.0f} min wall, {summary['particles']} particles"
+
+
+def table1() -> tuple[str, dict]:
+    rows, runs = [], {}
+    head = ("| h_c (m) | dx (m) | q mass (m²/s) | q velocity | q outlet | ours vs exp. q | paper vs exp. | "
+            "d at Fr = 1 / h_c | brink / h_c | run |\n|---|---|---|---|---|---|---|---|---|---|")
+    for hc in TABLE1_HC:
+        ref = validation.gu_table1_row(hc)
+        for dx in MM_DX:
+            folder = OUT / f"mm_hc{hc:g}_dx{dx:g}"
+            status, summary = _status(folder)
+            if status != "finished":
+                rows.append(f"| {hc} | {dx} | {status} | | | | {ref['error_pct']:+.2f} % | | | |")
+                continue
+            a = analyse(folder)
+            runs[(hc, dx)] = (folder, a)
+            d, c = a["discharge"], a.get("crest", {})
+            q_exp = ref["q_exp_m2_per_s"]
+            err = 100 * (d["q_mass_m2_per_s"] / q_exp - 1)
+            rows.append(f"| {hc} | {dx} | {_f(d['q_mass_m2_per_s'])} | {_f(d['q_velocity_m2_per_s'])} | "
+                        f"{_f(d['q_outlet_m2_per_s'])} | {err:+.2f} % | {ref['error_pct']:+.2f} % | "
+                        f"{_f(c.get('d_critical_over_h_c'), '.3f')} | {_f(c.get('brink_over_h_c'), '.3f')} | "
+                        f"{_cost(summary)} |")
+    return head + "\n" + "\n".join(rows), runs
+
+
+def cavities_and_pressures(runs: dict) -> str:
+    """At the finest dx of each h_c: cavity fill, eddies, pressure pattern by probe offset."""
+    out = ["| h_c (m) | dx (m) | cavity fill (mean) | cavities with an eddy | offset | horizontal peak at "
+           "(fraction) | vertical upper part mean (Pa) | negative there |", "|---|---|---|---|---|---|---|---|"]
+    for hc in TABLE1_HC:
+        done = [dx for dx in MM_DX if (hc, dx) in runs]
+        if not done:
+            continue
+        dx = min(done)
+        _, a = runs[(hc, dx)]
+        c = a.get("cavities", {})
+        for offset, rows in a.get("step_pressures_by_offset", {}).get("by_offset_m", {}).items():
+            for r_h, r_v in zip(rows[0::2], rows[1::2]):
+                out.append(f"| {hc} | {dx} | {_f(c.get('mean_fill_fraction'), '.2f')} | "
+                           f"{c.get('cavities_with_eddy')} of {len(c.get('steps', []))} | "
+                           f"{float(offset) / dx:g} dx, step {r_h['step']} | {_f(r_h.get('peak_fraction'), '.1f')} | "
+                           f"{_f(r_v.get('upper_mean_pa'), '.0f')} | {r_v.get('negative_in_upper_part')} |")
+    return "\n".join(out)
+
+
+def dahua() -> tuple[str, dict]:
+    rows, series = [], {}
+    head = ("| steps | dx (m) | dissipation, end of chute | exp. (paper) | SPH (paper) | particles across flow | run |"
+            "\n|---|---|---|---|---|---|---|")
+    for steps in DAHUA_STEPS:
+        ref = validation.GU_DAHUA_DISSIPATION_PCT[steps]
+        for dx in DAHUA_DX:
+            folder = OUT / f"dahua{steps}_dx{dx:g}"
+            status, summary = _status(folder)
+            if status != "finished":
+                rows.append(f"| {steps} | {dx} | {status} | {ref['exp']} % | {ref['sph']} % | | |")
+                continue
+            a = analyse(folder)
+            eff = 100 * a["energy"]["efficiency_chute_end"]
+            series.setdefault(steps, []).append((dx, eff))
+            rows.append(f"| {steps} | {dx} | {eff:.1f} % | {ref['exp']} % | {ref['sph']} % | "
+                        f"{_f(a['resolution']['particles_across_flow_end_of_chute'], '.1f')} | {_cost(summary)} |")
+    conv = ["", "| steps | observed order p | Richardson value | GCI (fine) | behaviour |", "|---|---|---|---|---|"]
+    for steps, pts in series.items():
+        if len(pts) == 3:
+            r = observed_order(*zip(*pts))
+            conv.append(f"| {steps} | {_f(r['p'], '.2f')} | {_f(r['f_extrapolated'], '.1f', ' %')} | "
+                        f"{_f(None if r['gci_fine'] is None else 100 * r['gci_fine'], '.1f', ' %')} | {r['converged']} |")
+        else:
+            conv.append(f"| {steps} | – | – | – | {len(pts)} of 3 spacings run |")
+    return head + "\n" + "\n".join(rows) + "\n" + "\n".join(conv), series
+
+
+def dam_break() -> str:
+    rows = ["| dx (m) | normalised average error | mean deviation | max deviation | run |", "|---|---|---|---|---|"]
+    for dx in (0.01, 0.005):
+        folder = OUT / f"dam_break_dx{dx:g}"
+        status, summary = _status(folder)
+        if status != "finished":
+            rows.append(f"| {dx} | {status} | | | |")
+            continue
+        f = analyse(folder)["front"]
+        dev = np.asarray(f["deviation_pct"], float)
+        rows.append(f"| {dx} | {100 * f['normalised_average_error']:.2f} % | {np.nanmean(dev):+.1f} % | "
+                    f"{dev[np.nanargmax(np.abs(dev))]:+.1f} % | {_cost(summary)} |")
+    return "\n".join(rows)
+
+
+def figures(runs: dict, series: dict, where: Path) -> list[Path]:
+    where.mkdir(parents=True, exist_ok=True)
+    made = []
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for hc in TABLE1_HC:
+        done = sorted(dx for h, dx in runs if h == hc)
+        if not done:
+            continue
+        _, a = runs[(hc, done[0])]
+        for name, prof in a["velocity_profiles"].items():
+            ax.plot(prof["u_t_m_per_s"], prof["s_m"], label=f"h_c = {hc} m, dx = {done[0]} m (x = {name} m)")
+    ax.set_xlabel("velocity along the pseudo-bottom (m/s)")
+    ax.set_ylabel("distance from the pseudo-bottom (m)")
+    ax.legend(fontsize=7)
+    made.append(where / "velocity_8.1m.png")
+    fig.savefig(made[-1], dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    if series:
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for steps, pts in series.items():
+            dx, eff = zip(*sorted(pts))
+            line, = ax.plot(dx, eff, "o-", label=f"{steps} steps")
+            ref = validation.GU_DAHUA_DISSIPATION_PCT[steps]
+            ax.axhline(ref["exp"], color=line.get_color(), ls=":", lw=1)
+            ax.axhline(ref["sph"], color=line.get_color(), ls="--", lw=1)
+        ax.set_xlabel("dx (m)")
+        ax.set_ylabel("dissipation efficiency, end of chute (%)")
+        ax.set_title("Dahua: ours (o), paper experiment (:) and SPH at dx 0.004 m (--)", fontsize=9)
+        ax.invert_xaxis()
+        ax.legend()
+        made.append(where / "dahua_convergence.png")
+        fig.savefig(made[-1], dpi=120, bbox_inches="tight")
+        plt.close(fig)
+    return made
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--figures", type=Path, help="folder for the figures")
+    args = ap.parse_args()
+    t1, runs = table1()
+    d, series = dahua()
+    print("## Table 1 (Meireles-Matos, inlet-fed)\n\n" + t1)
+    print("\n## Cavities and step-face pressures at the finest dx\n\n" + cavities_and_pressures(runs))
+    print("\n## Dahua energy dissipation\n\n" + d)
+    print("\n## Dam break against Koshizuka & Oka (1996)\n\n" + dam_break())
+    if args.figures:
+        for p in figures(runs, series, args.figures):
+            print(f"figure: {p}")
+    print(f"\nruns: {OUT}; queued: {sum(len(v) for v in LANES.values())}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
