@@ -167,7 +167,8 @@ def test_crest_critical_section_of_a_synthetic_weir_flow():
         for y in np.arange(crest_y + dx / 2, crest_y + d, dx):
             xs.append(x), ys.append(y), us.append(q / d)
     n = len(xs)
-    arrays = {"x": np.array(xs), "y": np.array(ys), "u": np.array(us), "kind": np.zeros(n, int)}
+    arrays = {"x": np.array(xs), "y": np.array(ys), "u": np.array(us), "kind": np.zeros(n, int),
+              "m": np.full(n, 1000.0 * dx * dx), "rho": np.full(n, 1000.0)}
     profile = [(0.0, 0.0), (x0, 0.0), (x0, crest_y), (x1, crest_y), (x1, crest_y - 0.05), (8.0, crest_y - 0.05)]
     c = crest_section([(1.0, arrays)], profile, x0, x1, 0.0, 2.0, dx, q)
     assert c["critical_found"]

@@ -4,13 +4,18 @@ depth on the critical section over the weir crest where the Froude number equals
 
 A check the inflow cannot fake: the paddle or the inlet impose q, but the depth at which the
 flow turns critical over the crest is the weir's hydraulics. From the particle snapshots
-over the steady window, at stations every dx from the weir face to the first step edge:
+over the steady window, on vertical lines every dx from the weir face to the first step
+edge, sampled every dx/4 with kernel averages (h = 1.3 dx,
+:func:`~sphillway.gauges.sampling.kernel_average`):
 
-* depth d(x) = column top of the fluid in the strip |x - x_j| < dx/2
-  (:func:`~sphillway.gauges.sampling.column_top`) minus the bed elevation z_b(x) of the
-  wall profile;
-* depth-mean velocity U(x) = mean u of the particles in the column;
+* free surface y_s: the top of the run of points from the bed up where the fluid fills at
+  least half the kernel support (sum_b V_b W >= 1/2, the free-surface value); depth
+  d = y_s - z_b, z_b the bed elevation of the wall profile;
+* depth-mean velocity U: the mean of the kernel-averaged u over the points under y_s;
 * Froude number Fr = U / sqrt(g d), from the time means of U and d.
+
+(The top particle of a dx-wide strip is not used: at dx = 0.005 m the disordered columns
+have gaps of 2 dx inside the water, which cut the column short.)
 
 The critical section is the first station going downstream where Fr reaches 1 (linear
 interpolation between stations); its depth d_crit is compared with h_c of the target q and
@@ -21,13 +26,17 @@ first step lies under the brink, so it is a reference, not a criterion).
 from __future__ import annotations
 
 import math
+import warnings
+from types import SimpleNamespace
 
 import numpy as np
 
-from ..gauges.sampling import column_top
+from ..gauges.sampling import kernel_average
 
 G = 9.81
+H_FACTOR = 1.3  # h = 1.3 dx, the scheme's (Gu et al. 2017)
 BRINK_RATIO_ROUSE = 0.715
+BED_POINTS = 4  # sample points (dx/4 apart) in the first dx above the bed
 
 
 def bed_elevation(profile, x: np.ndarray) -> np.ndarray:
@@ -45,33 +54,33 @@ def bed_elevation(profile, x: np.ndarray) -> np.ndarray:
 
 
 def crest_section(snapshots: list, profile, x_start: float, x_end: float, t0: float, t1: float, dx: float,
-                  q_target: float, q_measured: float | None = None) -> dict:
+                  q_target: float, q_measured: float | None = None, reach: float = 0.3) -> dict:
     """The critical section between ``x_start`` (weir face) and ``x_end`` (first step edge)
     from the snapshots (t, arrays) with t0 <= t <= t1 (see the module docstring)."""
     x = np.arange(x_start + 0.5 * dx, x_end - 0.25 * dx, dx)
     zb = bed_elevation(profile, x)
+    h = H_FACTOR * dx
+    dy = 0.25 * dx  # BED_POINTS of them span the first dx above the bed
+    ny = int(math.ceil(reach / dy))
+    px = np.repeat(x, ny)
+    py = (zb[:, None] + (np.arange(ny) + 0.5) * dy).ravel()
     depths, speeds = [], []
     for t, a in snapshots:
         if not t0 - 1e-9 <= t <= t1 + 1e-9:
             continue
-        fluid = a["kind"] == 0
-        xs, ys, us = a["x"][fluid], a["y"][fluid], a["u"][fluid]
-        order = np.argsort(xs)
-        xs, ys, us = xs[order], ys[order], us[order]
-        lo = np.searchsorted(xs, x - 0.5 * dx)
-        hi = np.searchsorted(xs, x + 0.5 * dx)
-        d, u = np.full(x.size, np.nan), np.full(x.size, np.nan)
-        for j, (i0, i1) in enumerate(zip(lo, hi)):
-            col = ys[i0:i1] >= zb[j]
-            if not col.any():
-                continue
-            top = column_top(ys[i0:i1][col], dx)
-            below = col & (ys[i0:i1] <= top)
-            d[j], u[j] = top - zb[j], float(np.mean(us[i0:i1][below]))
-        depths.append(d)
-        speeds.append(u)
+        parts = SimpleNamespace(**{k: a[k] for k in ("x", "y", "m", "rho", "kind")})
+        avg, fill = kernel_average(px, py, parts, [a["u"]], h)
+        wet = (fill >= 0.5).reshape(x.size, ny)
+        wet[:, :BED_POINTS] |= wet[:, BED_POINTS:BED_POINTS + 1]  # the bed layer: half a support of wall below
+        u = avg[0].reshape(x.size, ny)
+        run = np.cumprod(wet, axis=1).astype(bool)  # the wet points from the bed up: their top is the surface
+        n_wet = run.sum(axis=1)
+        depths.append(np.where(n_wet > BED_POINTS, n_wet * dy, np.nan))
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # a dry line: NaN
+            speeds.append(np.nanmean(np.where(run, u, np.nan), axis=1))
     h_c = (q_target ** 2 / G) ** (1.0 / 3.0)
-    out = {"x_m": x, "bed_m": zb, "snapshots": len(depths), "h_c_target_m": h_c,
+    out = {"x_m": x, "bed_m": zb, "snapshots": len(depths), "h_c_target_m": h_c, "sampling": "kernel, h = 1.3 dx",
            "h_c_measured_m": (q_measured ** 2 / G) ** (1.0 / 3.0) if q_measured else None,
            "criterion": "first station downstream of the weir face where Fr = U / sqrt(g d) reaches 1 "
                         "(time means over the steady window, snapshots)"}
