@@ -158,6 +158,31 @@ def figures(runs: dict, series: dict, where: Path) -> list[Path]:
     made.append(where / "velocity_8.1m.png")
     fig.savefig(made[-1], dpi=120, bbox_inches="tight")
     plt.close(fig)
+    finest = {hc: min(dx for h, dx in runs if h == hc) for hc in {h for h, _ in runs}}
+    if finest:
+        hc = 0.0716 if 0.0716 in finest else next(iter(finest))
+        _, a = runs[(hc, finest[hc])]
+        by = a.get("step_pressures_by_offset", {}).get("by_offset_m", {})
+        if by:
+            fig, axes = plt.subplots(2, 2, figsize=(9, 6), sharex=True)
+            for offset, rows in by.items():
+                for r in rows:
+                    col = 0 if r["face"] == "horizontal" else 1
+                    row = 0 if r["step"] == rows[0]["step"] else 1
+                    axes[row, col].plot(r["fraction"], np.asarray(r["p_mean_pa"], float) / 1000.0, "o-",
+                                        label=f"{float(offset) / finest[hc]:g} dx off the face")
+                    axes[row, col].set_title(f"step {r['step']}, {r['face']} face", fontsize=9)
+            for ax in axes.ravel():
+                ax.axhline(0.0, color="k", lw=0.5)
+                ax.set_ylabel("mean pressure (kPa)")
+            for ax in axes[1]:
+                ax.set_xlabel("fraction of the face (0 = nook)")
+            axes[0, 0].legend(fontsize=7)
+            fig.suptitle(f"Meireles-Matos h_c = {hc} m, dx = {finest[hc]} m: step-face pressure by probe offset",
+                         fontsize=10)
+            made.append(where / "step_pressure_offsets.png")
+            fig.savefig(made[-1], dpi=120, bbox_inches="tight")
+            plt.close(fig)
     if series:
         fig, ax = plt.subplots(figsize=(6, 4))
         for steps, pts in series.items():

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import validation
+from ..cases.spillway import PRESSURE_OFFSETS_DX
 from ..gauges import read_gauges
 from ..io.series import read_series
 from .cavity import cavity_flow
@@ -53,9 +54,6 @@ class RunOutput:
     @property
     def is_spillway(self) -> bool:
         return "discharge" in self.gauges and "chute" in self.gauges
-
-
-PRESSURE_OFFSETS_DX = (0.5, 1.0, 2.0, 3.0)  # probe offsets off the step faces compared (issue 13)
 
 
 def _clean(obj):
@@ -109,6 +107,9 @@ def spillway_analysis(run: RunOutput) -> dict:
     out["skimming_flow_expected"] = all(d_c / riser > r["value"] for r in skim)
     out["chanson_dissipation_toe"] = {f"{f:g}": residual_energy_chanson(geometry, f)[1].value
                                       for f in FRICTION_FACTORS}
+    by_offset = {f"{k * dx:.6g}": step_pressures(run.gauges[f"step_pressure_{k:g}dx"], t0, t1, rho0)
+                 for k in PRESSURE_OFFSETS_DX if f"step_pressure_{k:g}dx" in run.gauges}
+    source = "the step_pressure_<k>dx gauges (every gauge interval)"
     if (run.dir / "snapshots.h5").exists():
         from ..io.hdf5 import read_snapshots
         geo = run.gauges["chute"]["geometry"]
@@ -118,14 +119,15 @@ def spillway_analysis(run: RunOutput) -> dict:
         if "profile_m" in par and "x_weir_m" in par:
             out["crest"] = crest_section(snapshots, par["profile_m"], par["x_weir_m"], float(geo["x"][0]), t0, t1,
                                          dx, q_target, discharge.get("q_mass_m2_per_s"))
-        gauge = run.gauges["step_pressure"]
-        out["step_pressures_by_offset"] = {
-            "offsets_dx": list(PRESSURE_OFFSETS_DX),
-            "note": "the step-pressure probes read from the snapshots at these offsets (in dx) off the faces; "
-                    "the gauge's own offset is probe_offset_m",
-            "by_offset_m": step_pressures_at_offsets(snapshots, gauge["geometry"], par["probe_offset_m"],
-                                                     [k * dx for k in PRESSURE_OFFSETS_DX],
-                                                     run.summary["h_m"], t0, t1, rho0)}
+        if not by_offset:  # runs from before the offset gauges: the snapshots, far fewer samples
+            gauge = run.gauges["step_pressure"]
+            by_offset = step_pressures_at_offsets(snapshots, gauge["geometry"], par["probe_offset_m"],
+                                                  [k * dx for k in PRESSURE_OFFSETS_DX], run.summary["h_m"], t0, t1,
+                                                  rho0)
+            source = f"the particle snapshots of the steady window ({out['cavities']['snapshots']})"
+    if by_offset:
+        out["step_pressures_by_offset"] = {"offsets_dx": list(PRESSURE_OFFSETS_DX), "source": source,
+                                           "by_offset_m": by_offset}
     return out
 
 

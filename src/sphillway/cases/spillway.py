@@ -144,6 +144,10 @@ def approach_inlet(x_face: float, approach_length: float, approach_depth: float,
     return inlet
 
 
+PRESSURE_OFFSETS_DX = (0.5, 1.0, 2.0, 3.0)  # the step-face probes again at these offsets (in dx): how much
+# the wall treatment moves the values next to it (issue 13)
+
+
 def spillway_gauges(sp: Spillway, dx: float, h: float, eos, q: float, offset: float) -> list:
     """The gauges of the module docstring."""
     d_c = (q * q / 9.81) ** (1.0 / 3.0)
@@ -154,7 +158,9 @@ def spillway_gauges(sp: Spillway, dx: float, h: float, eos, q: float, offset: fl
             ChuteSectionsGauge("chute", sp.chute, dx),
             *[VelocityProfileGauge(f"velocity_{x:g}", sp.chute, x, dx, h, reach=2.0 * d_c, offset=offset)
               for x in sp.velocity_sections],
-            StepPressureGauge("step_pressure", sp.chute, sp.pressure_steps(), eos, h, offset)]
+            StepPressureGauge("step_pressure", sp.chute, sp.pressure_steps(), eos, h, offset),
+            *[StepPressureGauge(f"step_pressure_{k:g}dx", sp.chute, sp.pressure_steps(), eos, h, k * dx)
+              for k in PRESSURE_OFFSETS_DX]]
 
 
 def steady_discharge(sim) -> dict:
