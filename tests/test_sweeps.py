@@ -120,6 +120,12 @@ def test_steady_stop_ends_a_settled_run_and_records_why(tmp_path):
     assert found["reason"] == "steady" and found["window"]["steady"]
     assert "within 5 %" in found["criterion"]
     assert rec["t"] == []  # the simulation's own record is untouched
+    # the outlet still passing less than the crest (the chute filling): not steady yet
+    filling = [{"t": 0.1 * k, "mass_kg_per_m": 0.1 * 0.06 * 1000.0 * 0.8} for k in range(61)]
+    assert SteadyStop(window=2.0).settled({"discharge": record}, 6.0, filling) is None
+    passing = [r | {"mass_kg_per_m": 0.1 * 0.06 * 1000.0} for r in filling]
+    found = SteadyStop(window=2.0).settled({"discharge": record}, 6.0, passing)
+    assert found["q_outlet_m2_per_s"] == pytest.approx(0.06, rel=0.03) and "outlet" in found["criterion"]
     with pytest.raises(ValueError, match="steady_tolerance"):
         SteadyStop(tolerance=2.0)
 
@@ -138,7 +144,7 @@ def test_a_run_with_a_steady_stop_ends_when_it_fires(tmp_path):
     from sphillway.simulation import Simulation
 
     class FiresAt(SteadyStop):
-        def settled(self, samples, t):
+        def settled(self, samples, t, outflow=None, rho0=1000.0):
             return {"reason": "steady", "t_stop_s": t, "window": {"t0_s": 0.0}} if t >= 0.05 else None
     sim = Simulation(build_preset("meireles-matos", dx=0.025, t_end=0.6), out_dir=tmp_path, figures=False,
                      snapshots=False, steady_stop=FiresAt())

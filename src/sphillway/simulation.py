@@ -243,7 +243,8 @@ class Simulation:
                     particle_steps += self.stepper.count
                 self._scheduled()
                 if self.steady_stop is not None:
-                    self.stop_record = self.steady_stop.settled(self.gauges.samples, self.t)
+                    self.stop_record = self.steady_stop.settled(self.gauges.samples, self.t, self.outflow_rows,
+                                                                self.case.eos.rho0)
                     if self.stop_record is not None:
                         log.info("steady flow from t = %.3g s: stopping at t = %.4g s",
                                  self.stop_record["window"]["t0_s"], self.t)

@@ -4,7 +4,10 @@ Every ``check_every`` simulated seconds the record of the ``discharge`` gauge's 
 estimate so far is tested with the steady-window criterion of
 :func:`~sphillway.analysis.steady.steady_window` (1 s block means within ``tolerance`` of
 their mean, over at least a quarter of the record); once the steady window spans at least
-``window`` seconds the run ends with status "finished" and ``summary.json`` records
+``window`` seconds, and the outlet passes the same discharge over that window (its mean
+within ``tolerance`` of the gauge's: the water on the chute is no longer being stored or
+released; without this a spillway fed by an inlet stopped at 3.5 s, its crest steady long
+before its chute), the run ends with status "finished" and ``summary.json`` records
 ``stop`` = the criterion, its settings and the window found. Off by default in
 ``sphillway run`` (``--steady-stop``), on by default in sweeps.
 """
@@ -31,8 +34,9 @@ class SteadyStop:
         STEADY_WINDOW.check(self.window)
         self._next = self.check_every
 
-    def settled(self, samples: dict, t: float) -> dict | None:
-        """The stop record once the flow is steady, else None (checked every check_every s)."""
+    def settled(self, samples: dict, t: float, outflow: list | None = None, rho0: float = 1000.0) -> dict | None:
+        """The stop record once the flow is steady, else None (checked every check_every s);
+        ``outflow``: the run's outlet records (t, mass_kg_per_m), None to skip the outlet test."""
         if t < self._next or self.gauge not in samples:
             return None
         self._next = t + self.check_every
@@ -41,11 +45,20 @@ class SteadyStop:
         if tt.size < 3:
             return None
         w = steady_window(tt, q, tol=self.tolerance)
-        if w.steady and w.t1 - w.t0 >= self.window - 1e-9:
-            return {"reason": "steady", "t_stop_s": t, "window": w.as_dict(), "settings": self.settings(),
-                    "criterion": f"1 s block means of {self.gauge}.{self.quantity} within {100 * self.tolerance:g} % "
-                                 f"of their mean over a window of >= {self.window:g} s and >= 1/4 of the record"}
-        return None
+        if not (w.steady and w.t1 - w.t0 >= self.window - 1e-9):
+            return None
+        q_out = None
+        if outflow is not None:
+            mass = sum(r["mass_kg_per_m"] for r in outflow if w.t0 < r["t"] <= w.t1)
+            q_out = mass / rho0 / (w.t1 - w.t0)
+            if not abs(q_out - w.mean) <= self.tolerance * abs(w.mean):
+                return None
+        return {"reason": "steady", "t_stop_s": t, "window": w.as_dict(), "settings": self.settings(),
+                "q_outlet_m2_per_s": q_out,
+                "criterion": f"1 s block means of {self.gauge}.{self.quantity} within {100 * self.tolerance:g} % "
+                             f"of their mean over a window of >= {self.window:g} s and >= 1/4 of the record"
+                             + ("" if outflow is None else f", and the outlet's mean discharge over the window "
+                                f"within {100 * self.tolerance:g} % of it")}
 
     def settings(self) -> dict:
         return asdict(self)
