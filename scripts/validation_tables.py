@@ -141,6 +141,66 @@ def dam_break() -> str:
     return "\n".join(rows)
 
 
+def summary_table(runs: dict, series: dict) -> str:
+    """Every reproduced number of the paper, ours beside it at our finest dx, and the gap
+    (issue 13 item 6): the table a reviewer reads first."""
+    rows = ["| the paper's result (dx = 0.004 m) | paper | ours | our dx (m) | gap |", "|---|---|---|---|---|"]
+    for hc in TABLE1_HC:
+        ref = validation.gu_table1_row(hc)
+        done = sorted(dx for h, dx in runs if h == hc)
+        if not done:
+            rows.append(f"| Table 1, h_c = {hc} m: q against experiment | {ref['error_pct']:+.2f} % | not run yet | | |")
+            continue
+        a = runs[(hc, done[0])][1]
+        err = 100 * (a["discharge"]["q_mass_m2_per_s"] / ref["q_exp_m2_per_s"] - 1)
+        rows.append(f"| Table 1, h_c = {hc} m: q against experiment | {ref['error_pct']:+.2f} % | {err:+.2f} % | "
+                    f"{done[0]} | {abs(err) - abs(ref['error_pct']):+.2f} points (magnitude) |")
+        c = a.get("crest", {})
+        if c.get("critical_found"):
+            rows.append(f"| h_c = {hc} m: depth at the critical section (Fr = 1) = h_c | 1 (definition) | "
+                        f"{c['d_critical_over_h_c']:.3f} h_c | {done[0]} | {c['d_critical_error_pct']:+.1f} % |")
+    best = {}
+    for steps in DAHUA_STEPS:
+        ref = validation.GU_DAHUA_DISSIPATION_PCT[steps]
+        pts = sorted(series.get(steps, []))
+        if not pts:
+            rows.append(f"| Dahua {steps} steps: dissipation, end of chute | {ref['sph']} % (exp. {ref['exp']} %) | "
+                        f"not run yet | | |")
+            continue
+        dx, eff = pts[0]
+        best[steps] = eff
+        rows.append(f"| Dahua {steps} steps: dissipation, end of chute | {ref['sph']} % (exp. {ref['exp']} %) | "
+                    f"{eff:.1f} % | {dx} | {eff - ref['exp']:+.1f} points vs exp. |")
+    order = " > ".join(f"{k}" for k in sorted(best, key=best.get, reverse=True)) if len(best) == 3 else "–"
+    rows.append(f"| Dahua ranking by dissipation | 45 > 31 > 62 | {order} | {DAHUA_DX[0] if best else ''} | "
+                f"{'same' if order == '45 > 31 > 62' else ('differs' if len(best) == 3 else 'not run yet')} |")
+    finest = sorted(((dx, hc) for hc, dx in runs))
+    if finest:
+        dx, hc = finest[0]
+        a = runs[(hc, dx)][1]
+        ps = a["step_pressures"]
+        hor = [r for r in ps if r["face"] == "horizontal" and r["resolved"]]
+        ver = [r for r in ps if r["face"] == "vertical" and r["resolved"]]
+        rows.append("| horizontal step face: pressure peak toward the outer edge | yes | "
+                    + (", ".join(f"step {r['step']}: peak at {_f(r['peak_fraction'], '.1f')}" for r in hor) or "not resolved")
+                    + f" | {dx} | |")
+        rows.append("| vertical step face: negative in its upper part | yes | "
+                    + (", ".join(f"step {r['step']}: {_f(r['upper_mean_pa'], '.0f')} Pa" for r in ver) or "not resolved")
+                    + f" | {dx} | |")
+        cav = a.get("cavities", {})
+        rows.append(f"| cavities: water recirculating on a triangular path | yes | "
+                    f"{cav.get('cavities_with_eddy')} of {len(cav.get('steps', []))} cavities, mean fill "
+                    f"{_f(cav.get('mean_fill_fraction'), '.2f')} | {dx} | |")
+        prof = next(iter(a["velocity_profiles"].values()), None)
+        if prof:
+            u = np.asarray(prof["u_t_m_per_s"], float)
+            rows.append(f"| velocity at x = 8.1 m nearly uniform over the depth | yes | u from {np.nanmin(u):.2f} to "
+                        f"{np.nanmax(u):.2f} m/s | {dx} | lowest/highest {np.nanmin(u) / np.nanmax(u):.2f} |")
+    rows.append("| step-face pressures against the Dahua experiment: normalised error | 0.8–4.3 % horizontal, "
+                "0.7–4.7 % vertical | not comparable | | the measured pressures are not in refdata |")
+    return "\n".join(rows)
+
+
 def figures(runs: dict, series: dict, where: Path) -> list[Path]:
     where.mkdir(parents=True, exist_ok=True)
     made = []
@@ -208,7 +268,8 @@ def main() -> int:
     args = ap.parse_args()
     t1, runs = table1()
     d, series = dahua()
-    print("## Table 1 (Meireles-Matos, inlet-fed)\n\n" + t1)
+    print("## Summary: the paper's results and ours\n\n" + summary_table(runs, series))
+    print("\n## Table 1 (Meireles-Matos, inlet-fed)\n\n" + t1)
     print("\n## Cavities and step-face pressures at the finest dx\n\n" + cavities_and_pressures(runs))
     print("\n## Dahua energy dissipation\n\n" + d)
     print("\n## Dam break against Koshizuka & Oka (1996)\n\n" + dam_break())
