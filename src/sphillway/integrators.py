@@ -20,36 +20,34 @@ from .boundaries.dynamic import wall_density
 from .state import BUFFER, FLUID
 
 
+@njit(cache=True, fastmath=True, inline="always")
+def particle_update(kind, moving, c, x0, y0, u0, v0, rho0, pu, pv, ax, ay, drho, xu, xv,
+                    wall_u, wall_v, end_u, end_v, rho_ref):
+    """One particle's phi = phi0 + c * rate (the module docstring), shared by both backends:
+    fluid moves with (pu, pv) + the XSPH correction (xu, xv); an inlet buffer particle with
+    its own velocity, keeping velocity and density; a wall updates its density (clamped,
+    :func:`~sphillway.boundaries.dynamic.wall_density`) and, if ``moving``, is displaced by
+    c (wall_u, wall_v) (its motion's velocity at the stage midpoint) and takes the velocity
+    (end_u, end_v) of the stage's end. Returns (x, y, u, v, rho)."""
+    if kind == FLUID:
+        return x0 + c * (pu + xu), y0 + c * (pv + xv), u0 + c * ax, v0 + c * ay, rho0 + c * drho
+    if kind == BUFFER:
+        return x0 + c * u0, y0 + c * v0, u0, v0, rho0
+    rho = wall_density(rho0 + c * drho, rho_ref)
+    if moving:
+        return x0 + c * wall_u, y0 + c * wall_v, end_u, end_v, rho
+    return x0, y0, u0, v0, rho
+
+
 @njit(parallel=True, fastmath=True, cache=True)
 def advance(x0, y0, u0, v0, rho0, pu, pv, ax, ay, drho, xu, xv, kind, group,
             wall_u, wall_v, end_u, end_v, c, rho_ref, x, y, u, v, rho):
-    """phi = phi0 + c * rate, positions with velocity (pu, pv) + XSPH correction.
-
-    Moving walls are displaced by c * (wall_u, wall_v) (their velocity at the stage's
-    midpoint) and take the velocity (end_u, end_v) of the stage's end time."""
+    """:func:`particle_update` over all particles (group >= 0: a moving wall's motion)."""
     for i in prange(x0.shape[0]):
-        if kind[i] == FLUID:
-            nx = x0[i] + c * (pu[i] + xu[i])
-            ny = y0[i] + c * (pv[i] + xv[i])
-            u[i] = u0[i] + c * ax[i]
-            v[i] = v0[i] + c * ay[i]
-            x[i] = nx
-            y[i] = ny
-            rho[i] = rho0[i] + c * drho[i]
-        elif kind[i] == BUFFER:
-            x[i] = x0[i] + c * u0[i]
-            y[i] = y0[i] + c * v0[i]
-            u[i] = u0[i]
-            v[i] = v0[i]
-            rho[i] = rho0[i]
-        else:
-            rho[i] = wall_density(rho0[i] + c * drho[i], rho_ref)
-            g = group[i]
-            if g >= 0:
-                u[i] = end_u[g]
-                v[i] = end_v[g]
-                x[i] = x0[i] + c * wall_u[g]
-                y[i] = y0[i] + c * wall_v[g]
+        g = max(group[i], 0)
+        x[i], y[i], u[i], v[i], rho[i] = particle_update(
+            kind[i], group[i] >= 0, c, x0[i], y0[i], u0[i], v0[i], rho0[i], pu[i], pv[i], ax[i], ay[i],
+            drho[i], xu[i], xv[i], wall_u[g], wall_v[g], end_u[g], end_v[g], rho_ref)
 
 
 @njit(parallel=True, cache=True)
@@ -98,5 +96,3 @@ class PredictorCorrector:
             p.x, p.y, p.u, p.v, p.rho = (a.copy() for a in self._saved)
         return p
 
-
-INTEGRATORS = {PredictorCorrector.name: PredictorCorrector}

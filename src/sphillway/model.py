@@ -22,7 +22,8 @@ class Rates:
     """Time derivatives from one interaction pass (SI units).
 
     ax, ay: acceleration (m/s^2); drho: density rate (kg/m^3/s); xu, xv: XSPH velocity
-    correction (m/s); visc: max_b |h u_ab.r_ab/(r^2+eta^2)| (m/s) for the time step.
+    correction (m/s); signal: max_b |h u_ab.r_ab/(r^2+eta^2)| (m/s), the signal-speed term of
+    the time step (Monaghan 1992), not a viscosity.
     """
 
     ax: np.ndarray
@@ -30,7 +31,7 @@ class Rates:
     drho: np.ndarray
     xu: np.ndarray
     xv: np.ndarray
-    visc: np.ndarray
+    signal: np.ndarray
 
 
 class Model:
@@ -74,7 +75,7 @@ class Model:
         self._rates_pass(p.x, p.y, p.u, p.v, p.rho, p.m, p.kind, p.sxx, p.sxy, p.syy,
                          *self.neighbours.lists, self._bounds, self.h, self.dx, self.eos.c0,
                          self.eos.rho0, self.eos.b, self.scheme.gravity, self._work,
-                         r.ax, r.ay, r.drho, r.xu, r.xv, r.visc)
+                         r.ax, r.ay, r.drho, r.xu, r.xv, r.signal)
         return r
 
     def wall_velocities(self, t: float) -> tuple[np.ndarray, np.ndarray]:

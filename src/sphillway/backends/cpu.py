@@ -50,7 +50,7 @@ class CpuStepper:
         r = self.integrator.step(m, t, dt)
         # the next dt from this step's rates, before the outlet removes particles (the rate
         # arrays are aligned with the particles as they were integrated)
-        args = (r.ax, r.ay, r.visc, m.particles.kind, m.h, self.case.eos.c0, self.case.scheme.cfl)
+        args = (r.ax, r.ay, r.signal, m.particles.kind, m.h, self.case.eos.c0, self.case.scheme.cfl)
         dt_next = stable_dt(*args)
         if dt_next < dt_floor:
             _, where = limiting_particle(*args)

@@ -38,15 +38,13 @@ from numba import (  # imported once a GPU (or the simulator) was found
     int32,
 )
 
-from ..boundaries.dynamic import wall_density
 from ..checks import bad_code
-from ..physics.continuity import continuity_pair
+from ..integrators import particle_update
+from ..boundaries.outflow import in_outlet
 from ..physics.eos import tait_pressure
-from ..physics.momentum import pressure_pair
+from ..physics.filters import shepard_terms
+from ..physics.pair import pair_contribution, particle_finish
 from ..physics.rates import term_constants
-from ..physics.sps import sps_stress_over_rho2
-from ..physics.viscosity import artificial_pair, laminar_pair
-from ..physics.xsph import xsph_pair
 from ..state import BUFFER, FLUID, WALL
 from ..timestep import particle_dt
 from .cuda_device import device_function
@@ -186,6 +184,7 @@ def shepard_kernel(kernel):
     """Shepard density filter (:mod:`sphillway.physics.filters`) as a gather over fluid
     neighbours; writes the whole block ``F_to`` (the filtered state)."""
     w_of = device_function(kernel.value)
+    terms = device_function(shepard_terms)
 
     @cuda.jit
     def shepard(n, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, r2max, h, F_to):
@@ -198,8 +197,7 @@ def shepard_kernel(kernel):
                 w0 = w_of(0.0, h)
                 xi = F[X, i]
                 yi = F[Y, i]
-                num = F[M, i] * w0
-                den = F[M, i] / F[RHO, i] * w0
+                num, den = terms(w0, F[M, i], F[RHO, i])
                 cx, cy = cell_of(xi, yi, gx0, gy0, inv_cell, ncx, ncy)
                 for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
                     row = yy * ncx
@@ -211,9 +209,9 @@ def shepard_kernel(kernel):
                         r2 = dx * dx + dy * dy
                         if r2 >= r2max:
                             continue
-                        w = w_of(math.sqrt(r2) * inv_h, h)
-                        num += F[M, j] * w
-                        den += F[M, j] / F[RHO, j] * w
+                        a_num, a_den = terms(w_of(math.sqrt(r2) * inv_h, h), F[M, j], F[RHO, j])
+                        num += a_num
+                        den += a_den
                 F_to[RHO, i] = num / den
 
     return shepard
@@ -233,17 +231,15 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
     w_of = device_function(kernel.value)
     f_of = device_function(kernel.grad_factor)
     pressure_of = device_function(tait_pressure)
-    continuity = device_function(continuity_pair)
-    pressure_term = device_function(pressure_pair)
-    artificial_term = device_function(artificial_pair)
-    laminar_term = device_function(laminar_pair)
-    xsph_term = device_function(xsph_pair)
-    sps_stress = device_function(sps_stress_over_rho2)
-    wall_rho = device_function(wall_density)
+    pair_terms = device_function(pair_contribution)
+    finish = device_function(particle_finish)
+    update = device_function(particle_update)
     dt_limit = device_function(particle_dt)
+    leaves = device_function(in_outlet)
     bad = device_function(bad_code)
     (use_lam, use_sps, use_art, use_xsph, use_corr,
      nu0, cs, ci, alpha, eps, min_sum) = term_constants(laminar, sps, artificial, xsph, correction)
+    use_w = use_xsph or use_corr  # the kernel value is needed
 
     @cuda.jit
     def stage(n, base, cur, out, ints, start, gx0, gy0, inv_cell, ncx, ncy, r2max,
@@ -299,87 +295,48 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
                         continue
                     dx = xi - cur[X, j]
                     dy = yi - cur[Y, j]
-                    r2 = dx * dx + dy * dy
-                    q = math.sqrt(r2) * inv_h
+                    q = math.sqrt(dx * dx + dy * dy) * inv_h
                     f = f_of(q, h)
+                    w = w_of(q, h) if use_w else 0.0
                     du = ui - cur[U, j]
                     dv = vi - cur[V, j]
-                    udotr = du * dx + dv * dy
                     mj = base[M, j]
                     rhoj = cur[RHO, j]
-                    inv_rr = 1.0 / (r2 + eta2)
-                    dr += mj * continuity(f, udotr)
-                    vmax = max(vmax, abs(h * udotr * inv_rr))
-                    if not acts_i:
+                    cf, px, py, xw, mu, gxx, gxy, gyx, gyy = pair_terms(
+                        f, w, dx, dy, du, dv, rhoi, rhoj, pi2, pressure_of(rhoj, rho0, b) / (rhoj * rhoj),
+                        sxi + cur[SXX, j], sxyi + cur[SXY, j], syi + cur[SYY, j], not (acts_i and fluid_j),
+                        acts_i and fluid_j, h, eta2, c0, alpha, nu0, use_art, use_lam, use_sps, use_xsph)
+                    dr += mj * cf
+                    vmax = max(vmax, mu)
+                    if not acts_i:  # a wall particle takes only the continuity sum
                         continue
-                    kk = pressure_term(pi2, pressure_of(rhoj, rho0, b) / (rhoj * rhoj), not fluid_j)
-                    if use_art:
-                        kk += artificial_term(udotr, inv_rr, rhoi, rhoj, alpha, c0, h)
-                    px = -kk * f * dx
-                    py = -kk * f * dy
-                    if use_lam:
-                        lam = laminar_term(f, r2, inv_rr, rhoi, rhoj, nu0)
-                        px += lam * du
-                        py += lam * dv
-                    if use_sps:
-                        txy = sxyi + cur[SXY, j]
-                        px += f * ((sxi + cur[SXX, j]) * dx + txy * dy)
-                        py += f * (txy * dx + (syi + cur[SYY, j]) * dy)
-                        vj = mj / rhoj * f
-                        a11 -= vj * du * dx
-                        a12 -= vj * du * dy
-                        a21 -= vj * dv * dx
-                        a22 -= vj * dv * dy
                     fx += mj * px
                     fy += mj * py
-                    if use_xsph or use_corr:
-                        w = w_of(q, h)
-                        if use_xsph and fluid_j:
-                            xw = xsph_term(w, rhoi, rhoj)
-                            xs_u -= mj * xw * du
-                            xs_v -= mj * xw * dv
-                        if use_corr:
-                            sh += mj / rhoj * w
+                    if use_xsph:
+                        xs_u -= mj * xw * du
+                        xs_v -= mj * xw * dv
+                    if use_corr:
+                        sh += mj / rhoj * w
+                    if use_sps:
+                        volj = mj / rhoj
+                        a11 += volj * gxx
+                        a12 += volj * gxy
+                        a21 += volj * gyx
+                        a22 += volj * gyy
             t1 = 0.0
             t2 = 0.0
             t3 = 0.0
-            if acts_i and use_sps:
-                t1, t2, t3 = sps_stress(a11, a12, a21, a22, rhoi, cs, ci, dl)
-            if fluid_i:
-                if use_corr and sh > min_sum:
-                    fx /= sh
-                    fy /= sh
-                fy -= gravity
-                pu = base[U, i] if not corrector else ui
-                pv = base[V, i] if not corrector else vi
-                nx = bxi + c * (pu + eps * xs_u)
-                ny = byi + c * (pv + eps * xs_v)
-                nu = base[U, i] + c * fx
-                nv = base[V, i] + c * fy
-                nrho = base[RHO, i] + c * dr
-            elif buffer_i:  # moves with the velocity and keeps the density the inlet gave it
-                fx = 0.0
-                fy = 0.0
-                nx = bxi + c * base[U, i]
-                ny = byi + c * base[V, i]
-                nu = base[U, i]
-                nv = base[V, i]
-                nrho = base[RHO, i]
-            else:
-                fx = 0.0
-                fy = 0.0
-                nrho = wall_rho(base[RHO, i] + c * dr, rho0)
-                g = ints[GROUP, i]
-                if g >= 0:
-                    nx = bxi + c * motion[MID_U, g]
-                    ny = byi + c * motion[MID_V, g]
-                    nu = motion[END_U if corrector else MID_U, g]
-                    nv = motion[END_V if corrector else MID_V, g]
-                else:
-                    nx = bxi
-                    ny = byi
-                    nu = base[U, i]
-                    nv = base[V, i]
+            if acts_i:
+                fx, fy, xs_u, xs_v, t1, t2, t3 = finish(fx, fy, xs_u, xs_v, sh, a11, a12, a21, a22, rhoi, gravity,
+                                                        eps, dl, use_corr, min_sum, use_sps, cs, ci)
+            g = ints[GROUP, i]
+            kind = ints[KIND, i]
+            gm = max(g, 0)
+            nx, ny, nu, nv, nrho = update(kind, g >= 0, c, bxi, byi, base[U, i], base[V, i], base[RHO, i],
+                                          ui if corrector else base[U, i], vi if corrector else base[V, i],
+                                          fx, fy, dr, xs_u, xs_v, motion[MID_U, gm], motion[MID_V, gm],
+                                          motion[END_U if corrector else MID_U, gm],
+                                          motion[END_V if corrector else MID_V, gm], rho0)
             out[X, i] = nx
             out[Y, i] = ny
             out[U, i] = nu
@@ -393,7 +350,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
                 lim = dt_limit(fx, fy, vmax, fluid_i, h, c0)
                 limit[i] = lim
                 gone = 0
-                if fluid_i and outlet[0] <= nx <= outlet[1] and outlet[2] <= ny <= outlet[3]:
+                if fluid_i and leaves(nx, ny, outlet[0], outlet[1], outlet[2], outlet[3]):
                     gone = 1
                     cuda.atomic.add(status, REMOVED, 1.0)
                     cuda.atomic.add(status, REMOVED_MASS, mi)

@@ -11,8 +11,25 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from ..state import FLUID, Particles
+
+
+@njit(cache=True, inline="always")
+def in_outlet(x, y, xmin, xmax, ymin, ymax):
+    """Whether a fluid particle at (x, y) has entered the outlet region. Shared by the CPU
+    removal below and the CUDA corrector."""
+    return xmin <= x <= xmax and ymin <= y <= ymax
+
+
+@njit(cache=True)
+def outlet_mask(x, y, kind, xmin, xmax, ymin, ymax):
+    """The fluid particles inside the outlet region."""
+    out = np.zeros(x.shape[0], np.bool_)
+    for i in range(x.shape[0]):
+        out[i] = kind[i] == FLUID and in_outlet(x[i], y[i], xmin, xmax, ymin, ymax)
+    return out
 
 
 @dataclass(frozen=True)
@@ -26,8 +43,7 @@ class Outlet:
 
     def remove(self, p: Particles) -> tuple[int, float]:
         """Drop the fluid particles inside the outlet; return (count, mass removed)."""
-        inside = ((p.kind == FLUID) & (p.x >= self.xmin) & (p.x <= self.xmax)
-                  & (p.y >= self.ymin) & (p.y <= self.ymax))
+        inside = outlet_mask(p.x, p.y, p.kind, self.xmin, self.xmax, self.ymin, self.ymax)
         count = int(np.count_nonzero(inside))
         if count == 0:
             return 0, 0.0

@@ -33,6 +33,13 @@ class ShepardFilter:
         return step > 0 and step % self.every == 0
 
 
+@njit(cache=True, fastmath=True, inline="always")
+def shepard_terms(w, m_b, rho_b):
+    """Particle b's share of a's Shepard sums: (m_b W_ab, V_b W_ab); a's own with W(0).
+    Shared by the CPU filter below and the CUDA backend's."""
+    return m_b * w, m_b / rho_b * w
+
+
 @lru_cache(maxsize=None)
 def make_shepard(kernel: Kernel):
     """Compile the Shepard filter pass for ``kernel`` (serial over the half list: it runs
@@ -45,8 +52,7 @@ def make_shepard(kernel: Kernel):
         inv_h = 1.0 / h
         w0 = w_of(0.0, h)
         for i in range(n):
-            num[i] = m[i] * w0
-            den[i] = m[i] / rho[i] * w0
+            num[i], den[i] = shepard_terms(w0, m[i], rho[i])
         for i in range(n):
             if kind[i] == WALL:
                 continue
@@ -57,10 +63,12 @@ def make_shepard(kernel: Kernel):
                 dx = x[i] - x[j]
                 dy = y[i] - y[j]
                 w = w_of(np.sqrt(dx * dx + dy * dy) * inv_h, h)
-                num[i] += m[j] * w
-                den[i] += m[j] / rho[j] * w
-                num[j] += m[i] * w
-                den[j] += m[i] / rho[i] * w
+                a_num, a_den = shepard_terms(w, m[j], rho[j])
+                b_num, b_den = shepard_terms(w, m[i], rho[i])
+                num[i] += a_num
+                den[i] += a_den
+                num[j] += b_num
+                den[j] += b_den
         for i in range(n):
             if kind[i] == FLUID:
                 rho[i] = num[i] / den[i]

@@ -1,23 +1,14 @@
-"""The interaction pass: every pair term of the scheme, each pair visited once.
-
-For each pair (a, b) of the half neighbour list the pass adds to both particles:
-
-* continuity (eq. 1): rho_a += m_b u_ab.grad W, rho_b += m_a u_ab.grad W;
-* momentum for fluid particles: pressure gradient (eq. 7) with optional artificial
-  viscosity, laminar viscosity (eq. 8), SPS stress (Dalrymple & Rogers 2006); the pair
-  force per unit mass of the other particle is the same vector F_ab with opposite signs,
-  so momentum is conserved pair by pair;
-* XSPH (eq. 9) between fluid particles; the Shepard sum S_a = sum_b V_b W_ab for the
-  Bonet-Lok correction; the SPH velocity gradient for the next SPS stress;
-* max_b |h u_ab.r_ab/(r^2+eta^2)| for the time step.
+"""The CPU interaction pass: the scheme's pair terms over the half neighbour list, each
+pair visited once and added to both particles, then each particle's finish. The terms
+themselves are :func:`~sphillway.physics.pair.pair_contribution` and
+:func:`~sphillway.physics.pair.particle_finish`, shared with the CUDA backend; this loop
+only iterates and scatters.
 
 Wall-wall pairs are not in the neighbour list (dynamic boundary particles interact with
 fluid only), so every listed pair has at least one fluid or inlet buffer particle. Buffer
 particles (:mod:`sphillway.boundaries.inlet`) take part as fluid; the integrator discards
-their own rates.
-A final per-particle pass applies the kernel correction and gravity and turns the
-velocity gradient into the SPS stress. Optional terms are compiled in or out
-(:func:`make_rates`), never tested at run time.
+their own rates. Optional terms are compiled in or out (:func:`make_rates`), never tested
+at run time.
 
 Parallelism: alternate chunks of the cell-sorted particles run at once (see
 :mod:`sphillway.neighbours`), so no two threads write the same particle.
@@ -30,12 +21,8 @@ from functools import lru_cache
 from numba import njit, prange
 
 from ..state import WALL
-from .continuity import continuity_pair
 from .eos import tait_pressure
-from .momentum import pressure_pair
-from .sps import sps_stress_over_rho2
-from .viscosity import artificial_pair, laminar_pair
-from .xsph import xsph_pair
+from .pair import pair_contribution, particle_finish
 
 
 def term_constants(laminar, sps, artificial, xsph, correction) -> tuple:
@@ -56,11 +43,12 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction):
     f_of = kernel.grad_factor
     (use_lam, use_sps, use_art, use_xsph, use_corr,
      nu0, cs, ci, alpha, eps, min_sum) = term_constants(laminar, sps, artificial, xsph, correction)
+    use_w = use_xsph or use_corr  # the kernel value is needed
 
     @njit(parallel=True, fastmath=True)
     def rates(x, y, u, v, rho, m, kind, sxx, sxy, syy, nbl, nbc, bounds,
               h, dl, c0, rho0, b, gravity, work,
-              ax, ay, drho, xu, xv, visc):
+              ax, ay, drho, xu, xv, signal):
         n = x.shape[0]
         inv_h = 1.0 / h
         eta2 = 0.01 * h * h
@@ -83,7 +71,7 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction):
             drho[i] = 0.0
             xu[i] = 0.0
             xv[i] = 0.0
-            visc[i] = 0.0
+            signal[i] = 0.0
             g11[i] = 0.0
             g12[i] = 0.0
             g21[i] = 0.0
@@ -121,68 +109,49 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction):
                         fj = isf[j]
                         dx = xi - x[j]
                         dy = yi - y[j]
-                        r2 = dx * dx + dy * dy
-                        q = math.sqrt(r2) * inv_h
+                        q = math.sqrt(dx * dx + dy * dy) * inv_h
                         f = f_of(q, h)
+                        w = w_of(q, h) if use_w else 0.0
                         du = ui - u[j]
                         dv = vi - v[j]
-                        udotr = du * dx + dv * dy
                         mj = m[j]
-                        rhoj = rho[j]
-                        inv_rr = 1.0 / (r2 + eta2)
-                        cf = continuity_pair(f, udotr)
+                        cf, px, py, xw, mu, gxx, gxy, gyx, gyy = pair_contribution(
+                            f, w, dx, dy, du, dv, rhoi, rho[j], pi2, prho2[j], sxi + sxx[j], sxyi + sxy[j],
+                            syi + syy[j], fi * fj == 0.0, fi * fj != 0.0, h, eta2, c0, alpha, nu0,
+                            use_art, use_lam, use_sps, use_xsph)
                         dr += mj * cf
                         drho[j] += mi * cf
-                        kk = pressure_pair(pi2, prho2[j], fi * fj == 0.0)
-                        if use_art:
-                            kk += artificial_pair(udotr, inv_rr, rhoi, rhoj, alpha, c0, h)
-                        px = -kk * f * dx
-                        py = -kk * f * dy
-                        if use_lam:
-                            lam = laminar_pair(f, r2, inv_rr, rhoi, rhoj, nu0)
-                            px += lam * du
-                            py += lam * dv
-                        if use_sps:
-                            txx = sxi + sxx[j]
-                            txy = sxyi + sxy[j]
-                            tyy = syi + syy[j]
-                            px += f * (txx * dx + txy * dy)
-                            py += f * (txy * dx + tyy * dy)
-                            vj = vol[j] * f
-                            a11 -= vj * du * dx
-                            a12 -= vj * du * dy
-                            a21 -= vj * dv * dx
-                            a22 -= vj * dv * dy
-                            vi_f = voli * f
-                            g11[j] -= vi_f * du * dx
-                            g12[j] -= vi_f * du * dy
-                            g21[j] -= vi_f * dv * dx
-                            g22[j] -= vi_f * dv * dy
                         fx += mj * px
                         fy += mj * py
                         ax[j] -= fj * mi * px
                         ay[j] -= fj * mi * py
-                        if use_xsph or use_corr:
-                            w = w_of(q, h)
-                            if use_xsph:
-                                xw = fi * fj * xsph_pair(w, rhoi, rhoj)
-                                xs_u -= mj * xw * du
-                                xs_v -= mj * xw * dv
-                                xu[j] += mi * xw * du
-                                xv[j] += mi * xw * dv
-                            if use_corr:
-                                sh += vol[j] * w
-                                shep[j] += voli * w
-                        mu = abs(h * udotr * inv_rr)
+                        if use_xsph:
+                            xs_u -= mj * xw * du
+                            xs_v -= mj * xw * dv
+                            xu[j] += mi * xw * du
+                            xv[j] += mi * xw * dv
+                        if use_corr:
+                            sh += vol[j] * w
+                            shep[j] += voli * w
+                        if use_sps:
+                            volj = vol[j]
+                            a11 += volj * gxx
+                            a12 += volj * gxy
+                            a21 += volj * gyx
+                            a22 += volj * gyy
+                            g11[j] += voli * gxx
+                            g12[j] += voli * gxy
+                            g21[j] += voli * gyx
+                            g22[j] += voli * gyy
                         vmax = max(vmax, mu)
-                        visc[j] = max(visc[j], mu)
+                        signal[j] = max(signal[j], mu)
                     ax[i] += fi * fx
                     ay[i] += fi * fy
                     drho[i] += dr
                     xu[i] += xs_u
                     xv[i] += xs_v
                     shep[i] += sh
-                    visc[i] = max(visc[i], vmax)
+                    signal[i] = max(signal[i], vmax)
                     g11[i] += a11
                     g12[i] += a12
                     g21[i] += a21
@@ -193,16 +162,8 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction):
                 sxy[i] = 0.0
                 syy[i] = 0.0
                 continue
-            if use_corr and shep[i] > min_sum:
-                ax[i] /= shep[i]
-                ay[i] /= shep[i]
-            ay[i] -= gravity
-            xu[i] *= eps
-            xv[i] *= eps
-            if use_sps:
-                t1, t2, t3 = sps_stress_over_rho2(g11[i], g12[i], g21[i], g22[i], rho[i], cs, ci, dl)
-                sxx[i] = t1
-                sxy[i] = t2
-                syy[i] = t3
+            ax[i], ay[i], xu[i], xv[i], sxx[i], sxy[i], syy[i] = particle_finish(
+                ax[i], ay[i], xu[i], xv[i], shep[i], g11[i], g12[i], g21[i], g22[i], rho[i], gravity, eps, dl,
+                use_corr, min_sum, use_sps, cs, ci)
 
     return rates
