@@ -6,7 +6,7 @@
 
 A run not there (or not finished) is a row marked "not run" / "running (t = ... s)".
 Every number is read from the run's own output by ``sphillway.analysis`` (analysis.json is
-rewritten); nothing is typed in but the paper's values (``sphillway.validation``).
+rewritten); nothing is typed in but the paper's values (``sphillway.reference``).
 """
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 
 from validation_campaign import LANES, OUT, TABLE1_HC  # noqa: E402
 
-from sphillway import validation  # noqa: E402
+from sphillway import reference  # noqa: E402
 from sphillway.analysis.convergence import observed_order  # noqa: E402
 from sphillway.analysis.run import analyse  # noqa: E402
 
@@ -59,7 +59,7 @@ def table1() -> tuple[str, dict]:
     head = ("| h_c (m) | dx (m) | q mass (m²/s) | q velocity | q outlet | ours vs exp. q | paper vs exp. | "
             "d at Fr = 1 / h_c | brink / h_c | run |\n|---|---|---|---|---|---|---|---|---|---|")
     for hc in TABLE1_HC:
-        ref = validation.gu_table1_row(hc)
+        ref = reference.gu_table1_row(hc)
         for dx in MM_DX:
             folder = OUT / f"mm_hc{hc:g}_dx{dx:g}"
             status, summary = _status(folder)
@@ -103,7 +103,7 @@ def dahua() -> tuple[str, dict]:
     head = ("| steps | dx (m) | dissipation, end of chute | exp. (paper) | SPH (paper) | particles across flow | run |"
             "\n|---|---|---|---|---|---|---|")
     for steps in DAHUA_STEPS:
-        ref = validation.GU_DAHUA_DISSIPATION_PCT[steps]
+        ref = reference.GU_DAHUA_DISSIPATION_PCT[steps]
         for dx in DAHUA_DX:
             folder = OUT / f"dahua{steps}_dx{dx:g}"
             status, summary = _status(folder)
@@ -146,7 +146,7 @@ def summary_table(runs: dict, series: dict) -> str:
     (issue 13 item 6): the table a reviewer reads first."""
     rows = ["| the paper's result (dx = 0.004 m) | paper | ours | our dx (m) | gap |", "|---|---|---|---|---|"]
     for hc in TABLE1_HC:
-        ref = validation.gu_table1_row(hc)
+        ref = reference.gu_table1_row(hc)
         done = sorted(dx for h, dx in runs if h == hc)
         if not done:
             rows.append(f"| Table 1, h_c = {hc} m: q against experiment | {ref['error_pct']:+.2f} % | not run yet | | |")
@@ -161,7 +161,7 @@ def summary_table(runs: dict, series: dict) -> str:
                         f"{c['d_critical_over_h_c']:.3f} h_c | {done[0]} | {c['d_critical_error_pct']:+.1f} % |")
     best = {}
     for steps in DAHUA_STEPS:
-        ref = validation.GU_DAHUA_DISSIPATION_PCT[steps]
+        ref = reference.GU_DAHUA_DISSIPATION_PCT[steps]
         pts = sorted(series.get(steps, []))
         if not pts:
             rows.append(f"| Dahua {steps} steps: dissipation, end of chute | {ref['sph']} % (exp. {ref['exp']} %) | "
@@ -248,7 +248,7 @@ def figures(runs: dict, series: dict, where: Path) -> list[Path]:
         for steps, pts in series.items():
             dx, eff = zip(*sorted(pts))
             line, = ax.plot(dx, eff, "o-", label=f"{steps} steps")
-            ref = validation.GU_DAHUA_DISSIPATION_PCT[steps]
+            ref = reference.GU_DAHUA_DISSIPATION_PCT[steps]
             ax.axhline(ref["exp"], color=line.get_color(), ls=":", lw=1)
             ax.axhline(ref["sph"], color=line.get_color(), ls="--", lw=1)
         ax.set_xlabel("dx (m)")

@@ -60,7 +60,7 @@ SCHEMES = {
     # every term on: the paper's scheme + artificial viscosity, kernel correction on
     "all_terms": Scheme(artificial=ArtificialViscosity(0.05), shepard=ShepardFilter(2)),
     # the presets' scheme (no kernel correction) with the cubic spline
-    "validated_cubic": Scheme.validated(0.02).with_(kernel=CUBIC, shepard=ShepardFilter(2)),
+    "validated_cubic": Scheme.standard(0.02).with_(kernel=CUBIC, shepard=ShepardFilter(2)),
 }
 
 

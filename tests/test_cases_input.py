@@ -66,7 +66,7 @@ def test_every_kernel_runs_the_tank(kernel):
 
     from sphillway.scheme import Scheme
     from sphillway.simulation import Simulation
-    scheme = Scheme.validated(0.1).with_(kernel=Scheme.kernel_named(kernel))
+    scheme = Scheme.standard(0.1).with_(kernel=Scheme.kernel_named(kernel))
     case = build_preset("hydrostatic-tank", dx=0.05, t_end=0.05, scheme=scheme)
     s = Simulation(case).run()
     assert s["status"] == "finished" and s["scheme"]["kernel"] == kernel
@@ -76,9 +76,9 @@ def test_every_kernel_runs_the_tank(kernel):
 def test_scheme_rejects_out_of_range_values():
     from sphillway.physics.viscosity import ArtificialViscosity
     from sphillway.scheme import Scheme
-    with pytest.raises(ValueError, match=r"scheme.cfl = 0.9: allowed range \(0, 0.5\]"):
+    with pytest.raises(ValueError, match=r"cfl = 0.9: allowed range 0.01 to 0.5"):
         Scheme(cfl=0.9)
-    with pytest.raises(ValueError, match=r"scheme.artificial.alpha = 2.0: allowed range \[0, 1\]"):
+    with pytest.raises(ValueError, match=r"alpha = 2.0: allowed range 0 to 1"):
         Scheme(artificial=ArtificialViscosity(alpha=2.0))
     with pytest.raises(ValueError, match=r"kernel = 'gauss': allowed \['cubic', 'wendland'\]"):
         Scheme.kernel_named("gauss")

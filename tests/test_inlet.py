@@ -164,7 +164,7 @@ def test_bad_inlet_input_is_refused(preset, options, message):
 
 def test_buffer_narrower_than_the_kernel_support_is_refused():
     from sphillway.scheme import Scheme
-    wide = Scheme.validated(alpha=0.02).with_(h_factor=2.0)  # 2h = 4 dx > 3 columns
+    wide = Scheme.standard(alpha=0.02).with_(h_factor=2.0)  # 2h = 4 dx > 3 columns
     with pytest.raises(CaseError, match="narrower than the kernel support"):
         build_preset("channel", dx=DX, inlet_columns=3, scheme=wide)
 

@@ -96,7 +96,7 @@ def _stream(dx=0.02):
     kind = np.concatenate([np.full(fx.size, FLUID), np.full(wx.size, WALL)])
     rho = np.full(x.size, 1000.0)
     p = Particles.create(x, y, rho, rho * dx * dx, kind, u=np.where(kind == FLUID, 2.0, 0.0))
-    return Case("stream", "test", p, dx, eos, Scheme.validated(0.05), Box(-dx, 1.0 + dx, -dx),
+    return Case("stream", "test", p, dx, eos, Scheme.standard(0.05), Box(-dx, 1.0 + dx, -dx),
                 t_end=0.25, snapshot_interval=1.0, series_interval=1.0, outlet=Outlet(0.7),
                 floor=[(-1.0, 0.0), (2.0, 0.0)])
 

@@ -8,7 +8,7 @@ from sphillway.cases import build_preset
 from sphillway.schedules import TimeInterval
 from sphillway.simulation import Simulation
 from sphillway.state import FLUID
-from sphillway.validation import front_deviation, ritter_front
+from sphillway.reference import front_deviation, ritter_front
 
 
 SETTLE_S = 1.0  # start of the averaging window (s)

@@ -44,7 +44,7 @@ def _paddle_case(ramp):
     group = np.concatenate([np.full(fx.size + wx.size, -1), np.zeros(px.size, int)])
     rho = np.full(x.size, eos.rho0)
     p = Particles.create(x, y, rho, rho * dx * dx, kind, group=group)
-    return Case("paddle", "test", p, dx, eos, Scheme.validated(0.05), Box(-dx, 1.0 + dx, -dx),
+    return Case("paddle", "test", p, dx, eos, Scheme.standard(0.05), Box(-dx, 1.0 + dx, -dx),
                 t_end=0.2, snapshot_interval=1.0, series_interval=1.0,
                 motions=[LinearMotion(u=0.5, ramp=ramp)])
 

@@ -60,7 +60,7 @@ def floor_table(xs: np.ndarray, ys: np.ndarray, bin_width: float):
     return float(xs[0]), 1.0 / bin_width, table
 
 
-def floor_check(case) -> tuple:
+def floor_lookup(case) -> tuple:
     """What :func:`check_state` and the backends need of the case's floor: (xs, ys, table of
     :func:`floor_table` at dx/4 bins); without a floor, one point and a table nothing is
     below (no empty arrays for compiled code)."""
@@ -127,7 +127,7 @@ def first_bad(x, y, u, v, rho, kind, xmin, xmax, ymin, ymax, floor_x, floor_y, x
 
 def check_state(p, domain, floor, dx: float, t: float) -> None:
     """Raise :class:`InstabilityError` if any particle is not finite, has left the domain
-    box, or lies under the floor profile ``floor`` (:func:`floor_check`) more than
+    box, or lies under the floor profile ``floor`` (:func:`floor_lookup`) more than
     ``ESCAPE_DEPTH`` dx from it."""
     fx, fy, (x0, inv_bin, lowest) = floor
     i, code = first_bad(p.x, p.y, p.u, p.v, p.rho, p.kind, domain.xmin, domain.xmax,

@@ -8,9 +8,11 @@ import logging
 import sys
 from pathlib import Path
 
-from .cases.case import CaseError
-from .cases.params import CHECKPOINT_EVERY, STEADY_TOLERANCE, STEADY_WINDOW, Param
+from .backends import BACKENDS
+from .cases.params import CHECKPOINT_EVERY, STEADY_TOLERANCE, STEADY_WINDOW
+from .inputs import CaseError, Param
 from .io.run_folder import RunFolderError
+from .kernels import KERNELS
 from .schedules import WallTimeInterval
 
 log = logging.getLogger("sphillway")
@@ -70,13 +72,13 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--inflow", choices=["paddle", "inlet"],
                      help="spillways: the paper's push-paddle (default) or an inlet buffer upstream of the crest")
     run.add_argument("--hydrograph", help="inlet: CSV of time (s), q (m^2/s) to feed instead of a constant q")
-    run.add_argument("--kernel", choices=["wendland", "cubic"], help="smoothing kernel (default wendland)")
+    run.add_argument("--kernel", choices=list(KERNELS), help="smoothing kernel (default wendland)")
     run.add_argument("--alpha", type=float, help="artificial viscosity alpha (0 to 1); default: the preset's")
     run.add_argument("--out", type=_folder, default=None, help="output folder, new or empty (default runs/CASE)")
     run.add_argument("--overwrite", action="store_true",
                      help="replace the run already in --out (the folder is emptied first)")
     run.add_argument("--threads", type=_positive_int, default=None, help="threads (default: all cores)")
-    run.add_argument("--backend", choices=["cpu", "cuda"], default=None,
+    run.add_argument("--backend", choices=BACKENDS, default=None,
                      help="where the time step runs: cpu (default) or cuda (one NVIDIA GPU, numba-cuda)")
     run.add_argument("--no-snapshots", action="store_true", help="skip HDF5/VTK particle snapshots")
     run.add_argument("--checkpoint-every", type=_checked(CHECKPOINT_EVERY), default=CHECKPOINT_EVERY.default,
@@ -94,7 +96,7 @@ def _parser() -> argparse.ArgumentParser:
     resume.add_argument("--t-end", type=float, help="new end time (s), beyond where the run stands; default the "
                         "run's (a finished run needs a later one)")
     resume.add_argument("--threads", type=_positive_int, default=None)
-    resume.add_argument("--backend", choices=["cpu", "cuda"], default=None,
+    resume.add_argument("--backend", choices=BACKENDS, default=None,
                         help="backend to continue on (default: the one the run used)")
     resume.add_argument("--checkpoint-every", type=_checked(CHECKPOINT_EVERY), default=None,
                         help="wall seconds between checkpoints (default: the run's)")
@@ -122,7 +124,7 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--t-end", type=float, default=0.25)
     bench.add_argument("--threads", type=_positive_int, nargs="+", default=[1, 2])
     bench.add_argument("--repeat", type=_positive_int, default=2, help="interleaved repeats; the best is kept")
-    bench.add_argument("--backend", choices=["cpu", "cuda"], default="cpu",
+    bench.add_argument("--backend", choices=BACKENDS, default="cpu",
                        help="cuda: GPU particle-steps per second at --sizes particles and the "
                             "Meireles-Matos dx = 0.004 m wall time extrapolated from a measured stretch")
     bench.add_argument("--sizes", type=_positive_int, nargs="+", default=[20_000, 160_000, 1_000_000],
@@ -163,7 +165,7 @@ def _scheme(args):
     from .scheme import Scheme
     alpha = PRESET_ALPHA.get(args.case, 0.02) if args.alpha is None else args.alpha
     check_params(scheme_parameters(alpha), {"alpha": alpha}, "--alpha")
-    scheme = Scheme.validated(alpha)
+    scheme = Scheme.standard(alpha)
     return scheme.with_(kernel=Scheme.kernel_named(args.kernel)) if args.kernel else scheme
 
 

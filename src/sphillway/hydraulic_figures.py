@@ -15,7 +15,7 @@ import numpy as np
 from .analysis.scaling import FroudeScale
 from .analysis.steady import block_means
 from .plotting import _save, plt
-from .validation import GU_DAHUA_DISSIPATION_PCT
+from .reference import GU_DAHUA_DISSIPATION_PCT
 
 
 def _unit(fs: FroudeScale, unit: str) -> str:

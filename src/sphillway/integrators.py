@@ -21,44 +21,45 @@ from .state import BUFFER, FLUID
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def particle_update(kind, moving, c, x0, y0, u0, v0, rho0, pu, pv, ax, ay, drho, xu, xv,
+def particle_update(kind, moving, c, x_n, y_n, u_n, v_n, rho_n, pu, pv, ax, ay, drho, xu, xv,
                     wall_u, wall_v, end_u, end_v, rho_ref):
-    """One particle's phi = phi0 + c * rate (the module docstring), shared by both backends:
+    """One particle's phi = phi^n + c * rate (the module docstring; ``x_n ... rho_n``: the state
+    at the start of the step, ``rho_ref``: the reference density rho0), shared by both backends:
     fluid moves with (pu, pv) + the XSPH correction (xu, xv); an inlet buffer particle with
     its own velocity, keeping velocity and density; a wall updates its density (clamped,
     :func:`~sphillway.boundaries.dynamic.wall_density`) and, if ``moving``, is displaced by
     c (wall_u, wall_v) (its motion's velocity at the stage midpoint) and takes the velocity
     (end_u, end_v) of the stage's end. Returns (x, y, u, v, rho)."""
     if kind == FLUID:
-        return x0 + c * (pu + xu), y0 + c * (pv + xv), u0 + c * ax, v0 + c * ay, rho0 + c * drho
+        return x_n + c * (pu + xu), y_n + c * (pv + xv), u_n + c * ax, v_n + c * ay, rho_n + c * drho
     if kind == BUFFER:
-        return x0 + c * u0, y0 + c * v0, u0, v0, rho0
-    rho = wall_density(rho0 + c * drho, rho_ref)
+        return x_n + c * u_n, y_n + c * v_n, u_n, v_n, rho_n
+    rho = wall_density(rho_n + c * drho, rho_ref)
     if moving:
-        return x0 + c * wall_u, y0 + c * wall_v, end_u, end_v, rho
-    return x0, y0, u0, v0, rho
+        return x_n + c * wall_u, y_n + c * wall_v, end_u, end_v, rho
+    return x_n, y_n, u_n, v_n, rho
 
 
 @njit(parallel=True, fastmath=True, cache=True)
-def advance(x0, y0, u0, v0, rho0, pu, pv, ax, ay, drho, xu, xv, kind, group,
+def advance(x_n, y_n, u_n, v_n, rho_n, pu, pv, ax, ay, drho, xu, xv, kind, group,
             wall_u, wall_v, end_u, end_v, c, rho_ref, x, y, u, v, rho):
     """:func:`particle_update` over all particles (group >= 0: a moving wall's motion)."""
-    for i in prange(x0.shape[0]):
+    for i in prange(x_n.shape[0]):
         g = max(group[i], 0)
         x[i], y[i], u[i], v[i], rho[i] = particle_update(
-            kind[i], group[i] >= 0, c, x0[i], y0[i], u0[i], v0[i], rho0[i], pu[i], pv[i], ax[i], ay[i],
+            kind[i], group[i] >= 0, c, x_n[i], y_n[i], u_n[i], v_n[i], rho_n[i], pu[i], pv[i], ax[i], ay[i],
             drho[i], xu[i], xv[i], wall_u[g], wall_v[g], end_u[g], end_v[g], rho_ref)
 
 
 @njit(parallel=True, cache=True)
-def save_state(x, y, u, v, rho, x0, y0, u0, v0, rho0):
+def save_state(x, y, u, v, rho, x_n, y_n, u_n, v_n, rho_n):
     """Copy the state at the start of the step (phi^n)."""
     for i in prange(x.shape[0]):
-        x0[i] = x[i]
-        y0[i] = y[i]
-        u0[i] = u[i]
-        v0[i] = v[i]
-        rho0[i] = rho[i]
+        x_n[i] = x[i]
+        y_n[i] = y[i]
+        u_n[i] = u[i]
+        v_n[i] = v[i]
+        rho_n[i] = rho[i]
 
 
 class PredictorCorrector:
@@ -77,15 +78,15 @@ class PredictorCorrector:
         n = p.n
         if self._saved is None or self._saved[0].shape[0] != n:
             self._saved = [np.empty(n) for _ in range(5)]
-        x0, y0, u0, v0, r0 = self._saved
-        save_state(p.x, p.y, p.u, p.v, p.rho, x0, y0, u0, v0, r0)
+        x_n, y_n, u_n, v_n, rho_n = self._saved
+        save_state(p.x, p.y, p.u, p.v, p.rho, x_n, y_n, u_n, v_n, rho_n)
         r = model.rates(t)
         wu, wv = model.wall_velocities(t + 0.5 * dt)
-        advance(x0, y0, u0, v0, r0, u0, v0, r.ax, r.ay, r.drho, r.xu, r.xv, p.kind, p.group,
+        advance(x_n, y_n, u_n, v_n, rho_n, u_n, v_n, r.ax, r.ay, r.drho, r.xu, r.xv, p.kind, p.group,
                 wu, wv, wu, wv, 0.5 * dt, model.eos.rho0, p.x, p.y, p.u, p.v, p.rho)
         r = model.rates(t + 0.5 * dt)
         wu1, wv1 = model.wall_velocities(t + dt)
-        advance(x0, y0, u0, v0, r0, p.u, p.v, r.ax, r.ay, r.drho, r.xu, r.xv, p.kind, p.group,
+        advance(x_n, y_n, u_n, v_n, rho_n, p.u, p.v, r.ax, r.ay, r.drho, r.xu, r.xv, p.kind, p.group,
                 wu, wv, wu1, wv1, dt, model.eos.rho0, p.x, p.y, p.u, p.v, p.rho)
         return r
 

@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .state import BUFFER, FLUID  # noqa: E402
-from .validation import (KOSHIZUKA_OKA_SOURCE, KOSHIZUKA_OKA_T, KOSHIZUKA_OKA_Z,  # noqa: E402
+from .reference import (KOSHIZUKA_OKA_SOURCE, KOSHIZUKA_OKA_T, KOSHIZUKA_OKA_Z,  # noqa: E402
                          dam_break_nondimensional, ritter_front)
 
 log = logging.getLogger(__name__)

@@ -9,12 +9,23 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
+from .inputs import Param
 from .kernels import KERNELS, WENDLAND, Kernel
 from .physics.correction import KernelCorrection
 from .physics.filters import ShepardFilter
 from .physics.sps import SPSTurbulence
 from .physics.viscosity import ArtificialViscosity, LaminarViscosity
 from .physics.xsph import XSPH
+
+
+#: the scheme's keys and their bounds, one definition for the API, case files and sweeps
+H_FACTOR = Param("h_factor", 1.3, "-", "smoothing length h = h_factor * dx (the paper: 1.3)", 0.5, 2.5)
+CFL = Param("cfl", 0.2, "-", "Courant number of the variable time step", 0.01, 0.5)
+ALPHA = Param("alpha", 0.0, "-", "Monaghan artificial viscosity alpha (0 = off)", 0.0, 1.0)
+NU0 = Param("nu0", 1e-6, "m^2/s", "laminar kinematic viscosity, Lo & Shao 2002 (0 = off)", 0.0, 1.0)
+XSPH_EPS = Param("xsph_eps", 0.5, "-", "XSPH velocity correction epsilon (0 = off)", 0.0, 1.0)
+SHEPARD_EVERY = Param("shepard_every", 30, "steps", "Shepard density filter period (0 = off)", 0, 10000,
+                      integer=True)
 
 
 @dataclass(frozen=True)
@@ -31,21 +42,23 @@ class Scheme:
     correction: KernelCorrection | None = field(default_factory=KernelCorrection)
 
     def __post_init__(self):
-        if not 0.5 <= self.h_factor <= 2.5:
-            raise ValueError(f"scheme.h_factor = {self.h_factor}: allowed range 0.5 to 2.5 (h = h_factor * dx)")
-        if not 0.0 < self.cfl <= 0.5:
-            raise ValueError(f"scheme.cfl = {self.cfl}: allowed range (0, 0.5]")
-        if self.artificial is not None and not 0.0 <= self.artificial.alpha <= 1.0:
-            raise ValueError(f"scheme.artificial.alpha = {self.artificial.alpha}: allowed range [0, 1]")
-        if self.xsph is not None and not 0.0 <= self.xsph.eps <= 1.0:
-            raise ValueError(f"scheme.xsph.eps = {self.xsph.eps}: allowed range [0, 1]")
-        if self.shepard is not None and self.shepard.every < 1:
-            raise ValueError(f"scheme.shepard.every = {self.shepard.every}: allowed range >= 1 step")
+        H_FACTOR.check(self.h_factor)
+        CFL.check(self.cfl)
+        if self.artificial is not None:
+            ALPHA.check(self.artificial.alpha)
+        if self.laminar is not None:
+            NU0.check(self.laminar.nu0)
+        if self.xsph is not None:
+            XSPH_EPS.check(self.xsph.eps)
+        if self.shepard is not None:
+            SHEPARD_EVERY.check(self.shepard.every)
+            if self.shepard.every < 1:
+                raise ValueError(f"shepard_every = {self.shepard.every}: a filter runs every >= 1 step (0: no filter)")
 
     @classmethod
-    def validated(cls, alpha: float) -> "Scheme":
-        """The scheme the presets run: the paper's, plus artificial viscosity ``alpha``,
-        without the Bonet-Lok correction.
+    def standard(cls, alpha: float) -> "Scheme":
+        """The standard scheme, the one the presets run (and were validated with): the
+        paper's, plus artificial viscosity ``alpha``, without the Bonet-Lok correction.
 
         Measured (hydrostatic tank, dx = 0.02 m, layer pressures averaged over t = 1-3 s):
         with the correction the pressure 4-5 layers below the free surface is 5-7 % below

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import validation
+from .. import reference
 from ..cases.spillway import PRESSURE_OFFSETS_DX
 from ..gauges import read_gauges
 from ..io.series import read_series
@@ -134,16 +134,16 @@ def spillway_analysis(run: RunOutput) -> dict:
 def paper_comparison(run: RunOutput, discharge: dict, energy: dict) -> dict:
     """Key results against Gu et al. (2017): Table 1 (q) or the Dahua dissipation."""
     par = run.parameters
-    out = {"source": validation.GU_SOURCE}
+    out = {"source": reference.GU_SOURCE}
     if "hc_m" in par:
-        row = validation.gu_table1_row(par["hc_m"])
+        row = reference.gu_table1_row(par["hc_m"])
         if row:
             q = discharge.get("q_mass_m2_per_s", math.nan)
             out["table1"] = row | {"q_this_run_m2_per_s": q,
                                    "error_this_run_pct": relative_error_pct(q, row["q_exp_m2_per_s"])}
     steps = par.get("steps")
-    if run.case.startswith("dahua") and steps in validation.GU_DAHUA_DISSIPATION_PCT:
-        ref = validation.GU_DAHUA_DISSIPATION_PCT[steps]
+    if run.case.startswith("dahua") and steps in reference.GU_DAHUA_DISSIPATION_PCT:
+        ref = reference.GU_DAHUA_DISSIPATION_PCT[steps]
         end, toe = 100.0 * energy["efficiency_chute_end"], 100.0 * energy["efficiency_toe"]
         out["dissipation"] = {"exp_pct": ref["exp"], "paper_sph_pct": ref["sph"], "this_run_chute_end_pct": end,
                               "this_run_toe_pct": toe,
@@ -156,12 +156,12 @@ def dam_break_analysis(run: RunOutput) -> dict:
     par = run.parameters
     width = par.get("column_width_m", 1.0)
     t, x = run.series["t"], run.series["front_x"]
-    T, dev = validation.front_deviation(t, x, width)
-    Z_sph = np.interp(T, *validation.dam_break_nondimensional(t, x, width))
-    Z_exp = np.interp(T, validation.KOSHIZUKA_OKA_T, validation.KOSHIZUKA_OKA_Z)
+    T, dev = reference.front_deviation(t, x, width)
+    Z_sph = np.interp(T, *reference.dam_break_nondimensional(t, x, width))
+    Z_exp = np.interp(T, reference.KOSHIZUKA_OKA_T, reference.KOSHIZUKA_OKA_Z)
     return {"case": run.case, "front": {"T": T, "deviation_pct": 100 * dev, "Z_sph": Z_sph, "Z_exp": Z_exp,
                                         "normalised_average_error": normalised_average_error(Z_sph, Z_exp),
-                                        "source": validation.KOSHIZUKA_OKA_SOURCE}}
+                                        "source": reference.KOSHIZUKA_OKA_SOURCE}}
 
 
 def with_prototype(result: dict, scale: FroudeScale) -> dict:

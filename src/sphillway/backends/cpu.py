@@ -10,7 +10,7 @@ from __future__ import annotations
 import numba
 
 from ..cases.case import Case
-from ..checks import InstabilityError, check_state, floor_check
+from ..checks import InstabilityError, check_state, floor_lookup
 from ..integrators import PredictorCorrector
 from ..model import Model
 from ..state import Particles
@@ -27,7 +27,7 @@ class CpuStepper:
         self.case = case
         self.model = Model(case.particles, case.scheme, case.eos, case.dx, case.motions)
         self.integrator = PredictorCorrector()
-        self._floor = floor_check(case)
+        self._floor = floor_lookup(case)
 
     @property
     def particles(self) -> Particles:

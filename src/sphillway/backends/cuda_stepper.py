@@ -26,7 +26,7 @@ import numpy as np
 
 from ..boundaries.motion import group_velocities
 from ..cases.case import Case
-from ..checks import BAD_WHAT, ESCAPE_DEPTH, InstabilityError, bad_code, floor_check
+from ..checks import BAD_WHAT, ESCAPE_DEPTH, InstabilityError, bad_code, floor_lookup
 from ..neighbours import SKIN
 from ..state import FLUID, Particles
 from . import cuda_kernels as K
@@ -84,7 +84,7 @@ class CudaStepper:
         self._box = (box.xmin, box.xmax, box.ymin, box.ymax)
         o = case.outlet
         self._outlet = (math.inf, -math.inf, math.inf, -math.inf) if o is None else (o.xmin, o.xmax, o.ymin, o.ymax)
-        self._floor = xs, ys, (x0, inv_bin, lowest) = floor_check(case)
+        self._floor = xs, ys, (x0, inv_bin, lowest) = floor_lookup(case)
         self._floor_dev = (dev(np.ascontiguousarray(xs)), dev(np.ascontiguousarray(ys)), x0, inv_bin,
                            dev(np.ascontiguousarray(lowest)), ESCAPE_DEPTH * case.dx)
         self._motion_host = np.zeros((4, max(1, len(case.motions))))

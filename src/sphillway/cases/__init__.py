@@ -15,7 +15,7 @@ PRESETS = {
     **dahua.BUILDERS,
 }
 
-#: artificial viscosity of each preset's validated scheme (Scheme.validated)
+#: artificial viscosity of each preset's validated scheme (Scheme.standard)
 PRESET_ALPHA = {"channel": channel.ALPHA, "dam-break": dam_break.ALPHA, "hydrostatic-tank": hydrostatic_tank.ALPHA,
                 "meireles-matos": meireles_matos.ALPHA, **{k: dahua.ALPHA for k in dahua.BUILDERS}}
 

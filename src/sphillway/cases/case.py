@@ -8,6 +8,7 @@ from typing import Callable
 import numpy as np
 
 from ..boundaries.inlet import Inlet
+from ..inputs import CaseError  # noqa: F401  (re-exported: cases raise it)
 from ..boundaries.motion import Motion
 from ..boundaries.outflow import Outlet
 from ..physics.eos import TaitEOS
@@ -16,9 +17,6 @@ from ..state import Particles
 
 BYTES_PER_PARTICLE = 700  # state, integrator copies, rates, neighbour list (measured ~500)
 
-
-class CaseError(ValueError):
-    """Bad case input; raised before any compute starts."""
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ same: ``build_preset(name, scheme=scheme_from_values({...}), **case_values)``.
 from __future__ import annotations
 
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 
 from ..backends import BACKENDS
@@ -29,7 +30,7 @@ from ..physics.filters import ShepardFilter
 from ..physics.sps import SPSTurbulence
 from ..physics.viscosity import ArtificialViscosity, LaminarViscosity
 from ..physics.xsph import XSPH
-from ..scheme import Scheme
+from ..scheme import ALPHA, CFL, H_FACTOR, NU0, SHEPARD_EVERY, XSPH_EPS, Scheme
 from . import PRESET_ALPHA, PRESET_PARAMETERS, build_preset
 from .case import Case, CaseError
 from .params import Param, check_params, unknown_key
@@ -38,14 +39,14 @@ from .params import Param, check_params, unknown_key
 def scheme_parameters(alpha: float) -> list[Param]:
     return [
         Param("kernel", "wendland", "-", "smoothing kernel", choices=tuple(KERNELS)),
-        Param("h_factor", 1.3, "-", "smoothing length h = h_factor * dx (the paper: 1.3)", 0.5, 2.5),
-        Param("cfl", 0.2, "-", "Courant number of the variable time step", 0.01, 0.5),
-        Param("alpha", alpha, "-", "Monaghan artificial viscosity alpha (0 = off)", 0.0, 1.0),
-        Param("nu0", 1e-6, "m^2/s", "laminar kinematic viscosity, Lo & Shao 2002 (0 = off)", 0.0, 1.0),
+        H_FACTOR,
+        CFL,
+        replace(ALPHA, default=alpha),
+        NU0,
         Param("sps", True, "-", "SPS turbulence closure, C_s 0.12, C_I 0.0066"),
-        Param("xsph_eps", 0.5, "-", "XSPH velocity correction epsilon (0 = off)", 0.0, 1.0),
-        Param("shepard_every", 30, "steps", "Shepard density filter period (0 = off)", 0, 10000, integer=True),
-        Param("kernel_correction", False, "-", "Bonet-Lok constant kernel correction (see Scheme.validated)"),
+        XSPH_EPS,
+        SHEPARD_EVERY,
+        Param("kernel_correction", False, "-", "Bonet-Lok constant kernel correction (see Scheme.standard)"),
     ]
 
 

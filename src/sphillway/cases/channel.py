@@ -71,7 +71,7 @@ def build(dx: float = 0.01, t_end: float = 4.0, q: float = 0.06, length: float =
     check_resolution(dx, depth, "initial depth", min_particles=4)
     setup = inlet_options(0.0, 0.0, q, inlet_ramp, hydrograph, inlet_columns, inlet_density, level_tau,
                           q_max=0.5, profile=inlet_profile)
-    scheme = scheme or Scheme.validated(alpha=ALPHA)
+    scheme = scheme or Scheme.standard(alpha=ALPHA)
     h = scheme.smoothing_length(dx)
     x0 = buffer_start(0.0, setup.columns, dx)
     y_end = -slope * length

@@ -101,7 +101,7 @@ def _build(name: str, steps: int, tread: float, riser: float, slope: float, dx: 
         sp, name=name, inlet=inlet,
         description=f"Dahua 1:10 model, {steps} steps {tread * 100:.3g} x {riser * 100:.3g} cm, WES ogee, "
                     f"q = {q} m^2/s",
-        q=q, head=prefill_head, dx=dx, t_end=t_end, scheme=scheme or Scheme.validated(alpha=ALPHA),
+        q=q, head=prefill_head, dx=dx, t_end=t_end, scheme=scheme or Scheme.standard(alpha=ALPHA),
         c0=c0, paddle_ramp=paddle_ramp, snapshot_interval=1.0,
         parameters={"steps": steps, "tread_m": tread, "riser_m": riser, "weir_height_m": weir_height,
                     "design_head_m": DESIGN_HEAD, "slope_deg": math.degrees(math.atan(slope)),

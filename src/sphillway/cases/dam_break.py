@@ -60,9 +60,9 @@ def dam_break_series(p, case) -> dict:
 def build(dx: float = 0.02, t_end: float = 0.62, scheme: Scheme | None = None,
           c0: float | None = None) -> Case:
     """dx (m), t_end (s); c0 (m/s) defaults to 10 x sqrt(2 g H), the free-fall speed from
-    the column height. Scheme: :meth:`Scheme.validated` with artificial viscosity ALPHA."""
+    the column height. Scheme: :meth:`Scheme.standard` with artificial viscosity ALPHA."""
     check_params(PARAMETERS, {"dx": dx, "t_end": t_end, "c0": c0}, "dam-break")
-    scheme = scheme or Scheme.validated(alpha=ALPHA)
+    scheme = scheme or Scheme.standard(alpha=ALPHA)
     return tank_case(
         TANK, dx=dx, t_end=t_end, scheme=scheme, c0=c0,
         max_speed=math.sqrt(2.0 * scheme.gravity * COLUMN_HEIGHT),

@@ -34,10 +34,10 @@ def tank_series(p, case) -> dict:
 def build(dx: float = 0.02, t_end: float = 2.0, scheme: Scheme | None = None,
           c0: float | None = None) -> Case:
     """dx (m), t_end (s); c0 (m/s) defaults to 10 sqrt(g H) (SPHysics rule for still water).
-    Scheme: :meth:`Scheme.validated` with artificial viscosity ALPHA to damp the start-up
+    Scheme: :meth:`Scheme.standard` with artificial viscosity ALPHA to damp the start-up
     acoustic waves."""
     check_params(PARAMETERS, {"dx": dx, "t_end": t_end, "c0": c0}, "hydrostatic-tank")
-    scheme = scheme or Scheme.validated(alpha=ALPHA)
+    scheme = scheme or Scheme.standard(alpha=ALPHA)
     return tank_case(
         TANK, dx=dx, t_end=t_end, scheme=scheme, c0=c0,
         max_speed=math.sqrt(scheme.gravity * WATER_DEPTH),

@@ -101,6 +101,6 @@ def build(dx: float = 0.02, t_end: float = 12.0, hc: float | None = None, q: flo
     return spillway_case(
         sp, name="meireles-matos",
         description=f"stepped spillway, 10 steps 0.05 x 0.10 m, h_c = {hc:.4g} m, q = {q:.4g} m^2/s",
-        q=q, head=head, dx=dx, t_end=t_end, scheme=scheme or Scheme.validated(alpha=ALPHA), c0=c0,
+        q=q, head=head, dx=dx, t_end=t_end, scheme=scheme or Scheme.standard(alpha=ALPHA), c0=c0,
         paddle_ramp=paddle_ramp, snapshot_interval=0.5, inlet=inlet,
         parameters={"hc_m": hc, "weir_height_m": weir_height, "weir_cd_for_prefill": weir_cd})

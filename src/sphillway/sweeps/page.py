@@ -11,7 +11,7 @@ import numpy as np
 
 from ..plotting import _save, plt
 from ..report import STYLE, SCRIPT, _figure_html, _table
-from ..validation import GU_DAHUA_DISSIPATION_PCT, GU_SOURCE
+from ..reference import GU_DAHUA_DISSIPATION_PCT, GU_SOURCE
 from .runner import COLUMNS
 from .spec import RANKINGS, SweepSpec, Variant
 
