@@ -1,44 +1,56 @@
-"""Presets every user can run by name: ``PRESETS[name](dx=..., t_end=...)``."""
+"""Presets every user can run by name: ``build_preset(name, dx=..., t_end=...)``; one
+:class:`Preset` record each in :data:`REGISTRY`."""
 from __future__ import annotations
 
 import difflib
+from dataclasses import dataclass
+from typing import Callable
 
 from . import channel, dahua, dam_break, hydrostatic_tank, meireles_matos
 from .case import Box, Case, CaseError
 from .params import unknown_key
 
-PRESETS = {
-    "channel": channel.build,
-    "dam-break": dam_break.build,
-    "hydrostatic-tank": hydrostatic_tank.build,
-    "meireles-matos": meireles_matos.build,
-    **dahua.BUILDERS,
-}
+@dataclass(frozen=True)
+class Preset:
+    """A case every user can run by name: its builder, the artificial viscosity of its
+    standard scheme (Scheme.standard), the keys it accepts (meaning, unit, default, range),
+    the coarsest dx it accepts (10 particles across the column or depth, 2 a step height)
+    and what it is."""
 
-#: artificial viscosity of each preset's validated scheme (Scheme.standard)
-PRESET_ALPHA = {"channel": channel.ALPHA, "dam-break": dam_break.ALPHA, "hydrostatic-tank": hydrostatic_tank.ALPHA,
-                "meireles-matos": meireles_matos.ALPHA, **{k: dahua.ALPHA for k in dahua.BUILDERS}}
+    name: str
+    build: Callable[..., Case]
+    alpha: float
+    parameters: list
+    coarsest_dx: float
+    description: str
 
-#: the parameters (meaning, unit, default, range) each preset accepts
-PRESET_PARAMETERS = {"channel": channel.PARAMETERS, "dam-break": dam_break.PARAMETERS, "hydrostatic-tank": hydrostatic_tank.PARAMETERS,
-                     "meireles-matos": meireles_matos.PARAMETERS,
-                     **{f"dahua-{n}": dahua.PARAMETERS for n in dahua.STEPS}, "dahua": dahua.CUSTOM_PARAMETERS}
 
-#: the coarsest dx (m) each preset accepts: 10 particles across the column/depth, 2 per step height
-COARSEST_DX = {"channel": 0.025, "dam-break": 0.1, "hydrostatic-tank": 0.05, "meireles-matos": meireles_matos.STEP_HEIGHT / 2,
-               **{f"dahua-{n}": riser / 2 for n, (_, riser) in dahua.STEPS.items()},
-               "dahua": dahua.DROP / 45 / 2}  # at the default 45 steps: the riser is 3.72 m / steps
+_DAHUA_STEPS = {62: "62 steps 9 x 6 cm, q = 0.181 m^2/s (Gu et al. 2017 §5)",
+                45: "45 steps 12.4 x 8.28 cm, q = 0.181 m^2/s", 31: "31 steps 18 x 12 cm, q = 0.181 m^2/s"}
 
-DESCRIPTIONS = {
-    "channel": "open channel fed by an inlet buffer, flat or sloped bed, free overfall (tests the inlet)",
-    "dam-break": "1 m x 2 m water column collapsing in a 4 m wide tank (Koshizuka & Oka 1996)",
-    "hydrostatic-tank": "still water 0.5 m deep in a 1 m wide tank (p = rho g (H - y))",
-    "meireles-matos": "stepped spillway, 10 steps 0.05 x 0.10 m, push-paddle or inlet inflow (Gu et al. 2017 §4)",
-    "dahua-62": "Dahua 1:10 model, WES ogee, 62 steps 9 x 6 cm, q = 0.181 m^2/s (Gu et al. 2017 §5)",
-    "dahua-45": "Dahua 1:10 model, WES ogee, 45 steps 12.4 x 8.28 cm, q = 0.181 m^2/s",
-    "dahua-31": "Dahua 1:10 model, WES ogee, 31 steps 18 x 12 cm, q = 0.181 m^2/s",
-    "dahua": "Dahua 1:10 model with any number of steps (steps) and chute angle (chute_angle), for sweeps",
-}
+#: the one registry of presets; the dicts below are views of it
+REGISTRY = [
+    Preset("channel", channel.build, channel.ALPHA, channel.PARAMETERS, 0.025,
+           "open channel fed by an inlet buffer, flat or sloped bed, free overfall (tests the inlet)"),
+    Preset("dam-break", dam_break.build, dam_break.ALPHA, dam_break.PARAMETERS, 0.1,
+           "1 m x 2 m water column collapsing in a 4 m wide tank (Koshizuka & Oka 1996)"),
+    Preset("hydrostatic-tank", hydrostatic_tank.build, hydrostatic_tank.ALPHA, hydrostatic_tank.PARAMETERS, 0.05,
+           "still water 0.5 m deep in a 1 m wide tank (p = rho g (H - y))"),
+    Preset("meireles-matos", meireles_matos.build, meireles_matos.ALPHA, meireles_matos.PARAMETERS,
+           meireles_matos.STEP_HEIGHT / 2,
+           "stepped spillway, 10 steps 0.05 x 0.10 m, push-paddle or inlet inflow (Gu et al. 2017 §4)"),
+    *[Preset(f"dahua-{n}", dahua.BUILDERS[f"dahua-{n}"], dahua.ALPHA, dahua.PARAMETERS, dahua.STEPS[n][1] / 2,
+             f"Dahua 1:10 model, WES ogee, {text}") for n, text in _DAHUA_STEPS.items()],
+    Preset("dahua", dahua.BUILDERS["dahua"], dahua.ALPHA, dahua.CUSTOM_PARAMETERS,
+           dahua.DROP / 45 / 2,  # at the default 45 steps: the riser is 3.72 m / steps
+           "Dahua 1:10 model with any number of steps (steps) and chute angle (chute_angle), for sweeps"),
+]
+
+PRESETS = {p.name: p.build for p in REGISTRY}
+PRESET_ALPHA = {p.name: p.alpha for p in REGISTRY}
+PRESET_PARAMETERS = {p.name: p.parameters for p in REGISTRY}
+COARSEST_DX = {p.name: p.coarsest_dx for p in REGISTRY}
+DESCRIPTIONS = {p.name: p.description for p in REGISTRY}
 
 
 def build_preset(name: str, **kwargs) -> Case:
@@ -66,5 +78,5 @@ def rebuild(spec: dict) -> Case:
     return build_preset(spec["preset"], scheme=Scheme.from_dict(spec["scheme"]), **spec["options"])
 
 
-__all__ = ["rebuild", "COARSEST_DX", "PRESETS", "PRESET_PARAMETERS", "PRESET_ALPHA", "DESCRIPTIONS", "build_preset", "Case", "CaseError", "Box"]
+__all__ = ["Preset", "REGISTRY", "rebuild", "COARSEST_DX", "PRESETS", "PRESET_PARAMETERS", "PRESET_ALPHA", "DESCRIPTIONS", "build_preset", "Case", "CaseError", "Box"]
 from . import casefile  # noqa: E402  (after the registries it reads)
