@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sphillway.backends.compare import compare_backends
+from sphillway.backend_comparison import compare_backends
 from sphillway.boundaries import LinearMotion, Outlet
 from sphillway.cases.case import Box, Case
 from sphillway.checks import InstabilityError

@@ -308,7 +308,7 @@ def _cmd_bench(args) -> int:
 
 
 def _cmd_compare_backends(args) -> int:
-    from .backends.compare import compare_backends
+    from .backend_comparison import compare_backends
     from .cases import build_preset
     results = compare_backends(lambda: build_preset(args.case, dx=args.dx, t_end=1e3), args.steps)
     print(json.dumps(results, indent=2))

@@ -14,7 +14,7 @@ import numpy as np
 
 from .analysis.scaling import FroudeScale
 from .analysis.steady import block_means
-from .plotting import _save, plt
+from .plotting import save_figure, plt
 from .reference import GU_DAHUA_DISSIPATION_PCT
 
 
@@ -52,7 +52,7 @@ def hydrograph_figure(gauge: dict, outflow: dict | None, discharge: dict, dx: fl
     ax.set_ylabel(f"q ({_unit(fs, 'm$^2$/s')})")
     ax.set_title(f"Discharge hydrograph, dx = {dx} m")
     ax.legend(fontsize=7, loc="lower right")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def velocity_profile_figure(profiles: dict, d_c: float, path: Path, fs: FroudeScale) -> Path:
@@ -71,7 +71,7 @@ def velocity_profile_figure(profiles: dict, d_c: float, path: Path, fs: FroudeSc
     ax.set_title(f"Velocity profiles (d$_c$ = {d_c * kl:.3g} m)")
     ax.set_xlim(left=0)
     ax.legend(fontsize=8)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def step_pressure_figure(pressures: list, riser: float, tread: float, offset: float, path: Path,
@@ -108,7 +108,7 @@ def step_pressure_figure(pressures: list, riser: float, tread: float, offset: fl
         ax.legend(fontsize=8)
     fig.suptitle("Pressure on the step faces: mean and 10-90 % over the steady window "
                  "(hollow: probe wet in < 50 % of the samples)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def energy_figure(energy: dict, chanson: dict, case: str, steps: int | None, path: Path,
@@ -136,7 +136,7 @@ def energy_figure(energy: dict, chanson: dict, case: str, steps: int | None, pat
     head = "no upstream head measured yet" if h0 is None else f"H$_0$ = {h0 * kl:.3g} {_unit(fs, 'm')} above the toe"
     ax.set_title(f"Energy dissipation along the chute, {head}")
     ax.legend(fontsize=7, loc="lower right")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def depth_figure(energy: dict, free_surface: dict | None, profile: list, t0: float, t1: float,
@@ -172,4 +172,4 @@ def depth_figure(energy: dict, free_surface: dict | None, profile: list, t0: flo
     ax_s.set_xlabel(f"x ({_unit(fs, 'm')})")
     ax_s.set_ylabel(f"y ({_unit(fs, 'm')})")
     ax_s.set_title("Free-surface profile")
-    return _save(fig, path)
+    return save_figure(fig, path)

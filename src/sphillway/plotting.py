@@ -38,7 +38,7 @@ def _marker_size(dx: float, span: float, axes_inches: float) -> float:
     return max(0.2, 2.0 * (dx * 72.0 * axes_inches / max(span, 1e-9)) ** 2)  # x2: markers just touch
 
 
-def _save(fig, path: Path) -> Path:
+def save_figure(fig, path: Path) -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
@@ -67,7 +67,7 @@ def snapshot_figure(arrays: dict, t: float, dx: float, path: Path, title: str) -
         sc = _particles(ax, x, y, fluid, values, size, cmap, lim, arrays["kind"] == BUFFER)
         fig.colorbar(sc, ax=ax, label=label, shrink=0.8)
         ax.set_title(f"{title}: {label.split(' ')[0]} at t = {t:.3f} s (dx = {dx} m)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def snapshot_sequence_figure(snapshots: list, dx: float, path: Path, title: str, panels: int = 4) -> Path:
@@ -116,7 +116,7 @@ def dam_break_front_figure(series: dict, column_width: float, column_height: flo
     ax.set_title("Dam-break surge front")
     ax.legend(fontsize=8)
     ax.text(0.01, -0.16, KOSHIZUKA_OKA_SOURCE, transform=ax.transAxes, fontsize=6)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def cavity_figure(arrays: dict, t: float, dx: float, xlim, ylim, path: Path, title: str) -> Path:
@@ -139,4 +139,4 @@ def cavity_figure(arrays: dict, t: float, dx: float, xlim, ylim, path: Path, tit
     ax.set_xlim(*xlim)
     ax.set_ylim(*ylim)
     ax.set_title(f"{title}: step cavities at t = {t:.2f} s (dx = {dx} m; arrows: flow direction)")
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -65,7 +65,7 @@ def _fmt(v, digits: int = 4) -> str:
     return html.escape(str(v))
 
 
-def _table(header: list[str], rows: list[list]) -> str:
+def html_table(header: list[str], rows: list[list]) -> str:
     head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
     body = "".join("<tr>" + "".join(
         f"<td class='num'>{_fmt(c)}</td>" if isinstance(c, (int, float)) and not isinstance(c, bool)
@@ -104,7 +104,7 @@ def _key_results(a: dict) -> str:
                     "dissipation and the cavity pressures are far from converged at this dx (the Dahua 45-step "
                     "chute gives 27 % at dx = 0.03 m, 46 % at 0.02 m and 62 % at 0.015 m against the paper's "
                     "85 %); refine dx before designing with them.</p>")
-    return _table(["key result", "value"], rows) + warn
+    return html_table(["key result", "value"], rows) + warn
 
 
 def _run_statistics(s: dict) -> str:
@@ -131,7 +131,7 @@ def _run_statistics(s: dict) -> str:
                   f"{inlet['velocity_m_per_s']:.4g}"]]
     if s.get("error"):
         rows.append(["instability", json.dumps(s["error"])])
-    return _table(["quantity", "value"], rows)
+    return html_table(["quantity", "value"], rows)
 
 
 def _discharge_section(a: dict) -> str:
@@ -145,7 +145,7 @@ def _discharge_section(a: dict) -> str:
             ["gauge: depth-integrated velocity", d.get("q_velocity_m2_per_s"), d.get("q_velocity_error_pct")],
             ["gauge: net mass crossing", d.get("q_mass_m2_per_s"), d.get("q_mass_error_pct")],
             ["outlet: mass rate / rho0", d.get("q_outlet_m2_per_s"), d.get("q_outlet_error_pct")]]
-    return (steady + _table(["estimate of q", "q (m^2/s)", "vs target (%)"], rows)
+    return (steady + html_table(["estimate of q", "q (m^2/s)", "vs target (%)"], rows)
             + f"<p>The two gauge estimates agree within {_fmt(d.get('estimates_agree_pct'), 3)} %.</p>")
 
 
@@ -154,14 +154,14 @@ def _paper_section(a: dict) -> str:
     parts = []
     if "table1" in p:
         t = p["table1"]
-        parts.append("<h3>Table 1 of Gu et al. (2017)</h3>" + _table(
+        parts.append("<h3>Table 1 of Gu et al. (2017)</h3>" + html_table(
             ["h_c (m)", "q experiment (m^2/s)", "q paper SPH (m^2/s)", "paper error (%)", "q this run (m^2/s)",
              "this run error (%)"],
             [[t["h_c_m"], t["q_exp_m2_per_s"], t["q_sph_m2_per_s"], t["error_pct"], t["q_this_run_m2_per_s"],
               t["error_this_run_pct"]]]))
     if "dissipation" in p:
         t = p["dissipation"]
-        parts.append("<h3>Maximum energy dissipation, Gu et al. (2017) §5.4</h3>" + _table(
+        parts.append("<h3>Maximum energy dissipation, Gu et al. (2017) §5.4</h3>" + html_table(
             ["experiment (%)", "paper SPH (%)", "this run, end of chute (%)", "vs experiment (%)",
              "this run, toe incl. the jump (%)", "vs experiment (%)"],
             [[t["exp_pct"], t["paper_sph_pct"], t["this_run_chute_end_pct"], t["chute_end_error_vs_exp_pct"],
@@ -186,7 +186,7 @@ def _relations_section(a: dict) -> str:
             else "not expected by both relations")
     return (f"<p>d_c/h = {a['d_c_over_h']:.3g}: skimming flow {skim}; roughness Froude number "
             f"F* = {a['roughness_froude']:.3g}.</p>"
-            + _table(["relation", "predicted", "this run", "formula", "source", "validity range", "within range",
+            + html_table(["relation", "predicted", "this run", "formula", "source", "validity range", "within range",
                       "constants"], rows))
 
 
@@ -218,11 +218,11 @@ def _pressure_section(a: dict) -> str:
                        + f"; minimum {_fmt(r['min_pa'], 3)} Pa at {_fmt(r['min_fraction'], 2)}")
         wet = min(r["wet_fraction"]) if r["wet_fraction"] else None
         rows.append([r["step"], r["face"], finding, wet])
-    return _table(["step", "face", "finding (mean over the steady window)", "least wet probe (fraction of samples)"],
+    return html_table(["step", "face", "finding (mean over the steady window)", "least wet probe (fraction of samples)"],
                   rows)
 
 
-def _figure_html(path: Path) -> str:
+def figure_html(path: Path) -> str:
     data = base64.b64encode(path.read_bytes()).decode("ascii")
     key = path.stem.split("_prototype")[0]
     caption = CAPTIONS.get(key, path.stem)
@@ -246,9 +246,9 @@ def write_report(run_dir, scale: float = 1.0) -> Path:
             + (f", hydraulic figures and the prototype table in prototype units ({fs.label})" if fs.ratio != 1 else "")
             + ".</p>",
             *(["<h2>Key results</h2>", _key_results(a)] if "discharge" in a else []),
-            "<h2>Case</h2>", _table(["parameter", "value"], [[k, v] for k, v in s.get("parameters", {}).items()
+            "<h2>Case</h2>", html_table(["parameter", "value"], [[k, v] for k, v in s.get("parameters", {}).items()
                                                               if k not in ("profile_m", "cavity_window_m")]),
-            "<h2>Scheme</h2>", _table(["option", "value"], [[k, json.dumps(v)] for k, v in s.get("scheme", {}).items()]),
+            "<h2>Scheme</h2>", html_table(["option", "value"], [[k, json.dumps(v)] for k, v in s.get("scheme", {}).items()]),
             "<h2>Run statistics</h2>", _run_statistics(s)]
     if "discharge" in a:
         body += ["<h2>Discharge</h2>", _discharge_section(a),
@@ -258,16 +258,16 @@ def write_report(run_dir, scale: float = 1.0) -> Path:
                  _energy_text(a["energy"]),
                  "<h2>Pressure on the step faces</h2>", _pressure_section(a)]
         if "prototype" in a:
-            body += ["<h2>Prototype values</h2>", _table(["quantity", "value"], [[k, v] for k, v in a["prototype"].items()])]
+            body += ["<h2>Prototype values</h2>", html_table(["quantity", "value"], [[k, v] for k, v in a["prototype"].items()])]
     if "front" in a:
         f = a["front"]
         body += ["<h2>Dam-break front against Koshizuka & Oka (1996)</h2>",
-                 _table(["T", "Z this run", "Z experiment", "deviation (%)"],
+                 html_table(["T", "Z this run", "Z experiment", "deviation (%)"],
                         [list(r) for r in zip(f["T"], f["Z_sph"], f["Z_exp"], f["deviation_pct"])]),
                  "<p>Normalised average error " + (f"{100 * f['normalised_average_error']:.2f} %.</p>"
                                                     if f["normalised_average_error"] is not None else
                                                     "not defined: the run ended before the first measured point.</p>")]
-    body += ["<h2>Figures</h2>"] + [_figure_html(Path(p)) for p in figures]
+    body += ["<h2>Figures</h2>"] + [figure_html(Path(p)) for p in figures]
     page = (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
             f"<style>{STYLE}</style><script>{SCRIPT}</script></head><body>" + "\n".join(body) + "</body></html>")
     path = run_dir / (NAME if fs.ratio == 1.0 else f"report_prototype{fs.ratio:g}.html")

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..plotting import _save, plt
-from ..report import STYLE, SCRIPT, _figure_html, _table
+from ..plotting import save_figure, plt
+from ..report import STYLE, SCRIPT, figure_html, html_table
 from ..reference import GU_DAHUA_DISSIPATION_PCT, GU_SOURCE
 from .runner import COLUMNS
 from .spec import RANKINGS, SweepSpec, Variant
@@ -86,7 +86,7 @@ def comparison_figure(variants: list[Variant], rows: dict, best: str | None, pat
     ax_e.legend(fontsize=7)
     ax_p.set_ylabel("minimum mean pressure on the vertical faces (kPa)")
     ax_p.set_title("Vertical step faces")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def write_page(spec: SweepSpec, variants: list[Variant], rows: dict, out_dir: Path,
@@ -112,9 +112,9 @@ def write_page(spec: SweepSpec, variants: list[Variant], rows: dict, out_dir: Pa
             + (f"; wall time {sum(x['wall_s'] for x in sessions):.0f} s over {len(sessions)} invocation(s) "
                f"of the sweep" if sessions else "") + ". Each run's own report is "
             "<code>VARIANT/report.html</code>.</p>", verdict, paper_ranking_text(variants, rows, spec.rank_by),
-            _table(header, table_rows),
+            html_table(header, table_rows),
             f"<p class='small'>Paper values: {html.escape(GU_SOURCE)} §5.4.</p>",
-            "<h2>Figures</h2>", _figure_html(fig)]
+            "<h2>Figures</h2>", figure_html(fig)]
     page = (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>sweep {html.escape(spec.base)}</title>"
             f"<style>{STYLE}</style><script>{SCRIPT}</script></head><body>" + "\n".join(body) + "</body></html>")
     path = out_dir / "sweep.html"

@@ -20,7 +20,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..state import FLUID
+from .state import FLUID
 
 log = logging.getLogger(__name__)
 
@@ -31,7 +31,7 @@ AGREEMENT = {"position_over_dx": 1e-9, "velocity_over_max_speed": 1e-9, "density
 def run_steps(case, backend: str, steps: int):
     """The Simulation of ``case`` on ``backend`` after ``steps`` steps (no files written),
     and the wall time the steps took."""
-    from ..simulation import Simulation
+    from .simulation import Simulation
     sim = Simulation(case, figures=False, snapshots=False, backend=backend, progress_seconds=60.0)
     wall = time.perf_counter()
     sim.run(stop_step=steps)
