@@ -59,7 +59,7 @@ def compare_backends(build: Callable[[], object], steps: int, backends=("cpu", "
     """Build the case twice, run ``steps`` steps on each backend, compare; returns a dict
     with the differences, the simulated times and each backend's wall time."""
     if "cuda" in backends:
-        from .cuda_device import require_cuda
+        from .backends.cuda_device import require_cuda
         require_cuda()  # before any compute
     out = {"steps": steps}
     sims = []
