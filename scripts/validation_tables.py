@@ -128,8 +128,9 @@ def dahua() -> tuple[str, dict]:
 
 def dam_break() -> str:
     rows = ["| dx (m) | normalised average error | mean deviation | max deviation | run |", "|---|---|---|---|---|"]
-    for dx in (0.01, 0.005):
-        folder = OUT / f"dam_break_dx{dx:g}"
+    for dx, name in ((0.01, "dam_break_dx0.01"), (0.005, "dam_break_dx0.005"),
+                     ("0.01, alpha 0", "dam_break_dx0.01_alpha0")):
+        folder = OUT / name
         status, summary = _status(folder)
         if status != "finished":
             rows.append(f"| {dx} | {status} | | | |")
