@@ -54,20 +54,24 @@ def _cost(summary: dict) -> str:
     return f"{summary['cpu_s'] / 60:.0f} CPU-min, {summary['wall_s'] / 60:.0f} min wall, {summary['particles']} particles"
 
 
+def _each_run(names):
+    """(key, status, summary, analysis or None) for each (key, run folder name) in ``names``."""
+    for key, name in names:
+        status, summary = _status(OUT / name)
+        yield key, status, summary, (analyse(OUT / name) if status == "finished" else None)
+
+
 def table1() -> tuple[str, dict]:
     rows, runs = [], {}
     head = ("| h_c (m) | dx (m) | q mass (m²/s) | q velocity | q outlet | ours vs exp. q | paper vs exp. | "
             "d at Fr = 1 / h_c | brink / h_c | run |\n|---|---|---|---|---|---|---|---|---|---|")
     for hc in TABLE1_HC:
         ref = reference.gu_table1_row(hc)
-        for dx in MM_DX:
-            folder = OUT / f"mm_hc{hc:g}_dx{dx:g}"
-            status, summary = _status(folder)
-            if status != "finished":
+        for dx, status, summary, a in _each_run((dx, f"mm_hc{hc:g}_dx{dx:g}") for dx in MM_DX):
+            if a is None:
                 rows.append(f"| {hc} | {dx} | {status} | | | | {ref['error_pct']:+.2f} % | | | |")
                 continue
-            a = analyse(folder)
-            runs[(hc, dx)] = (folder, a)
+            runs[(hc, dx)] = (OUT / f"mm_hc{hc:g}_dx{dx:g}", a)
             d, c = a["discharge"], a.get("crest", {})
             q_exp = ref["q_exp_m2_per_s"]
             err = 100 * (d["q_mass_m2_per_s"] / q_exp - 1)
@@ -104,13 +108,10 @@ def dahua() -> tuple[str, dict]:
             "\n|---|---|---|---|---|---|---|")
     for steps in DAHUA_STEPS:
         ref = reference.GU_DAHUA_DISSIPATION_PCT[steps]
-        for dx in DAHUA_DX:
-            folder = OUT / f"dahua{steps}_dx{dx:g}"
-            status, summary = _status(folder)
-            if status != "finished":
+        for dx, status, summary, a in _each_run((dx, f"dahua{steps}_dx{dx:g}") for dx in DAHUA_DX):
+            if a is None:
                 rows.append(f"| {steps} | {dx} | {status} | {ref['exp']} % | {ref['sph']} % | | |")
                 continue
-            a = analyse(folder)
             eff = 100 * a["energy"]["efficiency_chute_end"]
             series.setdefault(steps, []).append((dx, eff))
             rows.append(f"| {steps} | {dx} | {eff:.1f} % | {ref['exp']} % | {ref['sph']} % | "
@@ -128,14 +129,12 @@ def dahua() -> tuple[str, dict]:
 
 def dam_break() -> str:
     rows = ["| dx (m) | normalised average error | mean deviation | max deviation | run |", "|---|---|---|---|---|"]
-    for dx, name in ((0.01, "dam_break_dx0.01"), (0.005, "dam_break_dx0.005"),
-                     ("0.01, alpha 0", "dam_break_dx0.01_alpha0")):
-        folder = OUT / name
-        status, summary = _status(folder)
-        if status != "finished":
+    names = ((0.01, "dam_break_dx0.01"), (0.005, "dam_break_dx0.005"), ("0.01, alpha 0", "dam_break_dx0.01_alpha0"))
+    for dx, status, summary, a in _each_run(names):
+        if a is None:
             rows.append(f"| {dx} | {status} | | | |")
             continue
-        f = analyse(folder)["front"]
+        f = a["front"]
         dev = np.asarray(f["deviation_pct"], float)
         rows.append(f"| {dx} | {100 * f['normalised_average_error']:.2f} % | {np.nanmean(dev):+.1f} % | "
                     f"{dev[np.nanargmax(np.abs(dev))]:+.1f} % | {_cost(summary)} |")
