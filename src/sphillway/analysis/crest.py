@@ -54,7 +54,8 @@ def bed_elevation(profile, x: np.ndarray) -> np.ndarray:
 
 
 def crest_section(snapshots: list, profile, x_start: float, x_end: float, t0: float, t1: float, dx: float,
-                  q_target: float, q_measured: float | None = None, reach: float = 0.3) -> dict:
+                  q_target: float, q_measured: float | None = None, reach: float = 0.3,
+                  surface_fill: float = 0.5) -> dict:
     """The critical section between ``x_start`` (weir face) and ``x_end`` (first step edge)
     from the snapshots (t, arrays) with t0 <= t <= t1 (see the module docstring)."""
     x = np.arange(x_start + 0.5 * dx, x_end - 0.25 * dx, dx)
@@ -70,7 +71,7 @@ def crest_section(snapshots: list, profile, x_start: float, x_end: float, t0: fl
             continue
         parts = SimpleNamespace(**{k: a[k] for k in ("x", "y", "m", "rho", "kind")})
         avg, fill = kernel_average(px, py, parts, [a["u"]], h)
-        wet = (fill >= 0.5).reshape(x.size, ny)
+        wet = (fill >= surface_fill).reshape(x.size, ny)
         wet[:, :BED_POINTS] |= wet[:, BED_POINTS:BED_POINTS + 1]  # the bed layer: half a support of wall below
         u = avg[0].reshape(x.size, ny)
         run = np.cumprod(wet, axis=1).astype(bool)  # the wet points from the bed up: their top is the surface
@@ -86,7 +87,8 @@ def crest_section(snapshots: list, profile, x_start: float, x_end: float, t0: fl
                         "(time means over the steady window, snapshots)"}
     if not depths:
         return out | {"critical_found": False}
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a station never wet: NaN
         d, u = np.nanmean(depths, axis=0), np.nanmean(speeds, axis=0)
         fr = u / np.sqrt(G * d)
     out |= {"depth_m": d, "velocity_m_per_s": u, "froude": fr, "q_local_m2_per_s": u * d}
