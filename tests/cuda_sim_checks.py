@@ -66,7 +66,7 @@ SCHEMES = {
 
 def spoiled_run(spoil, out: Path, dt_floor: float | None = None) -> dict:
     """A cuda run whose state is spoiled after step 2; what the instability report says."""
-    sim = Simulation(tiny_case(SCHEMES["all_terms"]), out_dir=out, figures=False, backend="cuda")
+    sim = Simulation(tiny_case(SCHEMES["all_terms"]), out_dir=out, backend="cuda")
     if dt_floor is not None:
         sim.dt_floor = dt_floor
 
@@ -106,13 +106,13 @@ def resume_matches(out: Path) -> dict:
     case is no preset: resume rebuilds it through a stand-in for the preset registry)."""
     import sphillway.cases
     sphillway.cases.rebuild = lambda spec: tiny_case(SCHEMES[spec["scheme"]])
-    whole = Simulation(tiny_case(SCHEMES["all_terms"]), figures=False, snapshots=False, backend="cuda")
+    whole = Simulation(tiny_case(SCHEMES["all_terms"]), snapshots=False, backend="cuda")
     whole.run(stop_step=5)
     case = tiny_case(SCHEMES["all_terms"])
     case.spec = {"scheme": "all_terms"}
-    first = Simulation(case, out_dir=out, figures=False, snapshots=False, backend="cuda")
+    first = Simulation(case, out_dir=out, snapshots=False, backend="cuda")
     first.run(stop_step=3)
-    again = Simulation.resume(out, figures=False)
+    again = Simulation.resume(out)
     again.run(stop_step=5)
     a, b = whole.particles, again.particles
     ia, ib = np.argsort(a.pid), np.argsort(b.pid)
@@ -126,7 +126,7 @@ def transfers_per_step(steps: int = 3) -> dict:
     the status read and the moving walls' velocities only (the simulator's device arrays
     are counted from the end of step 1 to the end of step 1 + steps)."""
     from numba.cuda.simulator.cudadrv import devicearray as fake
-    sim = Simulation(tiny_case(SCHEMES["all_terms"]), figures=False, snapshots=False, backend="cuda",
+    sim = Simulation(tiny_case(SCHEMES["all_terms"]), snapshots=False, backend="cuda",
                      progress_seconds=1e9)
     counts = {"to_host": 0, "to_device": 0}
     counting = {"on": False}

@@ -126,7 +126,7 @@ def test_backend_in_case_files_and_api(tmp_path):
         load_case_file(path, dx=0.05)
     with pytest.raises(ValueError, match=r"backend = 'tpu': allowed 'cpu' or 'cuda'"):
         Simulation(build_preset("dam-break", dx=0.05, t_end=0.01), backend="tpu")
-    sim = Simulation(build_preset("dam-break", dx=0.05, t_end=0.002), figures=False, snapshots=False)
+    sim = Simulation(build_preset("dam-break", dx=0.05, t_end=0.002), snapshots=False)
     assert sim.run()["backend"] == "cpu"
 
 

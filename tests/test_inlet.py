@@ -19,7 +19,7 @@ DX = 0.02
 @pytest.fixture(scope="module")
 def channel_run():
     """The coarse channel, 6 s: flat bed, inlet, free overfall."""
-    sim = Simulation(build_preset("channel", dx=DX, t_end=6.0), figures=False)
+    sim = Simulation(build_preset("channel", dx=DX, t_end=6.0))
     summary = sim.run()
     return sim, summary
 
@@ -74,12 +74,12 @@ def test_inlet_run_resumes_bitwise(tmp_path):
     before = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
-        ref = Simulation(build_preset("channel", dx=0.025, t_end=0.6), figures=False)
+        ref = Simulation(build_preset("channel", dx=0.025, t_end=0.6))
         ref.run()
-        a = Simulation(build_preset("channel", dx=0.025, t_end=0.6), out_dir=tmp_path, figures=False,
+        a = Simulation(build_preset("channel", dx=0.025, t_end=0.6), out_dir=tmp_path,
                        snapshots=False, checkpoint_every=IterationInterval(500))
         assert a.run(stop_step=1234)["status"] == "paused"
-        b = Simulation.resume(tmp_path, figures=False)
+        b = Simulation.resume(tmp_path)
         b.run()
     finally:
         numba.set_num_threads(before)
@@ -114,7 +114,7 @@ def test_mls_extrapolation_is_exact_for_a_linear_density():
 
 def test_mls_inlet_runs_with_its_mass_balance():
     case = build_preset("channel", dx=DX, t_end=0.5, inlet_density="mls")
-    s = Simulation(case, figures=False).run()
+    s = Simulation(case).run()
     assert s["status"] == "finished" and abs(s["mass_balance_error_kg_per_m"]) < 1e-9 * s["mass_in_kg_per_m"]
     assert case.inlet.count_in > 0
 
@@ -172,7 +172,7 @@ def test_buffer_narrower_than_the_kernel_support_is_refused():
 def test_discharge_gauge_follows_new_particles():
     """Particles the inlet creates get new ids above every earlier one; the gauge counts their
     crossings too."""
-    sim = Simulation(build_preset("channel", dx=0.025, t_end=1.0), figures=False)
+    sim = Simulation(build_preset("channel", dx=0.025, t_end=1.0))
     sim.run()
     assert sim.particles.pid.max() >= sim.case.inlet.next_pid - 1
     q = np.asarray(sim.gauges.samples["discharge"]["q_mass"], float)

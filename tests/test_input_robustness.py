@@ -201,12 +201,12 @@ def test_a_steady_stopped_run_extended_runs_on_to_the_new_end(tmp_path):
     from sphillway.analysis.steady_stop import SteadyStop
     from sphillway.cases import build_preset
     from sphillway.simulation import Simulation
-    Simulation(build_preset("dam-break", dx=0.05, t_end=0.01), out_dir=tmp_path, figures=False,
+    Simulation(build_preset("dam-break", dx=0.05, t_end=0.01), out_dir=tmp_path,
                snapshots=False).run()
     with h5py.File(tmp_path / "checkpoint.h5", "r+") as f:  # as if the steady stop had fired at its end
         state = json.loads(f.attrs["state"])
         f.attrs["state"] = json.dumps(state | {"stop": {"reason": "steady"}, "steady_stop": SteadyStop().settings()})
-    more = Simulation.resume(tmp_path, t_end=0.015, figures=False)
+    more = Simulation.resume(tmp_path, t_end=0.015)
     assert more.steady_stop is None
     assert more.run()["simulated_time_s"] == pytest.approx(0.015)
 

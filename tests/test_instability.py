@@ -11,7 +11,7 @@ from sphillway.state import FLUID
 
 
 def _sim(tmp_path):
-    return Simulation(build_preset("dam-break", dx=0.05, t_end=0.05), out_dir=tmp_path, figures=False)
+    return Simulation(build_preset("dam-break", dx=0.05, t_end=0.05), out_dir=tmp_path)
 
 
 def _break_after(sim, steps, spoil):

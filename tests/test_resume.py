@@ -33,12 +33,12 @@ def one_thread():
 
 
 def test_paused_and_resumed_run_is_bitwise_identical(tmp_path, one_thread):
-    ref = Simulation(build_preset("dam-break", dx=0.05, t_end=0.1), figures=False)
+    ref = Simulation(build_preset("dam-break", dx=0.05, t_end=0.1))
     ref.run()
-    a = Simulation(build_preset("dam-break", dx=0.05, t_end=0.1), out_dir=tmp_path, figures=False,
+    a = Simulation(build_preset("dam-break", dx=0.05, t_end=0.1), out_dir=tmp_path,
                    checkpoint_every=IterationInterval(25))
     assert a.run(stop_step=137)["status"] == "paused"
-    b = Simulation.resume(tmp_path, figures=False)
+    b = Simulation.resume(tmp_path)
     assert b.step == 137
     summary = b.run()
     assert summary["status"] == "finished" and b.step == ref.step

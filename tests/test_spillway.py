@@ -102,7 +102,7 @@ def _stream(dx=0.02):
 
 
 def test_outflow_is_removed_and_counted(tmp_path):
-    sim = Simulation(_stream(), out_dir=tmp_path, figures=False, snapshots=False)
+    sim = Simulation(_stream(), out_dir=tmp_path, snapshots=False)
     s = sim.run()
     assert s["particles_out"] > 0 and s["mass_out_kg_per_m"] > 0
     assert s["mass_in_kg_per_m"] == pytest.approx(s["mass_present_kg_per_m"] + s["mass_out_kg_per_m"],
@@ -130,12 +130,11 @@ def test_meireles_matos_resumes_bitwise(tmp_path):
     before = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
-        ref = Simulation(build_preset("meireles-matos", dx=0.025, t_end=0.02, hc=0.0635), figures=False)
+        ref = Simulation(build_preset("meireles-matos", dx=0.025, t_end=0.02, hc=0.0635))
         ref.run()
-        a = Simulation(build_preset("meireles-matos", dx=0.025, t_end=0.02, hc=0.0635), out_dir=tmp_path,
-                       figures=False)
+        a = Simulation(build_preset("meireles-matos", dx=0.025, t_end=0.02, hc=0.0635), out_dir=tmp_path)
         a.run(stop_step=40)
-        b = Simulation.resume(tmp_path, figures=False)
+        b = Simulation.resume(tmp_path)
         b.run()
     finally:
         numba.set_num_threads(before)

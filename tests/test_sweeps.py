@@ -109,7 +109,7 @@ def test_steady_stop_ends_a_settled_run_and_records_why(tmp_path):
     from sphillway.simulation import Simulation
     case = build_preset("meireles-matos", dx=0.025, t_end=0.6)
     # settled by construction: a synthetic discharge record, constant since t = 0
-    sim = Simulation(case, out_dir=tmp_path, figures=False, snapshots=False,
+    sim = Simulation(case, out_dir=tmp_path, snapshots=False,
                      steady_stop=SteadyStop(tolerance=0.05, window=2.0, check_every=0.1))
     rec = sim.gauges.samples["discharge"]
     stop = sim.steady_stop
@@ -146,7 +146,7 @@ def test_a_run_with_a_steady_stop_ends_when_it_fires(tmp_path):
     class FiresAt(SteadyStop):
         def settled(self, samples, t, outflow=None, rho0=1000.0):
             return {"reason": "steady", "t_stop_s": t, "window": {"t0_s": 0.0}} if t >= 0.05 else None
-    sim = Simulation(build_preset("meireles-matos", dx=0.025, t_end=0.6), out_dir=tmp_path, figures=False,
+    sim = Simulation(build_preset("meireles-matos", dx=0.025, t_end=0.6), out_dir=tmp_path,
                      snapshots=False, steady_stop=FiresAt())
     summary = sim.run()
     assert summary["status"] == "finished" and summary["stop"]["reason"] == "steady"

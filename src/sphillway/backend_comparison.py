@@ -32,7 +32,7 @@ def run_steps(case, backend: str, steps: int):
     """The Simulation of ``case`` on ``backend`` after ``steps`` steps (no files written),
     and the wall time the steps took."""
     from .simulation import Simulation
-    sim = Simulation(case, figures=False, snapshots=False, backend=backend, progress_seconds=60.0)
+    sim = Simulation(case, snapshots=False, backend=backend, progress_seconds=60.0)
     wall = time.perf_counter()
     sim.run(stop_step=steps)
     return sim, time.perf_counter() - wall

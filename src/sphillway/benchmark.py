@@ -33,12 +33,12 @@ def _cpu_model() -> str:
 
 
 def run_benchmark(dx: float = 0.01, t_end: float = 0.25, threads=(1, 2), repeat: int = 2) -> dict:
-    Simulation(build_preset("dam-break", dx=0.05, t_end=0.002), figures=False).run()  # compile
+    Simulation(build_preset("dam-break", dx=0.05, t_end=0.002)).run()  # compile
     best: dict[int, dict] = {}
     for k in range(repeat):
         for n in threads:
             numba.set_num_threads(n)
-            sim = Simulation(build_preset("dam-break", dx=dx, t_end=t_end), figures=False,
+            sim = Simulation(build_preset("dam-break", dx=dx, t_end=t_end),
                              progress_seconds=30.0)
             s = sim.run()
             row = {"threads": n, "particles": s["particles"], "steps": s["steps"],
@@ -70,7 +70,7 @@ def _timed_steps(case, steps: int, warmup: int = 3) -> dict:
 
     from .schedules import IterationInterval
 
-    sim = Simulation(case, figures=False, snapshots=False, backend="cuda", progress_seconds=60.0)
+    sim = Simulation(case, snapshots=False, backend="cuda", progress_seconds=60.0)
     mark = {}
     sim.add_callback(IterationInterval(warmup), lambda s: s.step == warmup and mark.setdefault(
         "start", (s.t, time.perf_counter(), s.step)))

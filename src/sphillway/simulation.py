@@ -8,8 +8,9 @@ one NVIDIA GPU): neighbour search (cells, reordering), integrator step, outflow 
 instability check (NaN, fluid through a wall, dt below the floor). Scheduled: HDF5 + VTK
 snapshots, the case's time series and gauges (``gauges.h5``, :mod:`sphillway.gauges`),
 user callbacks (:meth:`Simulation.add_callback`), checkpoints, progress lines, and an
-optional steady-state stop (:class:`~sphillway.analysis.steady_stop.SteadyStop`). At the
-end the figures are made from the saved output (:func:`sphillway.figures.plot_run`). On
+optional steady-state stop (:class:`~sphillway.analysis.steady_stop.SteadyStop`). The
+library draws no figures: the command line (or the user) makes them from the saved output
+afterwards (:func:`sphillway.figures.plot_run`, :func:`sphillway.report.write_report`). On
 instability the last good state is written to
 ``last_good.h5`` (and as a final snapshot), the summary records the failure, and
 :class:`~sphillway.checks.InstabilityError` is raised. Ctrl-C / SIGTERM stop cleanly after
@@ -54,7 +55,7 @@ def _fmt_duration(s: float) -> str:
 
 class Simulation:
     def __init__(self, case: Case, out_dir: str | Path | None = None, t_end: float | None = None,
-                 snapshots: bool = True, figures: bool = True, progress_seconds: float = 5.0,
+                 snapshots: bool = True, progress_seconds: float = 5.0,
                  checkpoint_every=None, steady_stop=None, backend: str | None = None,
                  overwrite: bool = False, folder: RunFolder | None = None):
         """``out_dir`` must be new or empty, or hold a run and ``overwrite`` be given (it is
@@ -76,7 +77,6 @@ class Simulation:
         self.mass_out = 0.0  # through the outlet
         self.series_rows: list[dict] = []
         self.snapshots = snapshots
-        self.figures = figures
         self._snapshot_schedule = TimeInterval(case.snapshot_interval)
         self._series_schedule = TimeInterval(case.series_interval)
         self._progress = WallTimeInterval(progress_seconds)
@@ -440,10 +440,6 @@ class Simulation:
         if self.gauges:
             self.gauges.write(self.out_dir / "gauges.h5", self._stamp())
         (self.out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
-        if self.figures:
-            from .figures import plot_run
-            summary["figures"] = [p.name for p in plot_run(self.out_dir)]
-            (self.out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
         log.info("results in %s", self.out_dir.resolve())
 
 
