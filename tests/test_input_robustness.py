@@ -277,13 +277,31 @@ def test_ctrl_c_pressed_again_while_a_run_finishes_is_not_a_traceback(tmp_path):
     while not (out / "run.json").exists() and time.time() < deadline:
         time.sleep(0.2)
     time.sleep(4.0)  # in the time loop
-    for _ in range(4):  # the first stops the run; the others land while it writes its checkpoint and figures
+    for _ in range(4):  # the first stops the run; the others land while it finishes or after
         proc.send_signal(signal.SIGINT)
-        time.sleep(0.3)
+        time.sleep(0.02)
     err = proc.communicate(timeout=120)[1]
     assert proc.returncode == 130 and "Traceback" not in err, err
-    assert "already stopping" in err
+    assert "already stopping" in err or "sphillway: interrupted" in err, err
     assert summary(out)["status"] == "interrupted" and (out / "checkpoint.h5").exists()
+
+
+def test_a_signal_while_the_run_writes_its_files_waits_for_them(tmp_path, caplog):
+    """The handler stays installed while a stopped run writes its checkpoint and summary:
+    a further Ctrl-C then is logged, not raised (deterministic: the signal is sent to this
+    process while the simulation says it is finishing)."""
+    from sphillway.cases import build_preset
+    from sphillway.simulation import Simulation
+    sim = Simulation(build_preset("dam-break", dx=0.05, t_end=0.01), snapshots=False)
+    restore = sim._catch_signals()
+    try:
+        sim._finishing = True
+        with caplog.at_level("WARNING"):
+            os.kill(os.getpid(), signal.SIGINT)  # no KeyboardInterrupt
+            time.sleep(0.01)
+    finally:
+        restore()
+    assert sim._stop_requested and "already stopping" in caplog.text
 
 
 # --------------------------------------------------------------------------- fuzz
