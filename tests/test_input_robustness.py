@@ -273,16 +273,19 @@ def test_ctrl_c_pressed_again_while_a_run_finishes_is_not_a_traceback(tmp_path):
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     proc = subprocess.Popen([sys.executable, "-m", "sphillway.cli", "run", "dam-break", "--dx", "0.05",
                              "--t-end", "50", "--out", str(out)], stderr=subprocess.PIPE, text=True, env=env)
-    deadline = time.time() + 120
-    while not (out / "run.json").exists() and time.time() < deadline:
-        time.sleep(0.2)
-    time.sleep(4.0)  # in the time loop
+    seen = []
+    while not any(" INFO step " in line for line in seen):  # a progress line: the time loop is running
+        line = proc.stderr.readline()
+        assert line, "".join(seen)  # the run ended before its first progress line
+        seen.append(line)
     for _ in range(4):  # the first stops the run; the others land while it finishes or after
         proc.send_signal(signal.SIGINT)
         time.sleep(0.02)
-    err = proc.communicate(timeout=120)[1]
-    assert proc.returncode == 130 and "Traceback" not in err, err
-    assert "already stopping" in err or "sphillway: interrupted" in err, err
+    err = "".join(seen) + proc.communicate(timeout=120)[1]
+    # 130, or killed by the signal itself when a later Ctrl-C lands as the interpreter exits
+    # (after everything was written): either way no traceback
+    assert proc.returncode in (130, -signal.SIGINT) and "Traceback" not in err, err
+    assert "interrupted at t =" in err and "continue with: sphillway resume" in err, err
     assert summary(out)["status"] == "interrupted" and (out / "checkpoint.h5").exists()
 
 
