@@ -43,7 +43,7 @@ from ..integrators import particle_update
 from ..boundaries.outflow import in_outlet
 from ..physics.eos import tait_pressure
 from ..physics.filters import shepard_terms
-from ..physics.pair import pair_contribution, particle_finish
+from ..physics.pair import pair_continuity, pair_contribution, particle_finish
 from ..physics.rates import term_constants
 from ..state import BUFFER, FLUID, WALL
 from ..timestep import particle_dt
@@ -232,6 +232,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
     f_of = device_function(kernel.grad_factor)
     pressure_of = device_function(tait_pressure)
     pair_terms = device_function(pair_contribution)
+    wall_terms = device_function(pair_continuity)
     finish = device_function(particle_finish)
     update = device_function(particle_update)
     dt_limit = device_function(particle_dt)
@@ -297,19 +298,22 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
                     dy = yi - cur[Y, j]
                     q = math.sqrt(dx * dx + dy * dy) * inv_h
                     f = f_of(q, h)
-                    w = w_of(q, h) if use_w else 0.0
                     du = ui - cur[U, j]
                     dv = vi - cur[V, j]
                     mj = base[M, j]
+                    if not acts_i:  # a wall particle takes only the continuity sum and the signal speed
+                        cf, mu = wall_terms(f, dx, dy, du, dv, h, eta2)
+                        dr += mj * cf
+                        vmax = max(vmax, mu)
+                        continue
+                    w = w_of(q, h) if use_w else 0.0
                     rhoj = cur[RHO, j]
                     cf, px, py, xw, mu, gxx, gxy, gyx, gyy = pair_terms(
                         f, w, dx, dy, du, dv, rhoi, rhoj, pi2, pressure_of(rhoj, rho0, b) / (rhoj * rhoj),
-                        sxi + cur[SXX, j], sxyi + cur[SXY, j], syi + cur[SYY, j], not (acts_i and fluid_j),
-                        acts_i and fluid_j, h, eta2, c0, alpha, nu0, use_art, use_lam, use_sps, use_xsph)
+                        sxi + cur[SXX, j], sxyi + cur[SXY, j], syi + cur[SYY, j], not fluid_j, fluid_j,
+                        h, eta2, c0, alpha, nu0, use_art, use_lam, use_sps, use_xsph)
                     dr += mj * cf
                     vmax = max(vmax, mu)
-                    if not acts_i:  # a wall particle takes only the continuity sum
-                        continue
                     fx += mj * px
                     fy += mj * py
                     if use_xsph:

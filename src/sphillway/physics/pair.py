@@ -33,6 +33,13 @@ from .xsph import xsph_pair
 
 
 @njit(cache=True, fastmath=True, inline="always")
+def pair_continuity(f, dx, dy, du, dv, h, eta2):
+    """(cf, mu) of the module docstring: all a wall particle takes from a pair."""
+    udotr = du * dx + dv * dy
+    return continuity_pair(f, udotr), abs(h * udotr / (dx * dx + dy * dy + eta2))
+
+
+@njit(cache=True, fastmath=True, inline="always")
 def pair_contribution(f, w, dx, dy, du, dv, rho_a, rho_b, prho2_a, prho2_b, txx, txy, tyy,
                       wall_pair, fluid_pair, h, eta2, c0, alpha, nu0, use_art, use_lam, use_sps, use_xsph):
     """(cf, px, py, xw, mu, gxx, gxy, gyx, gyy) of the module docstring. ``txx, txy, tyy``:
