@@ -282,9 +282,8 @@ def test_ctrl_c_pressed_again_while_a_run_finishes_is_not_a_traceback(tmp_path):
         proc.send_signal(signal.SIGINT)
         time.sleep(0.02)
     err = "".join(seen) + proc.communicate(timeout=120)[1]
-    # 130, or killed by the signal itself when a later Ctrl-C lands as the interpreter exits
-    # (after everything was written): either way no traceback
-    assert proc.returncode in (130, -signal.SIGINT) and "Traceback" not in err, err
+    # once the stop is written, later Ctrl-Cs (also while the interpreter exits) are ignored
+    assert proc.returncode == 130 and "Traceback" not in err, err
     assert "interrupted at t =" in err and "continue with: sphillway resume" in err, err
     assert summary(out)["status"] == "interrupted" and (out / "checkpoint.h5").exists()
 

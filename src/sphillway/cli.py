@@ -205,6 +205,7 @@ def _finish_run(sim, out: Path) -> int:
         print(f"sphillway: run stopped: {e}; last good state in {out / 'last_good.h5'}", file=sys.stderr)
         return 3
     if summary["status"] != "finished":
+        _ignore_further_interrupts()
         print(f"sphillway: run {summary['status']} at t = {summary['simulated_time_s']:.6g} s; "
               f"continue with: sphillway resume {out}", file=sys.stderr)
         return 130
@@ -333,8 +334,16 @@ def main(argv: list[str] | None = None) -> int:
         print(f"sphillway: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        _ignore_further_interrupts()
         print("sphillway: interrupted", file=sys.stderr)
         return 130
+
+
+def _ignore_further_interrupts() -> None:
+    """After a stop the user asked for, a further Ctrl-C while the interpreter exits (atexit
+    handlers, thread pools shutting down) would only print a traceback: ignore it."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 if __name__ == "__main__":
