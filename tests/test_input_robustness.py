@@ -295,15 +295,15 @@ def test_a_signal_while_the_run_writes_its_files_waits_for_them(tmp_path, caplog
     from sphillway.cases import build_preset
     from sphillway.simulation import Simulation
     sim = Simulation(build_preset("dam-break", dx=0.05, t_end=0.01), snapshots=False)
-    restore = sim._catch_signals()
+    restore = sim.signals.catching()
     try:
-        sim._finishing = True
+        sim.signals.finishing = True
         with caplog.at_level("WARNING"):
             os.kill(os.getpid(), signal.SIGINT)  # no KeyboardInterrupt
             time.sleep(0.01)
     finally:
         restore()
-    assert sim._stop_requested and "already stopping" in caplog.text
+    assert sim.signals.requested and "already stopping" in caplog.text
 
 
 # --------------------------------------------------------------------------- fuzz

@@ -105,3 +105,75 @@ def test_resume_without_checkpoint_is_a_clear_error(tmp_path, capsys):
     (tmp_path / "run.json").write_text('{"case_digest": "0"}')  # a run folder that has no checkpoint yet
     assert main(["resume", str(tmp_path)]) == 2
     assert "no checkpoint.h5" in capsys.readouterr().err
+
+
+class _PeakSpeed:
+    """A user's output, one object: the largest fluid speed every 0.05 s, kept by the
+    checkpoint, written to peak_speed.csv."""
+    at_checkpoints = False
+
+    def __init__(self):
+        from sphillway.schedules import TimeInterval
+        self.schedule = TimeInterval(0.05)
+        self.rows = []
+
+    def open(self, sim):
+        pass
+
+    def record(self, sim):
+        p = sim.particles
+        fluid = p.kind == 0
+        self.rows.append([sim.t, float(np.max(np.hypot(p.u[fluid], p.v[fluid])))])
+
+    def state(self):
+        return {"peak_speed_rows": self.rows, "peak_speed_next": self.schedule.next_time(0.0)}
+
+    def datasets(self):
+        return {}
+
+    def restore(self, state, checkpoint):
+        self.rows = [list(r) for r in state["peak_speed_rows"]]
+        self.schedule.set_next(state["peak_speed_next"])
+
+    def write(self, out_dir, stamp):
+        np.savetxt(out_dir / "peak_speed.csv", np.array(self.rows), delimiter=",", header="t,speed")
+
+
+def test_an_output_of_the_users_own_is_recorded_checkpointed_and_continued(tmp_path, one_thread):
+    """Paused at step 40 and resumed, the user's output holds the same rows as in one
+    uninterrupted run: the record, the checkpoint and the continuation go through the one object."""
+    whole = Simulation(build_preset("dam-break", dx=0.05, t_end=0.3), out_dir=tmp_path / "whole", snapshots=False)
+    whole.attach(_PeakSpeed())
+    whole.run()
+    part = Simulation(build_preset("dam-break", dx=0.05, t_end=0.3), out_dir=tmp_path / "part", snapshots=False)
+    part.attach(_PeakSpeed())
+    assert part.run(stop_step=40)["status"] == "paused"
+    again = Simulation.resume(tmp_path / "part")
+    again.attach(_PeakSpeed())
+    again.run()
+    rows_whole = np.loadtxt(tmp_path / "whole" / "peak_speed.csv", delimiter=",")
+    rows_part = np.loadtxt(tmp_path / "part" / "peak_speed.csv", delimiter=",")
+    assert rows_whole.shape == (7, 2) and np.allclose(rows_whole[:, 0], np.arange(7) * 0.05)
+    assert np.array_equal(rows_whole, rows_part)
+    assert rows_whole[-1, 1] > rows_whole[0, 1] + 1.0  # the collapsing column speeds up
+
+
+def test_a_stop_rule_of_the_users_own_ends_the_run_with_its_record(tmp_path):
+    from sphillway.run.stop_rules import Stop
+
+    class FrontReached:
+        def __init__(self):
+            self.seen = []
+
+        def check(self, sim):
+            p = sim.particles
+            self.seen.append(float(p.x[p.kind == 0].max()))
+            return Stop("finished", {"reason": "front at 1.5 m", "front_m": self.seen[-1]}) if self.seen[-1] >= 1.5 else None
+    rule = FrontReached()
+    sim = Simulation(build_preset("dam-break", dx=0.05, t_end=1.0), out_dir=tmp_path, snapshots=False)
+    sim.add_stop_rule(rule)
+    summary = sim.run()
+    assert summary["status"] == "finished" and summary["stop"]["reason"] == "front at 1.5 m"
+    # asked before every step (and once before the first), it ended the run at the first step past 1.5 m
+    assert len(rule.seen) == summary["steps"] + 1 and max(rule.seen[:-1]) < 1.5 <= rule.seen[-1]
+    assert json.loads((tmp_path / "summary.json").read_text())["stop"]["front_m"] == rule.seen[-1]

@@ -36,17 +36,19 @@ class Rates:
 
 class Model:
     def __init__(self, particles: Particles, scheme: Scheme, eos: TaitEOS, dx: float,
-                 motions: list[Motion] | None = None):
+                 motions: list[Motion] | None = None, period_y: tuple[float, float] | None = None):
+        """``period_y``: (y0, L) of a domain periodic in y (:mod:`sphillway.neighbours`)."""
         self.particles = particles
         self.scheme = scheme
         self.eos = eos
         self.dx = dx
         self.h = scheme.smoothing_length(dx)
         self.motions = list(motions or [])
-        self.neighbours = NeighbourList(self.h)
+        self.neighbours = NeighbourList(self.h, period_y=period_y)
+        period = period_y[1] if period_y is not None else 0.0
         self._rates_pass = make_rates(scheme.kernel, scheme.laminar, scheme.sps,
-                                      scheme.artificial, scheme.xsph, scheme.correction)
-        self._shepard = make_shepard(scheme.kernel) if scheme.shepard is not None else None
+                                      scheme.artificial, scheme.xsph, scheme.correction, period)
+        self._shepard = make_shepard(scheme.kernel, period) if scheme.shepard is not None else None
         self._scratch_n = -1
 
     def _scratch(self):

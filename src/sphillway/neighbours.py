@@ -12,10 +12,17 @@ particles are not listed: dynamic boundary particles interact with fluid only.
 The list also reports its *span*, max (j - i): pair loops that scatter into j split the
 particles into chunks at least a span long and run alternate chunks in parallel, so no two
 threads write the same particle.
+
+A domain periodic in y (``period`` = its length L from ``y0``; a channel with no ends,
+e.g. the Poiseuille case) tiles [y0, y0 + L) with ncy >= 3 rows exactly; the pairs across
+the seam are listed by the bottom row's particles (their partners in the top row have the
+larger indices), with the minimum-image separation dy - L round(dy / L). Those pairs span
+the whole list, so a periodic case's pair loops run as one chunk (serially).
 """
 from __future__ import annotations
 
 import logging
+import math
 
 import numpy as np
 from numba import njit, prange
@@ -28,22 +35,30 @@ SKIN = 0.08  # list radius = 2h (1 + SKIN)
 
 
 @njit(cache=True)
-def cell_order(x, y, cell_size):
-    """Counting sort of particles by cell (row-major, rows along y).
+def cell_order(x, y, cell_size, y0, period):
+    """Counting sort of particles by cell (row-major, rows along y); with ``period`` > 0 the
+    rows tile [y0, y0 + period) (row height period / ncy >= cell_size).
 
     Returns ``order`` (new[i] = old[order[i]]), ``cell_start`` (length ncells + 1),
-    the grid size ``ncx, ncy`` and the grid origin.
+    the grid size ``ncx, ncy``, the grid origin and the row height.
     """
     n = x.shape[0]
     xmin = x.min() - 1e-9
-    ymin = y.min() - 1e-9
     ncx = int((x.max() - xmin) / cell_size) + 1
-    ncy = int((y.max() - ymin) / cell_size) + 1
+    if period > 0.0:
+        ymin = y0
+        ncy = int(period / cell_size)
+        row_h = period / ncy
+    else:
+        ymin = y.min() - 1e-9
+        ncy = int((y.max() - ymin) / cell_size) + 1
+        row_h = cell_size
     inv = 1.0 / cell_size
+    inv_row = 1.0 / row_h
     cell = np.empty(n, np.int64)
     counts = np.zeros(ncx * ncy + 1, np.int64)
     for i in range(n):
-        c = int((y[i] - ymin) * inv) * ncx + int((x[i] - xmin) * inv)
+        c = min(int((y[i] - ymin) * inv_row), ncy - 1) * ncx + int((x[i] - xmin) * inv)
         cell[i] = c
         counts[c + 1] += 1
     for c in range(ncx * ncy):
@@ -54,11 +69,11 @@ def cell_order(x, y, cell_size):
         c = cell[i]
         order[counts[c]] = i
         counts[c] += 1
-    return order, cell_start, ncx, ncy, xmin, ymin
+    return order, cell_start, ncx, ncy, xmin, ymin, row_h
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def _scan(i, xi, yi, wall_i, start, stop, x, y, kind, r2max, nbl, count, far):
+def _scan(i, xi, yi, wall_i, start, stop, x, y, kind, r2max, period, nbl, count, far):
     """Append to row i of the list the j in [start, stop) closer than sqrt(r2max); pairs
     of two wall particles are left out (no term uses them)."""
     width = nbl.shape[1]
@@ -67,6 +82,8 @@ def _scan(i, xi, yi, wall_i, start, stop, x, y, kind, r2max, nbl, count, far):
             continue
         dx = xi - x[j]
         dy = yi - y[j]
+        if period > 0.0:
+            dy -= period * math.floor(dy / period + 0.5)
         if dx * dx + dy * dy < r2max:
             if count < width:
                 nbl[i, count] = j
@@ -76,9 +93,10 @@ def _scan(i, xi, yi, wall_i, start, stop, x, y, kind, r2max, nbl, count, far):
 
 
 @njit(parallel=True, cache=True, fastmath=True)
-def fill_half_list(x, y, kind, cell_start, ncx, ncy, xmin, ymin, cell_size, radius, nbl, nbc):
+def fill_half_list(x, y, kind, cell_start, ncx, ncy, xmin, ymin, cell_size, row_h, period, radius, nbl, nbc):
     """Write the neighbours j > i with |r_ij| < radius of each cell-sorted particle i
-    (wall-wall pairs excluded).
+    (wall-wall pairs excluded; with ``period`` > 0 the bottom row also lists its partners
+    across the seam in the top row).
 
     Returns (largest count, span = max(j - i)); if the count exceeds the list width the
     caller widens the list and calls again.
@@ -87,26 +105,41 @@ def fill_half_list(x, y, kind, cell_start, ncx, ncy, xmin, ymin, cell_size, radi
     width = nbl.shape[1]
     r2max = radius * radius
     inv = 1.0 / cell_size
+    inv_row = 1.0 / row_h
     most = 0
     span = 0
     for i in prange(n):
         xi = x[i]
         yi = y[i]
         cx = int((xi - xmin) * inv)
-        cy = int((yi - ymin) * inv)
+        cy = min(int((yi - ymin) * inv_row), ncy - 1)
         wall_i = kind[i] == WALL
         # own row: the rest of the own cell and the next cell
         stop = cell_start[cy * ncx + min(cx + 1, ncx - 1) + 1]
-        count, far = _scan(i, xi, yi, wall_i, i + 1, stop, x, y, kind, r2max, nbl, 0, 0)
+        count, far = _scan(i, xi, yi, wall_i, i + 1, stop, x, y, kind, r2max, period, nbl, 0, 0)
         if cy + 1 < ncy:  # next row: the three cells above
             row = (cy + 1) * ncx
             count, far = _scan(i, xi, yi, wall_i, cell_start[row + max(cx - 1, 0)],
-                               cell_start[row + min(cx + 1, ncx - 1) + 1], x, y, kind, r2max, nbl,
+                               cell_start[row + min(cx + 1, ncx - 1) + 1], x, y, kind, r2max, period, nbl,
+                               count, far)
+        if period > 0.0 and cy == 0:  # across the seam: the three cells of the top row
+            row = (ncy - 1) * ncx
+            count, far = _scan(i, xi, yi, wall_i, cell_start[row + max(cx - 1, 0)],
+                               cell_start[row + min(cx + 1, ncx - 1) + 1], x, y, kind, r2max, period, nbl,
                                count, far)
         nbc[i] = min(count, width)
         most = max(most, count)
         span = max(span, far)
     return most, span
+
+
+@njit(cache=True)
+def wrap_periodic(y, y0, period):
+    """Bring every coordinate into [y0, y0 + period) (in place)."""
+    for i in range(y.shape[0]):
+        y[i] = y0 + (y[i] - y0) % period
+        if y[i] >= y0 + period:  # (y - y0) % period can round up to period
+            y[i] -= period
 
 
 def chunk_bounds(n: int, span: int, threads: int) -> np.ndarray:
@@ -123,9 +156,13 @@ class NeighbourList:
     (n x width, int32 indices j > i), ``nbc`` (counts) and ``span``.
     """
 
-    def __init__(self, h: float, skin: float = SKIN, width: int = 24):
+    def __init__(self, h: float, skin: float = SKIN, width: int = 24, period_y: tuple[float, float] | None = None):
         self.h = h
         self.radius = 2.0 * h * (1.0 + skin)
+        self.y0, self.period = period_y if period_y is not None else (0.0, 0.0)
+        if self.period and self.period < 3.0 * self.radius:
+            raise ValueError(f"periodic length {self.period:g} m: allowed >= 3 neighbour-list radii "
+                             f"({3.0 * self.radius:.4g} m at h = {h:.4g} m)")
         self.width = width
         self.nbl = np.empty((0, width), np.int32)
         self.nbc = np.empty(0, np.int32)
@@ -133,7 +170,9 @@ class NeighbourList:
         self.n = 0
 
     def update(self, p: Particles) -> None:
-        order, cell_start, ncx, ncy, xmin, ymin = cell_order(p.x, p.y, self.radius)
+        if self.period:
+            wrap_periodic(p.y, self.y0, self.period)
+        order, cell_start, ncx, ncy, xmin, ymin, row_h = cell_order(p.x, p.y, self.radius, self.y0, self.period)
         p.permute(order)
         self.n = p.n
         if self.nbl.shape[0] < p.n:
@@ -141,7 +180,7 @@ class NeighbourList:
             self.nbc = np.empty(p.n, np.int32)
         while True:
             most, self.span = fill_half_list(p.x, p.y, p.kind, cell_start, ncx, ncy, xmin, ymin,
-                                             self.radius, self.radius, self.nbl, self.nbc)
+                                             self.radius, row_h, self.period, self.radius, self.nbl, self.nbc)
             if most <= self.width:
                 return
             self.width = int(most * 1.25) + 1

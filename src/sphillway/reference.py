@@ -66,3 +66,21 @@ def gu_table1_row(h_c: float, tol: float = 0.01):
         if abs(row["h_c_m"] - h_c) <= tol * row["h_c_m"]:
             return row
     return None
+
+
+def poiseuille_start_up(x, t: float, width: float, g: float, nu: float, terms: int = 200):
+    """Plane Poiseuille flow started from rest between no-slip plates at x = 0 and x =
+    ``width`` (m), driven by a body force g (m/s^2) along the plates, kinematic viscosity nu
+    (m^2/s) (Morris, Fox & Zhu 1997, J. Comput. Phys. 136:214-226, eq. 22):
+
+        u(x, t) = g / (2 nu) x (W - x)
+                  - sum_n 4 g W^2 / (nu pi^3 (2n+1)^3) sin((2n+1) pi x / W) exp(-(2n+1)^2 pi^2 nu t / W^2)
+
+    the velocity along the plates (m/s), in the direction of g; steady u_max = g W^2 / (8 nu)."""
+    x = np.asarray(x, float)
+    u = g / (2.0 * nu) * x * (width - x)
+    for n in range(terms):
+        k = 2 * n + 1
+        u -= (4.0 * g * width ** 2 / (nu * math.pi ** 3 * k ** 3) * np.sin(k * math.pi * x / width)
+              * math.exp(-k * k * math.pi ** 2 * nu * t / width ** 2))
+    return u

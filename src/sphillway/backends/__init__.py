@@ -27,6 +27,8 @@ def make_stepper(name: str, case):
     """The stepper of backend ``name`` for ``case``; :class:`BackendError` if it cannot run."""
     check_backend(name)
     if name == "cuda":
+        if case.period_y is not None:
+            raise BackendError(f"case {case.name!r} is periodic in y: periodic domains run on the cpu backend")
         from .cuda_device import require_cuda
         require_cuda()
         from .cuda_stepper import CudaStepper

@@ -13,6 +13,7 @@ from ..cases.case import Case
 from ..checks import InstabilityError, check_state, floor_lookup
 from ..integrators import PredictorCorrector
 from ..model import Model
+from ..neighbours import wrap_periodic
 from ..state import Particles
 from ..timestep import limiting_particle, stable_dt
 
@@ -25,7 +26,7 @@ class CpuStepper:
 
     def __init__(self, case: Case):
         self.case = case
-        self.model = Model(case.particles, case.scheme, case.eos, case.dx, case.motions)
+        self.model = Model(case.particles, case.scheme, case.eos, case.dx, case.motions, case.period_y)
         self.integrator = PredictorCorrector()
         self._floor = floor_lookup(case)
 
@@ -60,6 +61,8 @@ class CpuStepper:
         if self.case.inlet is not None:
             self.case.inlet.update(m.particles, t_new, dt)
         count, mass = (0, 0.0) if self.case.outlet is None else self.case.outlet.remove(m.particles)
+        if self.case.period_y is not None:
+            wrap_periodic(m.particles.y, *self.case.period_y)
         check_state(m.particles, self.case.domain, self._floor, self.case.dx, t_new)
         return dt_next, count, mass
 

@@ -6,7 +6,7 @@ import difflib
 from dataclasses import dataclass
 from typing import Callable
 
-from . import channel, dahua, dam_break, hydrostatic_tank, meireles_matos
+from . import channel, dahua, dam_break, hydrostatic_tank, meireles_matos, poiseuille
 from .case import Box, Case, CaseError
 from .params import unknown_key
 
@@ -36,6 +36,8 @@ REGISTRY = [
            "1 m x 2 m water column collapsing in a 4 m wide tank (Koshizuka & Oka 1996)"),
     Preset("hydrostatic-tank", hydrostatic_tank.build, hydrostatic_tank.ALPHA, hydrostatic_tank.PARAMETERS, 0.05,
            "still water 0.5 m deep in a 1 m wide tank (p = rho g (H - y))"),
+    Preset("poiseuille", poiseuille.build, poiseuille.ALPHA, poiseuille.PARAMETERS, poiseuille.WIDTH / 10,
+           "plane Poiseuille flow from rest between plates, periodic along them (Morris et al. 1997; viscous check)"),
     Preset("meireles-matos", meireles_matos.build, meireles_matos.ALPHA, meireles_matos.PARAMETERS,
            meireles_matos.STEP_HEIGHT / 2,
            "stepped spillway, 10 steps 0.05 x 0.10 m, push-paddle or inlet inflow (Gu et al. 2017 §4)"),

@@ -46,8 +46,9 @@ class Case:
     outlet: Outlet | None = None
     inlet: Inlet | None = None  # open inflow buffer (sphillway.boundaries.inlet), stateful
     floor: list | None = None  # wall-surface profile [(x, y), ...] fluid must stay above
+    period_y: tuple[float, float] | None = None  # (y0, L): periodic in y over [y0, y0 + L) (cpu backend)
     spec: dict = field(default_factory=dict)  # how to rebuild the case (for resume)
-    series: Callable[[Particles, "Case"], dict] | None = None
+    series: Callable[[Particles, "Case", float], dict] | None = None  # series(p, case, t) -> a row
     results: Callable | None = None  # results(sim) -> dict added to summary.json
     gauges: list = field(default_factory=list)  # sphillway.gauges, sampled every gauge_interval
     gauge_interval: float = 0.02

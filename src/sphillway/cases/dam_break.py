@@ -45,7 +45,7 @@ def contiguous_extent(values: np.ndarray, start: float, dx: float) -> float:
     return start + (last + 1) * dx
 
 
-def dam_break_series(p, case) -> dict:
+def dam_break_series(p, case, t: float) -> dict:
     """front_x: surge front from the column's left wall (m); wall_height: water height at
     the left wall (m), both by :func:`contiguous_extent`."""
     dx = case.dx

@@ -20,7 +20,7 @@ PARAMETERS = common(dx=0.02, t_end=2.0)
 TANK = Tank(TANK_WIDTH, TANK_WALL_HEIGHT, TANK_WIDTH, WATER_DEPTH)
 
 
-def tank_series(p, case) -> dict:
+def tank_series(p, case, t: float) -> dict:
     """bottom_pressure: mean pressure of the fluid particles in the lowest layer (Pa),
     away from the side walls; kinetic_energy: fluid kinetic energy (J per m of depth)."""
     fluid = p.kind == FLUID

@@ -73,11 +73,11 @@ class Spillway:
         return tuple(sorted({max(1, round(0.4 * n)), max(1, round(0.75 * n))}))
 
 
-def paddle_series(p, case) -> dict:
+def paddle_series(p, case, t: float) -> dict:
     return {"paddle_x": float(p.x[p.group == 0].max())}
 
 
-def inlet_series(p, case) -> dict:
+def inlet_series(p, case, t: float) -> dict:
     inlet = case.inlet
     return {"inlet_level": inlet.level, "inlet_q": float(inlet.row_u.sum() * inlet.dx), "inlet_u": inlet.u_in}
 

@@ -41,9 +41,9 @@ def shepard_terms(w, m_b, rho_b):
 
 
 @lru_cache(maxsize=None)
-def make_shepard(kernel: Kernel):
+def make_shepard(kernel: Kernel, period: float = 0.0):
     """Compile the Shepard filter pass for ``kernel`` (serial over the half list: it runs
-    once every ``every`` steps, so its cost is small)."""
+    once every ``every`` steps, so its cost is small); ``period`` > 0: periodic in y."""
     w_of = kernel.value
 
     @njit(fastmath=True)
@@ -62,6 +62,8 @@ def make_shepard(kernel: Kernel):
                     continue
                 dx = x[i] - x[j]
                 dy = y[i] - y[j]
+                if period > 0.0:
+                    dy -= period * np.floor(dy / period + 0.5)
                 w = w_of(np.sqrt(dx * dx + dy * dy) * inv_h, h)
                 a_num, a_den = shepard_terms(w, m[j], rho[j])
                 b_num, b_den = shepard_terms(w, m[i], rho[i])

@@ -37,8 +37,9 @@ def term_constants(laminar, sps, artificial, xsph, correction) -> tuple:
 
 
 @lru_cache(maxsize=None)
-def make_rates(kernel, laminar, sps, artificial, xsph, correction):
-    """Compile the interaction pass for one choice of kernel and optional terms."""
+def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float = 0.0):
+    """Compile the interaction pass for one choice of kernel and optional terms; ``period``
+    > 0: the domain is periodic in y with that length (minimum-image separations)."""
     w_of = kernel.value
     f_of = kernel.grad_factor
     (use_lam, use_sps, use_art, use_xsph, use_corr,
@@ -109,6 +110,8 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction):
                         fj = isf[j]
                         dx = xi - x[j]
                         dy = yi - y[j]
+                        if period > 0.0:  # a compile-time constant: no branch when not periodic
+                            dy -= period * math.floor(dy / period + 0.5)
                         q = math.sqrt(dx * dx + dy * dy) * inv_h
                         f = f_of(q, h)
                         w = w_of(q, h) if use_w else 0.0

@@ -1,0 +1,96 @@
+"""The viscous term and the walls against a closed form: plane Poiseuille flow started from
+rest (Morris, Fox & Zhu 1997, eq. 22), periodic along the plates, at three resolutions.
+
+What was measured (t = 1.5 s, 98.7 % of the steady centreline speed; one thread):
+error of the velocity profile / u_max against the closed form with the no-slip planes on the
+drawn wall surfaces: 17.5 % (W/10), 9.8 % (W/20), 6.1 % (W/40); with the no-slip planes
+dx/2 further out, on the front layer of wall particles: 3.3 %, 1.1 %, 1.5 %. The dynamic
+boundary particles hold the fluid at their own position, not at the surface half a spacing
+in front of them; the error against the drawn surface falls at first order in dx as the
+offset does. A wrong viscosity (10 % off: ~7 % error), a missing no-slip (plug flow) or a
+seam in the periodic domain fail these tests.
+"""
+import numba
+import numpy as np
+import pytest
+
+from sphillway.analysis.convergence import observed_order
+from sphillway.cases import build_preset, poiseuille as P
+from sphillway.reference import poiseuille_start_up
+from sphillway.simulation import Simulation
+
+
+def _profile_errors(dx: float, times=(0.25, 1.5)) -> dict:
+    """{t: (error with the no-slip plane on the drawn surface, on the front wall layer)}."""
+    found = {}
+
+    def measure(sim):
+        p = sim.particles
+        fluid = p.kind == 0
+        x, speed = p.x[fluid], -p.v[fluid]
+        drawn = poiseuille_start_up(x, sim.t, P.WIDTH, P.G, P.NU)
+        behind = poiseuille_start_up(x + 0.5 * dx, sim.t, P.WIDTH + dx, P.G, P.NU)
+        found[round(sim.t, 6)] = tuple(float(np.sqrt(np.mean((speed - e) ** 2)) / P.U_MAX) for e in (drawn, behind))
+        y = p.y[fluid]  # no seam: the same mean speed in the upper and the lower half of the period
+        upper = y > 0.5 * P.PERIOD
+        assert speed[upper].mean() == pytest.approx(speed[~upper].mean(), rel=1e-3)
+    sim = Simulation(build_preset("poiseuille", dx=dx, t_end=max(times)), snapshots=False)
+    for t in times:
+        sim.add_callback(_At(t), measure)
+    sim.run()
+    return found
+
+
+class _At:
+    """A schedule due once, at t (the time step lands on it)."""
+
+    def __init__(self, t):
+        self.t, self.done = t, False
+
+    def due(self, step, t):
+        if self.done or t < self.t * (1 - 1e-12):
+            return False
+        self.done = True
+        return True
+
+    def next_time(self, t):
+        return float("inf") if self.done else self.t
+
+
+@pytest.fixture(scope="module")
+def errors():
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        return {n: _profile_errors(P.WIDTH / n) for n in (10, 20, 40)}
+    finally:
+        numba.set_num_threads(before)
+
+
+def test_poiseuille_profile_matches_the_closed_form_with_the_no_slip_plane_on_the_wall_particles(errors):
+    for n, limit in ((10, 0.05), (20, 0.025), (40, 0.025)):
+        assert errors[n][1.5][1] < limit, (n, errors[n])
+    # during the start-up too: the viscous time scale W^2 / (pi^2 nu) is right
+    assert errors[20][0.25][1] < 0.03, errors[20]
+
+
+def test_poiseuille_error_against_the_drawn_walls_falls_at_first_order(errors):
+    e = [errors[n][1.5][0] for n in (10, 20, 40)]
+    assert e[0] > e[1] > e[2], e
+    study = observed_order([P.WIDTH / n for n in (10, 20, 40)], e)
+    assert 0.5 < study["p"] < 1.5, study
+
+
+def test_poiseuille_refuses_a_spacing_that_does_not_tile_the_channel():
+    from sphillway.cases.case import CaseError
+    with pytest.raises(CaseError, match="must divide the width"):
+        build_preset("poiseuille", dx=0.003)
+    with pytest.raises(CaseError, match="viscous limit"):
+        build_preset("poiseuille", dx=P.WIDTH / 80, c0=1.0)
+    assert build_preset("poiseuille", dx=P.WIDTH / 80).eos.c0 > 1.0  # the default c0 keeps the limit
+
+
+def test_a_periodic_case_is_refused_by_the_cuda_backend():
+    from sphillway.backends import BackendError
+    with pytest.raises(BackendError, match="periodic"):
+        Simulation(build_preset("poiseuille"), backend="cuda")
