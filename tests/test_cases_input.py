@@ -50,7 +50,8 @@ def test_every_preset_runs_a_few_steps(name):
     sim = Simulation(case, t_end=10 * case.scheme.cfl * case.scheme.h_factor * case.dx / case.eos.c0)
     s = sim.run()
     assert s["status"] == "finished" and s["steps"] >= 5
-    assert s["mass_present_kg_per_m"] == s["mass_in_kg_per_m"]
+    # the mass ledger closes: what came in = what is there + what left (outlet, inlet back-flow)
+    assert abs(s["mass_balance_error_kg_per_m"]) <= 1e-12 * s["mass_in_kg_per_m"]
 
 
 def test_c0_follows_the_ten_times_rule_and_can_be_overridden(capsys):

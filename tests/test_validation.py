@@ -12,6 +12,7 @@ from sphillway.reference import front_deviation, ritter_front
 
 
 SETTLE_S = 1.0  # start of the averaging window (s)
+VOLUME_TOLERANCE = 1e-3  # relative; measured -0.019 % after 3 s at dx = 0.02 m
 
 
 @pytest.fixture(scope="module")
@@ -68,7 +69,11 @@ def test_hydrostatic_no_leak_and_exact_mass(tank):
     fluid = p.kind == FLUID
     width = case.parameters["tank_width_m"]
     assert np.all(p.x[fluid] > 0.0) and np.all(p.x[fluid] < width) and np.all(p.y[fluid] > 0.0)
-    assert summary["mass_present_kg_per_m"] == summary["mass_in_kg_per_m"]
+    assert summary["mass_balance_error_kg_per_m"] == 0.0  # no particle lost or made
+    # the water keeps its volume, sum m / rho = W H (the density rate integrates to the
+    # weak compressibility only)
+    volume = float(np.sum(p.m[fluid] / p.rho[fluid]))
+    assert volume == pytest.approx(width * case.parameters["water_depth_m"], rel=VOLUME_TOLERANCE), volume
     assert max(np.hypot(p.u[fluid], p.v[fluid])) < 0.05 * math.sqrt(9.81 * 0.5)  # at rest
 
 
