@@ -83,7 +83,8 @@ def main() -> int:
     cuda_stepper.require_cuda = lambda: HostCuda()
     cuda_stepper.device_name = lambda: f"PTX for compute capability {CC}"
     for label, scheme in SCHEMES.items():
-        stepper = cuda_stepper.CudaStepper(tiny_case(scheme))
+        case = tiny_case(scheme)
+        stepper = cuda_stepper.CudaStepper(case.particles, case.scheme, case.eos, case.dx, case.boundaries)
         names = ("cell_keys", "scan_blocks", "scan_totals", "add_offsets", "place", "sort_cells", "gather")
         stepper._sort = tuple(CompileInsteadOfLaunch(k, n) for k, n in zip(stepper._sort, names))
         stepper._shepard = CompileInsteadOfLaunch(stepper._shepard, "shepard")

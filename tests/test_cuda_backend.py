@@ -1,7 +1,11 @@
 """The CUDA backend without a GPU: its kernels under numba's CUDA simulator agree with the
 CPU backend to round-off (tests/cuda_sim_checks.py, run in a subprocess because the
 simulator must be chosen before numba.cuda is imported), and a machine without a GPU,
-driver or numba-cuda gets a clear error naming what is missing."""
+driver or numba-cuda gets a clear error naming what is missing.
+
+On a GPU the same script runs on the hardware (``scripts/gpu_check.sh`` writes its JSON);
+``SPHILLWAY_CUDA_CHECKS=that.json pytest tests/test_cuda_backend.py`` then applies these
+same assertions to the hardware's results instead of running the simulator."""
 import json
 import os
 import subprocess
@@ -16,10 +20,14 @@ from sphillway.cases.casefile import case_template, load_case_file
 from sphillway.simulation import Simulation
 
 HERE = Path(__file__).parent
+ON_HARDWARE = os.environ.get("SPHILLWAY_CUDA_CHECKS")  # the JSON of a run on a GPU, or None
+SIMULATOR = "numba CUDA simulator (CPU)"
 
 
 @pytest.fixture(scope="module")
 def simulated():
+    if ON_HARDWARE:
+        return json.loads(Path(ON_HARDWARE).read_text())
     env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
     done = subprocess.run([sys.executable, str(HERE / "cuda_sim_checks.py")], env=env,
                           capture_output=True, text=True, timeout=900)
@@ -30,7 +38,7 @@ def simulated():
 @pytest.mark.parametrize("scheme", ["all_terms", "validated_cubic"])
 def test_cuda_kernels_match_cpu_backend(simulated, scheme):
     r = simulated["schemes"][scheme]
-    assert r["cuda_device"] == "numba CUDA simulator (CPU)"
+    assert (r["cuda_device"] != SIMULATOR) if ON_HARDWARE else (r["cuda_device"] == SIMULATOR)
     assert r["same_particles"], r
     assert r["cpu_removed"] == r["cuda_removed"] > 0  # the outlet removed the same fluid
     assert r["relative_time_difference"] < 1e-12  # the same dt sequence

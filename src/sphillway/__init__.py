@@ -24,7 +24,7 @@ from .scheme import Scheme
 from .simulation import Simulation
 from .state import Particles
 
-__version__ = "0.2.0"
+from .version import __version__
 
 __all__ = ["analysis", "cases", "gauges", "Simulation", "Scheme", "Model", "Particles", "TaitEOS", "KERNELS",
            "WENDLAND", "CUBIC", "LaminarViscosity", "SPSTurbulence", "ArtificialViscosity",

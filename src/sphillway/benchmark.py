@@ -81,7 +81,7 @@ def _timed_steps(case, steps: int, warmup: int = 3) -> dict:
     n = sim.particles.n
     done = sim.step - step0
     return {"particles": n, "steps": done, "wall_s": round(wall, 4),
-            "particle_steps_per_s": n * done / wall, "simulated_s": sim.t - t0,
+            "particle_steps_per_s": n * done / wall, "ms_per_step": 1e3 * wall / done, "simulated_s": sim.t - t0,
             "mean_dt_s": (sim.t - t0) / done, "device": sim.stepper.device}
 
 

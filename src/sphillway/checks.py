@@ -60,12 +60,13 @@ def floor_table(xs: np.ndarray, ys: np.ndarray, bin_width: float):
     return float(xs[0]), 1.0 / bin_width, table
 
 
-def floor_lookup(case) -> tuple:
-    """What :func:`check_state` and the backends need of the case's floor: (xs, ys, table of
-    :func:`floor_table` at dx/4 bins); without a floor, one point and a table nothing is
-    below (no empty arrays for compiled code)."""
-    xs, ys = case.floor_profile()
-    table = floor_table(xs, ys, 0.25 * case.dx)
+def floor_lookup(boundaries, dx: float) -> tuple:
+    """What :func:`check_state` and the backends need of the floor profile of ``boundaries``
+    (:class:`~sphillway.boundaries.bounds.Boundaries`): (xs, ys, table of :func:`floor_table`
+    at dx/4 bins); without a floor, one point and a table nothing is below (no empty arrays
+    for compiled code)."""
+    xs, ys = boundaries.floor_profile()
+    table = floor_table(xs, ys, 0.25 * dx)
     if xs.size == 0:
         xs, ys = np.zeros(1), np.zeros(1)
     return xs, ys, table

@@ -15,7 +15,7 @@ import math
 from datetime import datetime, timezone
 from pathlib import Path
 
-from . import __version__
+from .version import __version__
 from .analysis.run import analyse, RunOutput
 from .analysis.scaling import FroudeScale
 from .figures import plot_run

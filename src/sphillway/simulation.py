@@ -56,7 +56,7 @@ class Simulation:
         self.case = case
         self.t_end = case.t_end if t_end is None else t_end
         self.backend = check_backend(backend or case.backend)
-        self.stepper = make_stepper(self.backend, case)
+        self.stepper = make_stepper(self.backend, case.particles, case.scheme, case.eos, case.dx, case.boundaries)
         self.folder = folder
         if folder is None and out_dir is not None:
             self.folder = RunFolder.create(out_dir, case.spec, overwrite)

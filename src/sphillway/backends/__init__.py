@@ -3,7 +3,9 @@ NVIDIA GPU, numba-cuda). Both compile the same scalar physics functions
 (:mod:`sphillway.physics`, :mod:`sphillway.kernels`); only the outer loops, the neighbour
 search and the data layout differ.
 
-A stepper has ``particles`` (the state on the host), ``count`` (particles now, without a
+A stepper is made from the particles, the scheme, the EOS, dx and the boundaries
+(:class:`~sphillway.boundaries.bounds.Boundaries`), never from a case. It has ``particles``
+(the state on the host), ``count`` (particles now, without a
 copy), ``h``, ``device``, ``step(step, t, dt, t_new, dt_floor) -> (dt_next, removed,
 removed_mass)`` and ``last_good()``.
 """
@@ -23,15 +25,15 @@ def check_backend(name: str) -> str:
     return name
 
 
-def make_stepper(name: str, case):
-    """The stepper of backend ``name`` for ``case``; :class:`BackendError` if it cannot run."""
+def make_stepper(name: str, particles, scheme, eos, dx: float, boundaries):
+    """The stepper of backend ``name``; :class:`BackendError` if it cannot run."""
     check_backend(name)
     if name == "cuda":
-        if case.period_y is not None:
-            raise BackendError(f"case {case.name!r} is periodic in y: periodic domains run on the cpu backend")
+        if boundaries.period_y is not None:
+            raise BackendError("the case is periodic in y: periodic domains run on the cpu backend")
         from .cuda_device import require_cuda
         require_cuda()
         from .cuda_stepper import CudaStepper
-        return CudaStepper(case)
+        return CudaStepper(particles, scheme, eos, dx, boundaries)
     from .cpu import CpuStepper
-    return CpuStepper(case)
+    return CpuStepper(particles, scheme, eos, dx, boundaries)

@@ -9,26 +9,28 @@ from __future__ import annotations
 
 import numba
 
-from ..cases.case import Case
+from ..boundaries.bounds import Boundaries
 from ..checks import InstabilityError, check_state, floor_lookup
 from ..integrators import PredictorCorrector
 from ..model import Model
+from ..physics.eos import TaitEOS
+from ..scheme import Scheme
 from ..neighbours import wrap_periodic
 from ..state import Particles
 from ..timestep import limiting_particle, stable_dt
 
 
 class CpuStepper:
-    """Advances a case's particles on the CPU; :attr:`particles` is the live state."""
+    """Advances particles on the CPU; :attr:`particles` is the live state."""
 
     name = "cpu"
     device = f"CPU, numba {numba.__version__}"
 
-    def __init__(self, case: Case):
-        self.case = case
-        self.model = Model(case.particles, case.scheme, case.eos, case.dx, case.motions, case.period_y)
+    def __init__(self, particles: Particles, scheme: Scheme, eos: TaitEOS, dx: float, boundaries: Boundaries):
+        self.scheme, self.eos, self.dx, self.bounds = scheme, eos, dx, boundaries
+        self.model = Model(particles, scheme, eos, dx, boundaries.motions, boundaries.period_y)
         self.integrator = PredictorCorrector()
-        self._floor = floor_lookup(case)
+        self._floor = floor_lookup(boundaries, dx)
 
     @property
     def particles(self) -> Particles:
@@ -51,19 +53,20 @@ class CpuStepper:
         r = self.integrator.step(m, t, dt)
         # the next dt from this step's rates, before the outlet removes particles (the rate
         # arrays are aligned with the particles as they were integrated)
-        args = (r.ax, r.ay, r.signal, m.particles.kind, m.h, self.case.eos.c0, self.case.scheme.cfl)
+        args = (r.ax, r.ay, r.signal, m.particles.kind, m.h, self.eos.c0, self.scheme.cfl)
         dt_next = stable_dt(*args)
         if dt_next < dt_floor:
             _, where = limiting_particle(*args)
             p = m.particles
             raise InstabilityError(f"time step collapsed to {dt_next:.3g} s (floor {dt_floor:.3g} s)",
                                    t_new, int(p.pid[where]), float(p.x[where]), float(p.y[where]))
-        if self.case.inlet is not None:
-            self.case.inlet.update(m.particles, t_new, dt)
-        count, mass = (0, 0.0) if self.case.outlet is None else self.case.outlet.remove(m.particles)
-        if self.case.period_y is not None:
-            wrap_periodic(m.particles.y, *self.case.period_y)
-        check_state(m.particles, self.case.domain, self._floor, self.case.dx, t_new)
+        b = self.bounds
+        if b.inlet is not None:
+            b.inlet.update(m.particles, t_new, dt)
+        count, mass = (0, 0.0) if b.outlet is None else b.outlet.remove(m.particles)
+        if b.period_y is not None:
+            wrap_periodic(m.particles.y, *b.period_y)
+        check_state(m.particles, b.domain, self._floor, self.dx, t_new)
         return dt_next, count, mass
 
     def last_good(self) -> Particles:

@@ -25,9 +25,11 @@ import math
 import numpy as np
 
 from ..boundaries.motion import group_velocities
-from ..cases.case import Case
+from ..boundaries.bounds import Box, Boundaries
 from ..checks import BAD_WHAT, ESCAPE_DEPTH, InstabilityError, bad_code, floor_lookup
 from ..neighbours import SKIN
+from ..physics.eos import TaitEOS
+from ..scheme import Scheme
 from ..state import FLUID, Particles
 from . import cuda_kernels as K
 from .cuda_device import device_name, require_cuda
@@ -41,8 +43,7 @@ class CellGrid:
     height again). Particles beyond it are clamped into its edge cells, which keeps every
     pair closer than a cell in neighbouring cells."""
 
-    def __init__(self, case: Case, cell: float):
-        p, box = case.particles, case.domain
+    def __init__(self, p: Particles, box: Box, cell: float):
         finite = lambda v, open_side: v if math.isfinite(v) else open_side
         xlo, xhi, ylo, yhi = float(p.x.min()), float(p.x.max()), float(p.y.min()), float(p.y.max())
         left = min(finite(box.xmin, xlo), xlo)
@@ -62,32 +63,31 @@ class CellGrid:
 
 
 class CudaStepper:
-    """Advances a case's particles on the GPU; see the module docstring."""
+    """Advances particles on the GPU; see the module docstring."""
 
     name = "cuda"
 
-    def __init__(self, case: Case):
+    def __init__(self, particles: Particles, scheme: Scheme, eos: TaitEOS, dx: float, boundaries: Boundaries):
         self.cuda = require_cuda()
         self.device = device_name()
-        self.case = case
-        scheme = case.scheme
-        self.h = scheme.smoothing_length(case.dx)
+        self.scheme, self.eos, self.dx, self.bounds = scheme, eos, dx, boundaries
+        self.h = scheme.smoothing_length(dx)
         self.radius = 2.0 * self.h * (1.0 + SKIN)
-        self.grid = CellGrid(case, self.radius)
+        self.grid = CellGrid(particles, boundaries.domain, self.radius)
         self._sort = K.sort_kernels()
         self._shepard = K.shepard_kernel(scheme.kernel) if scheme.shepard is not None else None
         terms = (scheme.kernel, scheme.laminar, scheme.sps, scheme.artificial, scheme.xsph, scheme.correction)
         self._predictor = K.stage_kernel(*terms, False)
         self._corrector = K.stage_kernel(*terms, True)
         dev = self.cuda.to_device
-        box = case.domain
+        box = boundaries.domain
         self._box = (box.xmin, box.xmax, box.ymin, box.ymax)
-        o = case.outlet
+        o = boundaries.outlet
         self._outlet = (math.inf, -math.inf, math.inf, -math.inf) if o is None else (o.xmin, o.xmax, o.ymin, o.ymax)
-        self._floor = xs, ys, (x0, inv_bin, lowest) = floor_lookup(case)
+        self._floor = xs, ys, (x0, inv_bin, lowest) = floor_lookup(boundaries, dx)
         self._floor_dev = (dev(np.ascontiguousarray(xs)), dev(np.ascontiguousarray(ys)), x0, inv_bin,
-                           dev(np.ascontiguousarray(lowest)), ESCAPE_DEPTH * case.dx)
-        self._motion_host = np.zeros((4, max(1, len(case.motions))))
+                           dev(np.ascontiguousarray(lowest)), ESCAPE_DEPTH * dx)
+        self._motion_host = np.zeros((4, max(1, len(boundaries.motions))))
         self._motion = dev(self._motion_host)
         self._status = dev(np.zeros(K.STATUS_SIZE))
         m = self.grid.ncells + 1  # the grid's cells and the cell of removed particles
@@ -95,7 +95,7 @@ class CudaStepper:
         self._start = dev(np.zeros(m + 1, np.int32))
         self._block_sums = dev(np.zeros(K.blocks(m, K.SCAN_BLOCK), np.int32))
         self._removed = 0
-        self.particles = case.particles
+        self.particles = particles
         log.info("cuda backend on %s: %d x %d cells of %.4g m", self.device, self.grid.ncx,
                  self.grid.ncy, self.radius)
 
@@ -158,16 +158,17 @@ class CudaStepper:
         self._removed = 0
 
     def _set_motion(self, t: float, dt: float) -> None:
-        if not self.case.motions:
+        motions = self.bounds.motions
+        if not motions:
             return
-        self._motion_host[0], self._motion_host[1] = group_velocities(self.case.motions, t + 0.5 * dt)
-        self._motion_host[2], self._motion_host[3] = group_velocities(self.case.motions, t + dt)
+        self._motion_host[0], self._motion_host[1] = group_velocities(motions, t + 0.5 * dt)
+        self._motion_host[2], self._motion_host[3] = group_velocities(motions, t + dt)
         self._motion.copy_to_device(self._motion_host)
 
     def step(self, step: int, t: float, dt: float, t_new: float, dt_floor: float) -> tuple[float, int, float]:
         """Advance from t to t + dt; return (next dt, fluid particles removed at the outlet,
         their mass in kg/m). Raises :class:`InstabilityError` at ``t_new``."""
-        case, scheme, eos = self.case, self.case.scheme, self.case.eos
+        scheme, eos, inlet = self.scheme, self.eos, self.bounds.inlet
         self._host = None
         self._cell_sort()
         g = self.grid
@@ -178,7 +179,7 @@ class CudaStepper:
             self.F0, self.F1 = self.F1, self.F0
         self._set_motion(t, dt)
         common = (self.I, self._start, *g.args(), r2max)
-        physics = (self.h, case.dx, eos.c0, eos.rho0, eos.b, scheme.gravity, self._motion,
+        physics = (self.h, self.dx, eos.c0, eos.rho0, eos.b, scheme.gravity, self._motion,
                    self._status, self._limit, self._box, self._outlet, *self._floor_dev)
         self._predictor[nb, K.BLOCK](n, self.F0, self.F0, self.F1, *common, 0.5 * dt, *physics)
         self._corrector[nb, K.BLOCK](n, self.F0, self.F1, self.F2, *common, dt, *physics)
@@ -193,9 +194,9 @@ class CudaStepper:
             self._raise_bad(int(status[K.BAD]), t_new)
         self._removed = int(status[K.REMOVED])
         removed, mass = self._removed, float(status[K.REMOVED_MASS])
-        if case.inlet is not None:  # on the host: the whole state down and up again
+        if inlet is not None:  # on the host: the whole state down and up again
             p = self.particles
-            case.inlet.update(p, t_new, dt)
+            inlet.update(p, t_new, dt)
             self.particles = p
         return dt_next, removed, mass
 
@@ -207,7 +208,7 @@ class CudaStepper:
         fluid = int(self.I[K.KIND, i]) == FLUID
         xs, ys, (x0, inv_bin, lowest) = self._floor
         code = bad_code(f[K.X], f[K.Y], f[K.U], f[K.V], f[K.RHO], fluid, *self._box, xs, ys, x0,
-                        inv_bin, lowest, ESCAPE_DEPTH * self.case.dx)
+                        inv_bin, lowest, ESCAPE_DEPTH * self.dx)
         pid, x, y = self._where(i)
         raise InstabilityError(BAD_WHAT.get(code, BAD_WHAT[2]), t, pid, x, y)
 

@@ -1,5 +1,5 @@
 """A case: particles, scheme, equation of state, wall motions, the region the fluid must
-stay in, its own time series, gauges and results."""
+stay in, its own time series and gauges (its key results: :mod:`sphillway.analysis.key_results`)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -7,6 +7,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..boundaries.bounds import Box, Boundaries
 from ..boundaries.inlet import Inlet
 from ..inputs import CaseError  # noqa: F401  (re-exported: cases raise it)
 from ..boundaries.motion import Motion
@@ -16,17 +17,6 @@ from ..scheme import Scheme
 from ..state import Particles
 
 BYTES_PER_PARTICLE = 700  # state, integrator copies, rates, neighbour list (measured ~500)
-
-
-
-@dataclass(frozen=True)
-class Box:
-    """Axis-aligned region in m. Fluid beyond it has gone through a wall (a leak)."""
-
-    xmin: float
-    xmax: float
-    ymin: float
-    ymax: float = float("inf")
 
 
 
@@ -49,22 +39,19 @@ class Case:
     period_y: tuple[float, float] | None = None  # (y0, L): periodic in y over [y0, y0 + L) (cpu backend)
     spec: dict = field(default_factory=dict)  # how to rebuild the case (for resume)
     series: Callable[[Particles, "Case", float], dict] | None = None  # series(p, case, t) -> a row
-    results: Callable | None = None  # results(sim) -> dict added to summary.json
     gauges: list = field(default_factory=list)  # sphillway.gauges, sampled every gauge_interval
     gauge_interval: float = 0.02
     parameters: dict = field(default_factory=dict)
     backend: str = "cpu"  # where the time step runs: "cpu" or "cuda" (sphillway.backends)
 
+    @property
+    def boundaries(self) -> Boundaries:
+        """The case's boundaries as the steppers take them (the same inlet object)."""
+        return Boundaries(self.domain, self.motions, self.inlet, self.outlet, self.floor, self.period_y)
+
     def floor_profile(self) -> tuple[np.ndarray, np.ndarray]:
-        """The floor as (xs, ys) with strictly increasing xs (risers nudged by 1e-9 m), for
-        interpolation; empty arrays when the case has no floor profile."""
-        if not self.floor:
-            return np.zeros(0), np.zeros(0)
-        pts = np.asarray(self.floor, float)
-        xs = pts[:, 0].copy()
-        for k in range(1, xs.size):
-            xs[k] = max(xs[k], xs[k - 1] + 1e-9)
-        return xs, pts[:, 1].copy()
+        """The floor as (xs, ys), xs strictly increasing (:meth:`Boundaries.floor_profile`)."""
+        return self.boundaries.floor_profile()
 
     def __repr__(self) -> str:
         return f"Case({self.name!r}, dx={self.dx} m, {self.particles!r}, t_end={self.t_end} s)"

@@ -10,7 +10,7 @@ On a flat bed with little friction the approach is a nearly horizontal subcritic
 whose depth the brink controls (critical depth h_c about 3-4 h_c upstream of it; the depth
 at the brink is 0.715 h_c, Rouse 1936); far from the brink the depth is close to the
 upstream depth of a free overfall, and it falls slowly towards it by friction. Measured
-(:func:`channel_results`): q at two sections against the target, and the range of the
+(:func:`sphillway.analysis.key_results.key_results`): q at two sections against the target, and the range of the
 mean free surface over the reach from 4h downstream of the line to 5 h_c upstream of the
 brink, in dx.
 
@@ -46,13 +46,6 @@ PARAMETERS = common(dx=0.01, t_end=4.0) + [
     Param("depth", None, "m", "initial water depth at the inlet; default 1.6 h_c", 0.01, 2.0),
 ] + [p for p in inflow_params(0.5, 0.15, 1.0) if p.name in _INLET_KEYS]
 
-
-def channel_results(sim) -> dict:
-    """q at both sections over the steady window and the flatness of the surface."""
-    from ..analysis.channel import channel_summary
-    par = sim.case.parameters
-    outflow = {k: [r[k] for r in sim.outflow_rows] for k in ("t", "mass_kg_per_m")}
-    return channel_summary(sim.gauges.samples, par, outflow, sim.case.eos.rho0)
 
 
 def build(dx: float = 0.01, t_end: float = 4.0, q: float = 0.06, length: float = 1.5, slope: float = 0.0,
@@ -97,7 +90,7 @@ def build(dx: float = 0.01, t_end: float = 4.0, q: float = 0.06, length: float =
         domain=Box(x0, length + TAIL + 2.0, y_end - DROP - 2 * dx),
         t_end=t_end, snapshot_interval=0.25, series_interval=0.02, motions=[],
         outlet=Outlet(length, ymax=y_end - 2 * dx), inlet=inlet, floor=profile,
-        series=inlet_series, results=channel_results,
+        series=inlet_series,
         gauges=[DischargeGauge("discharge", 0.5 * length, dx, eos.rho0),
                 DischargeGauge("discharge_downstream", 0.75 * length, dx, eos.rho0),
                 FreeSurfaceGauge("free_surface", np.arange(2 * dx, length, 2 * dx), dx)],

@@ -163,13 +163,6 @@ def spillway_gauges(sp: Spillway, dx: float, h: float, eos, q: float, offset: fl
               for k in PRESSURE_OFFSETS_DX]]
 
 
-def steady_discharge(sim) -> dict:
-    """q in the steady window: the gauge's two estimates and the outlet's mass rate."""
-    from ..analysis.discharge import discharge_summary
-    outflow = {k: [r[k] for r in sim.outflow_rows] for k in ("t", "mass_kg_per_m")}
-    return discharge_summary(sim.gauges.samples["discharge"], sim.case.parameters["q_target_m2_per_s"],
-                             outflow, sim.case.eos.rho0)
-
 
 def spillway_case(sp: Spillway, *, name: str, description: str, q: float, head: float, dx: float,
                   t_end: float, scheme: Scheme, c0: float | None, paddle_ramp: float,
@@ -224,7 +217,7 @@ def spillway_case(sp: Spillway, *, name: str, description: str, q: float, head: 
         name=name, description=description, particles=particles, dx=dx, eos=eos, scheme=scheme,
         domain=domain, t_end=t_end, snapshot_interval=snapshot_interval, series_interval=0.02,
         motions=motions, outlet=Outlet(sp.x_outlet), inlet=feed, floor=sp.profile,
-        series=series, results=steady_discharge,
+        series=series,
         gauges=spillway_gauges(sp, dx, h, eos, q, probe_offset),
         parameters=parameters | inflow | {
             "q_target_m2_per_s": q, "prefill_head_m": head, "upstream_depth_m": depth,

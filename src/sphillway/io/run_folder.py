@@ -25,6 +25,8 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
+from ..version import __version__
+
 log = logging.getLogger(__name__)
 
 MANIFEST = "run.json"
@@ -44,7 +46,6 @@ def case_digest(spec) -> str:
 
 
 def version() -> str:
-    from .. import __version__
     return __version__
 
 

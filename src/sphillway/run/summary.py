@@ -17,6 +17,7 @@ import time
 import numba
 import numpy as np
 
+from ..analysis.key_results import key_results
 from ..state import WALL
 
 
@@ -94,7 +95,7 @@ def run_summary(sim, timing: StepTiming) -> dict:
         "peak_memory_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
         "stop": sim.stop.record if sim.stop is not None else {"reason": sim.status},
         "resumed_at_s": sim.resumed_at,
-        "results": case.results(sim) if case.results is not None else None,
+        "results": key_results(case.parameters, sim.gauges.samples, sim.outflow_rows, case.eos.rho0),
         "scheme": case.scheme.describe(),
         "parameters": case.parameters,
         **sim.stamp(),
