@@ -88,6 +88,7 @@ def main() -> int:
         names = ("cell_keys", "scan_blocks", "scan_totals", "add_offsets", "place", "sort_cells", "gather")
         stepper._sort = tuple(CompileInsteadOfLaunch(k, n) for k, n in zip(stepper._sort, names))
         stepper._shepard = CompileInsteadOfLaunch(stepper._shepard, "shepard")
+        stepper._particle_terms = CompileInsteadOfLaunch(stepper._particle_terms, "particle_terms")
         stepper._predictor = CompileInsteadOfLaunch(stepper._predictor, f"predictor[{label}]")
         stepper._corrector = CompileInsteadOfLaunch(stepper._corrector, f"corrector[{label}]")
         stepper._status[:] = [1.0, 0.0, 0.0, 1e30]  # what a launch would leave: a good step

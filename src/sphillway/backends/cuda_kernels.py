@@ -20,6 +20,10 @@ the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F
   from both sides. The pair terms are the CPU backend's scalar functions compiled for the
   device (:func:`sphillway.backends.cuda_device.device_function`), composed exactly as in
   :mod:`sphillway.physics.rates`.
+* **Per-particle terms first**: :func:`particle_terms` writes P/rho^2 and 1/rho of every
+  particle of the state a stage takes its rates at (one launch a stage), so the pair loop
+  reads them instead of evaluating the Tait equation (rho/rho0)^7 for every pair, as the
+  CPU backend's first loop does.
 * **A stage is one kernel**: the interaction sums, the per-particle finish (kernel
   correction, gravity, XSPH factor, SPS stress) and the predictor-corrector update
   (:mod:`sphillway.integrators`) of particle a, writing the next block. The corrector also
@@ -217,6 +221,27 @@ def shepard_kernel(kernel):
     return shepard
 
 
+PRHO2, INV_RHO = range(2)  # rows of the per-particle terms block (2 x capacity)
+
+
+@lru_cache(maxsize=None)
+def particle_terms_kernel():
+    """P/rho^2 (Tait, :func:`sphillway.physics.eos.tait_pressure`) and 1/rho of each
+    particle of ``F``, into ``terms`` (2 x n)."""
+    pressure_of = device_function(tait_pressure)
+
+    @cuda.jit
+    def particle_terms(n, F, rho0, b, terms):
+        i = cuda.grid(1)
+        if i < n:
+            rho = F[RHO, i]
+            inv = 1.0 / rho
+            terms[PRHO2, i] = pressure_of(rho, rho0, b) * inv * inv
+            terms[INV_RHO, i] = inv
+
+    return particle_terms
+
+
 @lru_cache(maxsize=None)
 def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: bool):
     """One predictor-corrector stage for one choice of kernel and optional terms (compiled
@@ -224,13 +249,13 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
 
     ``base`` is the state at the start of the step (positions for the pair test, masses,
     the values the update starts from), ``cur`` the state the rates are taken at (``base``
-    in the predictor, the half step in the corrector); the stage writes
+    in the predictor, the half step in the corrector), ``terms`` its per-particle P/rho^2 and
+    1/rho (:func:`particle_terms_kernel`); the stage writes
     ``out = base + c * rates``, the new SPS stress and, in the corrector, the status.
     Moving walls are displaced by c times their midpoint velocity and take the velocity of
     the stage's end time (``motion``, 4 x groups)."""
     w_of = device_function(kernel.value)
     f_of = device_function(kernel.grad_factor)
-    pressure_of = device_function(tait_pressure)
     pair_terms = device_function(pair_contribution)
     wall_terms = device_function(pair_continuity)
     finish = device_function(particle_finish)
@@ -243,7 +268,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
     use_w = use_xsph or use_corr  # the kernel value is needed
 
     @cuda.jit
-    def stage(n, base, cur, out, ints, start, gx0, gy0, inv_cell, ncx, ncy, r2max,
+    def stage(n, base, cur, terms, out, ints, start, gx0, gy0, inv_cell, ncx, ncy, r2max,
               c, h, dl, c0, rho0, b, gravity, motion,
               status, limit, box, outlet, floor_x, floor_y, floor_x0, floor_inv_bin, floor_lowest,
               depth):
@@ -271,13 +296,13 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
             sxi = cur[SXX, i]
             sxyi = cur[SXY, i]
             syi = cur[SYY, i]
-            pi2 = pressure_of(rhoi, rho0, b) / (rhoi * rhoi)
+            pi2 = terms[PRHO2, i]
             fx = 0.0
             fy = 0.0
             dr = 0.0
             xs_u = 0.0
             xs_v = 0.0
-            sh = mi / rhoi * w_of(0.0, h)
+            sh = mi * terms[INV_RHO, i] * w_of(0.0, h)
             a11 = 0.0
             a12 = 0.0
             a21 = 0.0
@@ -308,8 +333,9 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
                         continue
                     w = w_of(q, h) if use_w else 0.0
                     rhoj = cur[RHO, j]
+                    volj = mj * terms[INV_RHO, j]
                     cf, px, py, xw, mu, gxx, gxy, gyx, gyy = pair_terms(
-                        f, w, dx, dy, du, dv, rhoi, rhoj, pi2, pressure_of(rhoj, rho0, b) / (rhoj * rhoj),
+                        f, w, dx, dy, du, dv, rhoi, rhoj, pi2, terms[PRHO2, j],
                         sxi + cur[SXX, j], sxyi + cur[SXY, j], syi + cur[SYY, j], not fluid_j, fluid_j,
                         h, eta2, c0, alpha, nu0, use_art, use_lam, use_sps, use_xsph)
                     dr += mj * cf
@@ -320,9 +346,8 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
                         xs_u -= mj * xw * du
                         xs_v -= mj * xw * dv
                     if use_corr:
-                        sh += mj / rhoj * w
+                        sh += volj * w
                     if use_sps:
-                        volj = mj / rhoj
                         a11 += volj * gxx
                         a12 += volj * gxy
                         a21 += volj * gyx

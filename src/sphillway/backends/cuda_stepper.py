@@ -77,6 +77,7 @@ class CudaStepper:
         self._sort = K.sort_kernels()
         self._shepard = K.shepard_kernel(scheme.kernel) if scheme.shepard is not None else None
         terms = (scheme.kernel, scheme.laminar, scheme.sps, scheme.artificial, scheme.xsph, scheme.correction)
+        self._particle_terms = K.particle_terms_kernel()
         self._predictor = K.stage_kernel(*terms, False)
         self._corrector = K.stage_kernel(*terms, True)
         dev = self.cuda.to_device
@@ -124,6 +125,7 @@ class CudaStepper:
             self.I, self.I_next = (c.device_array((K.INT_ROWS, p.n), np.int32) for _ in range(2))
             self._keys, self._rank, self._order = (c.device_array(p.n, np.int32) for _ in range(3))
             self._limit = c.device_array(p.n)
+            self._terms = c.device_array((2, p.n))
         self.F2.copy_to_device(np.ascontiguousarray(F))
         self.I.copy_to_device(ints)
         self.n = p.n
@@ -170,6 +172,7 @@ class CudaStepper:
         their mass in kg/m). Raises :class:`InstabilityError` at ``t_new``."""
         scheme, eos, inlet = self.scheme, self.eos, self.bounds.inlet
         self._host = None
+        self._set_motion(t, dt)  # the host-to-device copy first, then the launches queue behind it
         self._cell_sort()
         g = self.grid
         n, nb = self.n, K.blocks(self.n)
@@ -177,12 +180,13 @@ class CudaStepper:
         if self._shepard is not None and scheme.shepard.due(step):
             self._shepard[nb, K.BLOCK](n, self.F0, self.I, self._start, *g.args(), r2max, self.h, self.F1)
             self.F0, self.F1 = self.F1, self.F0
-        self._set_motion(t, dt)
         common = (self.I, self._start, *g.args(), r2max)
         physics = (self.h, self.dx, eos.c0, eos.rho0, eos.b, scheme.gravity, self._motion,
                    self._status, self._limit, self._box, self._outlet, *self._floor_dev)
-        self._predictor[nb, K.BLOCK](n, self.F0, self.F0, self.F1, *common, 0.5 * dt, *physics)
-        self._corrector[nb, K.BLOCK](n, self.F0, self.F1, self.F2, *common, dt, *physics)
+        self._particle_terms[nb, K.BLOCK](n, self.F0, eos.rho0, eos.b, self._terms)
+        self._predictor[nb, K.BLOCK](n, self.F0, self.F0, self._terms, self.F1, *common, 0.5 * dt, *physics)
+        self._particle_terms[nb, K.BLOCK](n, self.F1, eos.rho0, eos.b, self._terms)
+        self._corrector[nb, K.BLOCK](n, self.F0, self.F1, self._terms, self.F2, *common, dt, *physics)
         status = self._status.copy_to_host()
         dt_next = scheme.cfl * status[K.DT]
         if dt_next < dt_floor:
