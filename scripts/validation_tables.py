@@ -51,6 +51,10 @@ def _status(folder: Path) -> tuple[str, dict | None]:
 
 
 def _cost(summary: dict) -> str:
+    parts = len(summary.get("resumed_at_s") or [])
+    if parts and "continuation_cpu_s" not in summary:  # written before 0.2.1: the last part's clocks only
+        return (f">= {summary['cpu_s'] / 60:.0f} CPU-min, >= {summary['wall_s'] / 60:.0f} min wall (the last of "
+                f"{parts + 1} parts), {summary['particles']} particles")
     return f"{summary['cpu_s'] / 60:.0f} CPU-min, {summary['wall_s'] / 60:.0f} min wall, {summary['particles']} particles"
 
 

@@ -37,11 +37,15 @@ def test_paused_and_resumed_run_is_bitwise_identical(tmp_path, one_thread):
     ref.run()
     a = Simulation(build_preset("dam-break", dx=0.05, t_end=0.1), out_dir=tmp_path,
                    checkpoint_every=IterationInterval(25))
-    assert a.run(stop_step=137)["status"] == "paused"
+    first = a.run(stop_step=137)
+    assert first["status"] == "paused"
     b = Simulation.resume(tmp_path)
     assert b.step == 137
     summary = b.run()
     assert summary["status"] == "finished" and b.step == ref.step
+    # the run's cost is both parts' (the checkpoint carries the first's), not the last one's
+    assert summary["cpu_s"] == pytest.approx(first["cpu_s"] + summary["continuation_cpu_s"], rel=1e-9)
+    assert summary["wall_s"] > first["wall_s"] and 0 < summary["continuation_cpu_s"] < summary["cpu_s"]
     got, want = _final(b), _final(ref)
     for k in want:
         assert np.array_equal(got[k], want[k]), k

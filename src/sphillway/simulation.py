@@ -73,6 +73,7 @@ class Simulation:
         self.stop: Stop | None = None
         self.resumed = False
         self.resumed_state: dict = {}  # the checkpoint's state, for outputs attached later
+        self.timing: StepTiming | None = None  # the clocks of the run in progress
         self.resumed_at: list[float] = []
         # the attached parts
         self.snapshot_output = Snapshots(case.snapshot_interval, enabled=snapshots)
@@ -218,7 +219,7 @@ class Simulation:
                  self.case.name, self.particles.n, self.particles.n_fluid, self.case.dx,
                  self.stepper.h, self.case.eos.c0, self.t, self.t_end, numba.get_num_threads())
         rules = self.stop_rules + ([StepLimit(stop_step)] if stop_step is not None else [])
-        timing = StepTiming(self.t)
+        self.timing = timing = StepTiming(self.t, self.resumed_state.get("timing"))
         progress = Progress(self.progress_seconds, timing)
         self.status = "running"
         restore_signals = self.signals.catching()
@@ -226,7 +227,7 @@ class Simulation:
             while (stop := self._stop_due(rules)) is None:
                 timing.begin_step()
                 self.advance()
-                timing.end_step(self.t, self.stepper.count)
+                timing.end_step(self.t, self.dts[-1], self.stepper.count)
                 self._record_due()
                 if self.out_dir is not None and self.checkpointer.schedule.due(self.step, self.t):
                     self.checkpointer.write(self)

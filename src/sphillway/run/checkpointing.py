@@ -38,7 +38,8 @@ class Checkpointer:
                  "spec": sim.case.spec, "resumed_at": sim.resumed_at, "status": sim.status, "backend": sim.backend,
                  "steady_stop": None if sim.steady_stop is None else sim.steady_stop.settings(),
                  "stop": sim.stop.record if sim.stop is not None else None,
-                 "checkpoint_every_s": getattr(self.schedule, "seconds", None), **sim.stamp()}
+                 "checkpoint_every_s": getattr(self.schedule, "seconds", None),
+                 "timing": sim.timing.totals() if sim.timing is not None else None, **sim.stamp()}
         datasets = {}
         for output in sim.outputs:
             state |= output.state()

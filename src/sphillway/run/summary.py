@@ -6,7 +6,9 @@ the per-particle figures divide by the particle-steps they took,
 
     cpu_us_per_particle_step = 1e6 cpu_s / sum over timed steps of N_particles,
 
-the figure BENCHMARKS.md quotes; ``wall_s`` is the whole run with its outputs.
+the figure BENCHMARKS.md quotes; ``wall_s`` is the whole run with its outputs. A resumed run
+adds what its earlier parts took (kept by the checkpoint, :meth:`StepTiming.totals`), so the
+figures are the run's, not the last continuation's (``continuation_cpu_s`` is that).
 """
 from __future__ import annotations
 
@@ -22,20 +24,23 @@ from ..state import WALL
 
 
 class StepTiming:
-    """The clocks of one run (or continuation) that starts at simulated time ``t0``."""
+    """The clocks of one run (or continuation) that starts at simulated time ``t0``;
+    ``before``: the totals of the run's earlier parts (:meth:`totals` of their checkpoint)."""
 
-    def __init__(self, t0: float):
+    def __init__(self, t0: float, before: dict | None = None):
+        self.before = {"cpu_s": 0.0, "step_wall_s": 0.0, "wall_s": 0.0, "particle_steps": 0, "timed_steps": 0,
+                       "timed_time_s": 0.0} | (before or {})
         self.wall0 = time.perf_counter()
         self.startup: float | None = None  # wall s of the first step (JIT compilation)
-        self.cpu_steps = self.wall_steps = 0.0
-        self.particle_steps = 0
+        self.cpu_steps = self.wall_steps = self.timed_time = 0.0
+        self.particle_steps = self.timed_steps = 0
         self.measure_wall0, self.measure_t0 = self.wall0, t0  # where the progress rate is measured from
         self._c0 = self._w0 = 0.0
 
     def begin_step(self) -> None:
         self._c0, self._w0 = time.process_time(), time.perf_counter()
 
-    def end_step(self, t: float, particles: int) -> None:
+    def end_step(self, t: float, dt: float, particles: int) -> None:
         if self.startup is None:
             self.startup = time.perf_counter() - self._w0
             self.measure_wall0, self.measure_t0 = time.perf_counter(), t
@@ -43,6 +48,16 @@ class StepTiming:
             self.cpu_steps += time.process_time() - self._c0
             self.wall_steps += time.perf_counter() - self._w0
             self.particle_steps += particles
+            self.timed_steps += 1
+            self.timed_time += dt
+
+    def totals(self) -> dict:
+        """The whole run's timing so far: the earlier parts and this one."""
+        b = self.before
+        return {"cpu_s": b["cpu_s"] + self.cpu_steps, "step_wall_s": b["step_wall_s"] + self.wall_steps,
+                "wall_s": b["wall_s"] + time.perf_counter() - self.wall0,
+                "particle_steps": b["particle_steps"] + self.particle_steps,
+                "timed_steps": b["timed_steps"] + self.timed_steps, "timed_time_s": b["timed_time_s"] + self.timed_time}
 
 
 def run_summary(sim, timing: StepTiming) -> dict:
@@ -50,11 +65,11 @@ def run_summary(sim, timing: StepTiming) -> dict:
     p = sim.particles
     case = sim.case
     dts = np.array(sim.dts) if sim.dts else np.array([math.nan])
-    steps_measured = max(sim.step - 1, 0)
     mass_present = p.fluid_mass()
-    mean_particles = timing.particle_steps / max(steps_measured, 1)
-    t_measured = sim.t - (sim.dts[0] if sim.dts else 0.0)  # time covered by the timed steps
-    cpu, n = timing.cpu_steps, timing.particle_steps
+    total = timing.totals()
+    mean_particles = total["particle_steps"] / max(total["timed_steps"], 1)
+    t_measured = total["timed_time_s"]  # simulated time covered by the timed steps
+    cpu, n = total["cpu_s"], total["particle_steps"]
     return {
         "case": case.name,
         "description": case.description,
@@ -70,16 +85,18 @@ def run_summary(sim, timing: StepTiming) -> dict:
         "steps": sim.step,
         "simulated_time_s": sim.t,
         "t_end_s": sim.t_end,
-        "wall_s": time.perf_counter() - timing.wall0,
+        "wall_s": total["wall_s"],
         "startup_wall_s": timing.startup or 0.0,
         "cpu_s": cpu,
-        "step_wall_s": timing.wall_steps,
+        "continuation_cpu_s": timing.cpu_steps,
+        "step_wall_s": total["step_wall_s"],
         "cpu_us_per_particle_step": 1e6 * cpu / n if n else None,
         "cpu_ms_per_particle_per_simulated_s": 1e3 * cpu / mean_particles / t_measured
         if n and t_measured > 0 else None,
-        "wall_us_per_particle_step": 1e6 * timing.wall_steps / n if n else None,
-        "timing_note": "cpu_s and step_wall_s: the time steps after the first (which includes JIT "
-                       "compilation); wall_s: the whole run with outputs",
+        "wall_us_per_particle_step": 1e6 * total["step_wall_s"] / n if n else None,
+        "timing_note": "cpu_s and step_wall_s: the time steps after the first of each continuation (which "
+                       "includes JIT compilation); wall_s: the whole run with outputs; all summed over the "
+                       "run's continuations (continuation_cpu_s: the last one's)",
         "dt_min_s": float(dts.min()), "dt_mean_s": float(dts.mean()), "dt_max_s": float(dts.max()),
         "mass_in_kg_per_m": sim.mass_in,
         "mass_present_kg_per_m": mass_present,
