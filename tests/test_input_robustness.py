@@ -19,7 +19,7 @@ import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from sphillway.cases import COARSEST_DX, PRESET_PARAMETERS, PRESET_ALPHA, CaseError
+from sphillway.cases import COARSEST_DX, PRESET_PARAMETERS, PRESET_SCHEME, CaseError
 from sphillway.cases.casefile import RUN_PARAMETERS, load_case_file, scheme_parameters
 from sphillway.cli import main
 
@@ -322,7 +322,7 @@ def _values(param):
 
 
 KEYS = [(preset, section, p) for preset in sorted(PRESET_PARAMETERS)
-        for section, params in (("case", PRESET_PARAMETERS[preset]), ("scheme", scheme_parameters(PRESET_ALPHA[preset])),
+        for section, params in (("case", PRESET_PARAMETERS[preset]), ("scheme", scheme_parameters(PRESET_SCHEME[preset]())),
                                 ("run", RUN_PARAMETERS))
         for p in params if p.name not in ("dx", "t_end", "hydrograph")]
 

@@ -94,3 +94,16 @@ def test_a_periodic_case_is_refused_by_the_cuda_backend():
     from sphillway.backends import BackendError
     with pytest.raises(BackendError, match="periodic"):
         Simulation(build_preset("poiseuille"), backend="cuda")
+
+
+def test_the_case_file_of_the_preset_carries_its_own_scheme(tmp_path):
+    """`sphillway new poiseuille` writes the preset's viscosity and no SPS, and the file
+    builds the preset's scheme (gravity G included), not the spillways' standard one."""
+    from sphillway.cases.casefile import case_template, load_case_file
+    path = tmp_path / "p.toml"
+    path.write_text(case_template("poiseuille"))
+    text = path.read_text()
+    assert "nu0 = 0.001" in text and "sps = false" in text and "alpha = 0.0" in text
+    case = load_case_file(path)
+    assert case.scheme == build_preset("poiseuille").scheme
+    assert case.scheme.gravity == P.G and case.scheme.laminar.nu0 == P.NU and case.scheme.sps is None

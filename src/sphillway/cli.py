@@ -156,17 +156,15 @@ def _set_threads(n: int | None) -> None:
 
 
 def _scheme(args):
-    """The preset's validated scheme with the kernel / alpha given on the command line."""
+    """The preset's own scheme with the kernel / alpha given on the command line."""
     if args.kernel is None and args.alpha is None:
         return None
-    from .cases import PRESET_ALPHA
-    from .cases.casefile import scheme_parameters
-    from .cases.params import check_params
-    from .scheme import Scheme
-    alpha = PRESET_ALPHA.get(args.case, 0.02) if args.alpha is None else args.alpha
-    check_params(scheme_parameters(alpha), {"alpha": alpha}, "--alpha")
-    scheme = Scheme.standard(alpha)
-    return scheme.with_(kernel=Scheme.kernel_named(args.kernel)) if args.kernel else scheme
+    from .cases import PRESET_SCHEME
+    from .cases.casefile import scheme_from_values
+    if args.case not in PRESET_SCHEME:
+        return None  # build_preset names the unknown preset
+    values = {k: v for k, v in (("alpha", args.alpha), ("kernel", args.kernel)) if v is not None}
+    return scheme_from_values(values, PRESET_SCHEME[args.case]())
 
 
 def _cmd_run(args) -> int:

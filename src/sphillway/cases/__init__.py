@@ -9,20 +9,31 @@ from typing import Callable
 from . import channel, dahua, dam_break, hydrostatic_tank, meireles_matos, poiseuille
 from .case import Box, Case, CaseError
 from .params import unknown_key
+from ..scheme import Scheme
 
 @dataclass(frozen=True)
 class Preset:
-    """A case every user can run by name: its builder, the artificial viscosity of its
-    standard scheme (Scheme.standard), the keys it accepts (meaning, unit, default, range),
-    the coarsest dx it accepts (10 particles across the column or depth, 2 a step height)
-    and what it is."""
+    """A case every user can run by name: its builder, its own scheme (what it runs when no
+    scheme is given; a case file's [scheme] and --alpha/--kernel change this one), the keys
+    it accepts (meaning, unit, default, range), the coarsest dx it accepts (10 particles
+    across the column or depth, 2 a step height) and what it is."""
 
     name: str
     build: Callable[..., Case]
-    alpha: float
+    scheme: Callable[[], Scheme]
     parameters: list
     coarsest_dx: float
     description: str
+
+    @property
+    def alpha(self) -> float:
+        """The artificial viscosity of its scheme (0 = none)."""
+        art = self.scheme().artificial
+        return art.alpha if art is not None else 0.0
+
+
+def _standard(alpha: float) -> Callable[[], Scheme]:
+    return lambda: Scheme.standard(alpha)
 
 
 _DAHUA_STEPS = {62: "62 steps 9 x 6 cm, q = 0.181 m^2/s (Gu et al. 2017 §5)",
@@ -30,26 +41,27 @@ _DAHUA_STEPS = {62: "62 steps 9 x 6 cm, q = 0.181 m^2/s (Gu et al. 2017 §5)",
 
 #: the one registry of presets; the dicts below are views of it
 REGISTRY = [
-    Preset("channel", channel.build, channel.ALPHA, channel.PARAMETERS, 0.025,
+    Preset("channel", channel.build, _standard(channel.ALPHA), channel.PARAMETERS, 0.025,
            "open channel fed by an inlet buffer, flat or sloped bed, free overfall (tests the inlet)"),
-    Preset("dam-break", dam_break.build, dam_break.ALPHA, dam_break.PARAMETERS, 0.1,
+    Preset("dam-break", dam_break.build, _standard(dam_break.ALPHA), dam_break.PARAMETERS, 0.1,
            "1 m x 2 m water column collapsing in a 4 m wide tank (Koshizuka & Oka 1996)"),
-    Preset("hydrostatic-tank", hydrostatic_tank.build, hydrostatic_tank.ALPHA, hydrostatic_tank.PARAMETERS, 0.05,
+    Preset("hydrostatic-tank", hydrostatic_tank.build, _standard(hydrostatic_tank.ALPHA), hydrostatic_tank.PARAMETERS, 0.05,
            "still water 0.5 m deep in a 1 m wide tank (p = rho g (H - y))"),
-    Preset("poiseuille", poiseuille.build, poiseuille.ALPHA, poiseuille.PARAMETERS, poiseuille.WIDTH / 10,
+    Preset("poiseuille", poiseuille.build, poiseuille.own_scheme, poiseuille.PARAMETERS, poiseuille.WIDTH / 10,
            "plane Poiseuille flow from rest between plates, periodic along them (Morris et al. 1997; viscous check)"),
-    Preset("meireles-matos", meireles_matos.build, meireles_matos.ALPHA, meireles_matos.PARAMETERS,
+    Preset("meireles-matos", meireles_matos.build, _standard(meireles_matos.ALPHA), meireles_matos.PARAMETERS,
            meireles_matos.STEP_HEIGHT / 2,
            "stepped spillway, 10 steps 0.05 x 0.10 m, push-paddle or inlet inflow (Gu et al. 2017 §4)"),
-    *[Preset(f"dahua-{n}", dahua.BUILDERS[f"dahua-{n}"], dahua.ALPHA, dahua.PARAMETERS, dahua.STEPS[n][1] / 2,
+    *[Preset(f"dahua-{n}", dahua.BUILDERS[f"dahua-{n}"], _standard(dahua.ALPHA), dahua.PARAMETERS, dahua.STEPS[n][1] / 2,
              f"Dahua 1:10 model, WES ogee, {text}") for n, text in _DAHUA_STEPS.items()],
-    Preset("dahua", dahua.BUILDERS["dahua"], dahua.ALPHA, dahua.CUSTOM_PARAMETERS,
+    Preset("dahua", dahua.BUILDERS["dahua"], _standard(dahua.ALPHA), dahua.CUSTOM_PARAMETERS,
            dahua.DROP / 45 / 2,  # at the default 45 steps: the riser is 3.72 m / steps
            "Dahua 1:10 model with any number of steps (steps) and chute angle (chute_angle), for sweeps"),
 ]
 
 PRESETS = {p.name: p.build for p in REGISTRY}
 PRESET_ALPHA = {p.name: p.alpha for p in REGISTRY}
+PRESET_SCHEME = {p.name: p.scheme for p in REGISTRY}
 PRESET_PARAMETERS = {p.name: p.parameters for p in REGISTRY}
 COARSEST_DX = {p.name: p.coarsest_dx for p in REGISTRY}
 DESCRIPTIONS = {p.name: p.description for p in REGISTRY}
@@ -80,5 +92,5 @@ def rebuild(spec: dict) -> Case:
     return build_preset(spec["preset"], scheme=Scheme.from_dict(spec["scheme"]), **spec["options"])
 
 
-__all__ = ["Preset", "REGISTRY", "rebuild", "COARSEST_DX", "PRESETS", "PRESET_PARAMETERS", "PRESET_ALPHA", "DESCRIPTIONS", "build_preset", "Case", "CaseError", "Box"]
+__all__ = ["Preset", "REGISTRY", "rebuild", "COARSEST_DX", "PRESETS", "PRESET_PARAMETERS", "PRESET_ALPHA", "PRESET_SCHEME", "DESCRIPTIONS", "build_preset", "Case", "CaseError", "Box"]
 from . import casefile  # noqa: E402  (after the registries it reads)

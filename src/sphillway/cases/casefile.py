@@ -15,7 +15,7 @@ Layout::
 
 A key the preset does not know is rejected with the nearest valid name; a value out of
 range with the allowed range; all before anything is built. The Python API does the
-same: ``build_preset(name, scheme=scheme_from_values({...}), **case_values)``.
+same: ``build_preset(name, scheme=scheme_from_values({...}, PRESET_SCHEME[name]()), **case_values)``.
 """
 from __future__ import annotations
 
@@ -31,22 +31,24 @@ from ..physics.sps import SPSTurbulence
 from ..physics.viscosity import ArtificialViscosity, LaminarViscosity
 from ..physics.xsph import XSPH
 from ..scheme import ALPHA, CFL, H_FACTOR, NU0, SHEPARD_EVERY, XSPH_EPS, Scheme
-from . import PRESET_ALPHA, PRESET_PARAMETERS, build_preset
+from . import PRESET_PARAMETERS, PRESET_SCHEME, build_preset
 from .case import Case, CaseError
 from .params import Param, check_params, unknown_key
 
 
-def scheme_parameters(alpha: float) -> list[Param]:
+def scheme_parameters(base: Scheme) -> list[Param]:
+    """The [scheme] keys, with the defaults of ``base`` (the preset's own scheme)."""
     return [
-        Param("kernel", "wendland", "-", "smoothing kernel", choices=tuple(KERNELS)),
-        H_FACTOR,
-        CFL,
-        replace(ALPHA, default=alpha),
-        NU0,
-        Param("sps", True, "-", "SPS turbulence closure, C_s 0.12, C_I 0.0066"),
-        XSPH_EPS,
-        SHEPARD_EVERY,
-        Param("kernel_correction", False, "-", "Bonet-Lok constant kernel correction (see Scheme.standard)"),
+        Param("kernel", base.kernel.name, "-", "smoothing kernel", choices=tuple(KERNELS)),
+        replace(H_FACTOR, default=base.h_factor),
+        replace(CFL, default=base.cfl),
+        replace(ALPHA, default=base.artificial.alpha if base.artificial is not None else 0.0),
+        replace(NU0, default=base.laminar.nu0 if base.laminar is not None else 0.0),
+        Param("sps", base.sps is not None, "-", "SPS turbulence closure, C_s 0.12, C_I 0.0066"),
+        replace(XSPH_EPS, default=base.xsph.eps if base.xsph is not None else 0.0),
+        replace(SHEPARD_EVERY, default=base.shepard.every if base.shepard is not None else 0),
+        Param("kernel_correction", base.correction is not None, "-",
+              "Bonet-Lok constant kernel correction (see Scheme.standard)"),
     ]
 
 
@@ -56,12 +58,13 @@ RUN_PARAMETERS = [
 ]
 
 
-def scheme_from_values(values: dict, alpha: float = 0.0) -> Scheme:
-    """A Scheme from [scheme] values; missing keys take the defaults above."""
-    params = scheme_parameters(alpha)
+def scheme_from_values(values: dict, base: Scheme) -> Scheme:
+    """A Scheme from [scheme] values; missing keys keep ``base``'s (the preset's own
+    scheme), and so does gravity."""
+    params = scheme_parameters(base)
     check_params(params, values, "[scheme]")
     v = {p.name: p.default for p in params} | values
-    return Scheme(
+    return Scheme(gravity=base.gravity,
         kernel=Scheme.kernel_named(v["kernel"]), h_factor=float(v["h_factor"]), cfl=float(v["cfl"]),
         artificial=ArtificialViscosity(float(v["alpha"])) if v["alpha"] > 0 else None,
         laminar=LaminarViscosity(float(v["nu0"])) if v["nu0"] > 0 else None,
@@ -97,7 +100,7 @@ def case_template(name: str) -> str:
              "# Run with: sphillway run THIS_FILE.toml --out DIR (--dx / --t-end override).", "",
              "[case]", f'preset = "{name}"']
     lines += _lines(PRESET_PARAMETERS[name])
-    lines += ["", "[scheme]"] + _lines(scheme_parameters(PRESET_ALPHA[name]))
+    lines += ["", "[scheme]"] + _lines(scheme_parameters(PRESET_SCHEME[name]()))
     lines += ["", "[run]"] + _lines(RUN_PARAMETERS)
     return "\n".join(lines) + "\n"
 
@@ -129,7 +132,7 @@ def load_case_file(path, **overrides) -> Case:
     check_params(PRESET_PARAMETERS[name], case_values, f"{path} [case]")
     if case_values.get("hydrograph"):  # a relative path is relative to the case file, kept absolute for resume
         case_values["hydrograph"] = str((path.parent / case_values["hydrograph"]).resolve())
-    scheme = scheme_from_values(data.get("scheme", {}), PRESET_ALPHA[name])
+    scheme = scheme_from_values(data.get("scheme", {}), PRESET_SCHEME[name]())
     case_values.update({k: v for k, v in overrides.items() if v is not None})
     case = build_preset(name, scheme=scheme, **case_values)
     case.backend = backend

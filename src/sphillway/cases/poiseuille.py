@@ -34,6 +34,11 @@ ALPHA = 0.0       # no artificial viscosity
 PARAMETERS = common(dx=WIDTH / 20, t_end=1.5)
 
 
+def own_scheme() -> Scheme:
+    """The case's own scheme: laminar viscosity NU only, gravity G, no kernel correction."""
+    return Scheme(laminar=LaminarViscosity(nu0=NU), sps=None, artificial=None, correction=None, gravity=G)
+
+
 def velocity_error(p, case, t: float) -> dict:
     """The fluid velocity along the plates against the closed form at the same time:
     l2_error = sqrt(mean (v + u_exact)^2) / u_max (v is negative: the flow goes down),
@@ -56,8 +61,7 @@ def build(dx: float = WIDTH / 20, t_end: float = 1.5, scheme: Scheme | None = No
     if abs(n_across * dx - WIDTH) > 1e-9 * WIDTH or abs(n_along * dx - PERIOD) > 1e-9 * PERIOD:
         raise CaseError(f"dx = {dx:g} m: must divide the width {WIDTH:g} m and the period {PERIOD:g} m "
                         f"(e.g. {WIDTH / 10:g}, {WIDTH / 20:g}, {WIDTH / 40:g})")
-    scheme = scheme or Scheme(laminar=LaminarViscosity(nu0=NU), sps=None, artificial=None, correction=None,
-                              gravity=G)
+    scheme = scheme or own_scheme()
     h = scheme.smoothing_length(dx)
     c0_viscous = scheme.cfl * scheme.laminar.nu0 / (0.125 * h) if scheme.laminar is not None else 0.0
     eos = TaitEOS(c0=c0 or max(20.0 * U_MAX, 1.5 * c0_viscous))

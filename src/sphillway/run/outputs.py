@@ -6,7 +6,8 @@ An output is an object with
 - ``record(sim)``: take the record when due;
 - ``open(sim)``: once when the run (or its continuation) starts;
 - ``state()`` / ``datasets()``: what a checkpoint keeps to continue it exactly (JSON-able
-  values / arrays), and ``restore(state, checkpoint_path)`` the reverse;
+  values / arrays; for a time schedule, its next due time under a key of the output's own),
+  and ``restore(state, checkpoint_path)`` the reverse;
 - ``write(out_dir, stamp)``: its files, at the end of the run (and at each checkpoint when
   ``at_checkpoints``), stamped with the run folder's case digest.
 
