@@ -11,7 +11,7 @@ LAYERS = [
     {"version", "inputs", "state", "schedules", "kernels"},
     {"physics", "checks", "timestep", "neighbours", "boundaries", "scheme", "reference"},
     {"geometry", "model", "integrators", "gauges", "io"},
-    {"backends"},
+    {"backends", "parallel"},
     {"cases"},
     {"analysis", "plotting"},
     {"run", "figures", "hydraulic_figures"},

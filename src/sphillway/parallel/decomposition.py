@@ -1,0 +1,79 @@
+"""Slabs along the flow (x): where each rank's domain begins and ends, when to move the
+bounds, and which particles cross them.
+
+* **Bounds by particle counts**: rank r owns [b_r, b_r+1) with b_0 = -inf, b_N = +inf and the
+  inner bounds at the r/N quantiles of the particles' x, so that every rank steps about the
+  same number of particles (the cost of a step is proportional to it; DESIGN §8).
+* **Rebalancing rule**: the bounds are recomputed when the busiest rank holds more than
+  ``REBALANCE_AT`` = 1.2 times the mean count (checked every step: one allreduce of a
+  count). The flows move from the reservoir to the chute, so fixed bounds would leave the
+  upstream ranks with the water's start and the downstream ranks idle.
+* **A slab is at least** ``MIN_SLAB_SUPPORTS`` = 3 kernel supports (2h) wide; more ranks
+  than that allows is refused before the run starts.
+* **Halo**: a rank receives every particle within ``width`` of its slab (the neighbours'
+  particles it needs). With ``width`` = two list radii the halo's inner half has all its own
+  neighbours present, so its predictor state is exact and the corrector of the owned
+  particles needs no second exchange: one exchange a step, the outer halo computed and
+  discarded.
+* **Migration**: after the step, a particle whose x left the slab goes to the rank that owns
+  its new x.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+REBALANCE_AT = 1.2      # max count / mean count above which the bounds move
+MIN_SLAB_SUPPORTS = 3   # the narrowest slab, in kernel supports (2h)
+
+
+class DecompositionError(ValueError):
+    """The domain cannot be cut into this many slabs."""
+
+
+def slab_bounds(x: np.ndarray, ranks: int, h: float) -> np.ndarray:
+    """The N + 1 bounds (-inf, b_1, ..., b_N-1, +inf) of ``ranks`` slabs at the count
+    quantiles of ``x`` (m); :class:`DecompositionError` when a slab would be narrower than
+    MIN_SLAB_SUPPORTS x 2h."""
+    x = np.asarray(x, float)
+    if ranks < 1:
+        raise DecompositionError(f"ranks = {ranks}: allowed >= 1")
+    inner = np.quantile(x, np.arange(1, ranks) / ranks) if ranks > 1 else np.zeros(0)
+    edges = np.concatenate([[x.min()], inner, [x.max()]])
+    widths = np.diff(edges)
+    narrowest = MIN_SLAB_SUPPORTS * 2.0 * h
+    if ranks > 1 and widths.min() < narrowest:
+        most = max(1, int((x.max() - x.min()) / narrowest))
+        raise DecompositionError(f"{ranks} ranks: a slab would be {widths.min():.3g} m wide, under "
+                                 f"{MIN_SLAB_SUPPORTS} kernel supports ({narrowest:.3g} m); allowed at most "
+                                 f"about {most} ranks for this case at this dx")
+    return np.concatenate([[-np.inf], inner, [np.inf]])
+
+
+def owner(x: np.ndarray, bounds: np.ndarray) -> np.ndarray:
+    """The rank that owns each x: r with bounds[r] <= x < bounds[r + 1]."""
+    return np.searchsorted(bounds, np.asarray(x, float), side="right") - 1
+
+
+def needs_rebalance(counts) -> bool:
+    """True when the busiest rank holds more than REBALANCE_AT times the mean count."""
+    counts = np.asarray(counts, float)
+    return counts.size > 1 and counts.max() > REBALANCE_AT * counts.mean()
+
+
+def halo_for(x: np.ndarray, rank: int, bounds: np.ndarray, width: float) -> dict[int, np.ndarray]:
+    """What rank ``rank`` (owning the particles at ``x``) sends as halo: {neighbour rank:
+    indices of its particles within ``width`` of that neighbour's slab}. Slabs at least
+    ``width`` wide only reach their adjacent ranks."""
+    x = np.asarray(x, float)
+    out = {}
+    if rank > 0:
+        out[rank - 1] = np.nonzero(x < bounds[rank] + width)[0]
+    if rank + 1 < bounds.size - 1:
+        out[rank + 1] = np.nonzero(x >= bounds[rank + 1] - width)[0]
+    return out
+
+
+def migrants(x: np.ndarray, rank: int, bounds: np.ndarray) -> dict[int, np.ndarray]:
+    """The particles of rank ``rank`` whose x has left its slab: {new owner: indices}."""
+    who = owner(x, bounds)
+    return {int(r): np.nonzero(who == r)[0] for r in np.unique(who) if r != rank}
