@@ -25,8 +25,8 @@ def test_the_rebalancing_rule():
 
 def test_too_many_ranks_for_the_slab_width_is_refused():
     x = np.linspace(0.0, 1.0, 10000)
-    with pytest.raises(DecompositionError, match="allowed at most about 16 ranks"):
-        slab_bounds(x, 40, h=0.01)  # slabs of 0.025 m < 3 x 0.02 m
+    with pytest.raises(DecompositionError, match="allowed at most about 12 ranks"):
+        slab_bounds(x, 40, h=0.01)  # slabs of 0.025 m < 4 x 0.02 m
 
 
 def test_halo_and_migrants_against_brute_force():

@@ -8,13 +8,15 @@ bounds, and which particles cross them.
   ``REBALANCE_AT`` = 1.2 times the mean count (checked every step: one allreduce of a
   count). The flows move from the reservoir to the chute, so fixed bounds would leave the
   upstream ranks with the water's start and the downstream ranks idle.
-* **A slab is at least** ``MIN_SLAB_SUPPORTS`` = 3 kernel supports (2h) wide; more ranks
-  than that allows is refused before the run starts.
+* **A slab is at least** ``MIN_SLAB_SUPPORTS`` = 4 kernel supports (2h) wide, more than the
+  halo, so a halo only reaches the adjacent ranks; more ranks than that allows is refused
+  before the run starts.
 * **Halo**: a rank receives every particle within ``width`` of its slab (the neighbours'
   particles it needs). With ``width`` = two list radii the halo's inner half has all its own
   neighbours present, so its predictor state is exact and the corrector of the owned
   particles needs no second exchange: one exchange a step, the outer halo computed and
-  discarded.
+  discarded. The Shepard filter adds one more radius (the inner halo's predictor reads
+  filtered densities of particles whose own neighbours must be there): three list radii.
 * **Migration**: after the step, a particle whose x left the slab goes to the rank that owns
   its new x.
 """
@@ -23,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 REBALANCE_AT = 1.2      # max count / mean count above which the bounds move
-MIN_SLAB_SUPPORTS = 3   # the narrowest slab, in kernel supports (2h)
+MIN_SLAB_SUPPORTS = 4   # the narrowest slab, in kernel supports (2h): wider than the halo
 
 
 class DecompositionError(ValueError):
