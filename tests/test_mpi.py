@@ -31,3 +31,37 @@ def test_two_ranks_step_the_dam_break_as_one_process_does():
     assert r["same_particles"] and r["max_speed_m_per_s"] > 1.0  # the column collapsed
     for key, limit in AGREEMENT.items():
         assert r[key] < limit, (key, r)
+
+
+def _cli(args, ranks=None, **kw):
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    cmd = ([MPIRUN, "-n", str(ranks)] if ranks else []) + [sys.executable, "-m", "sphillway.cli", *args]
+    return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600, **kw)
+
+
+@pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
+def test_mpirun_sphillway_run_then_resume_on_one_rank_matches_one_process(tmp_path):
+    """`mpirun -n 2 sphillway run` writes one run folder (rank 0), the same steps and series
+    as one process; its checkpoint resumes on one rank to the same result."""
+    base = ["dam-break", "--dx", "0.05", "--no-snapshots"]
+    one = _cli(["run", *base, "--t-end", "0.3", "--out", str(tmp_path / "one")])
+    two = _cli(["run", *base, "--t-end", "0.15", "--out", str(tmp_path / "two")], ranks=2)
+    assert one.returncode == 0 and two.returncode == 0, two.stderr[-2000:]
+    assert two.stderr.count(" INFO dam-break: ") == 1  # one rank logs
+    again = _cli(["resume", str(tmp_path / "two"), "--t-end", "0.3"])
+    assert again.returncode == 0, again.stderr[-2000:]
+    a = json.loads((tmp_path / "one" / "summary.json").read_text())
+    b = json.loads((tmp_path / "two" / "summary.json").read_text())
+    assert a["steps"] == b["steps"] and b["resumed_at_s"] == [0.15] and b["mass_balance_error_kg_per_m"] == 0.0
+    series = [(tmp_path / d / "series.csv").read_text().splitlines() for d in ("one", "two")]
+    assert len(series[0]) == len(series[1]) == 62
+    front = [[float(r.split(",")[1]) for r in s[1:]] for s in series]
+    assert max(abs(x - y) for x, y in zip(*front)) <= 1e-9  # the surge front, m
+
+
+def test_too_many_ranks_for_the_case_is_a_clear_error():
+    from sphillway.cases import build_preset
+    from sphillway.parallel.decomposition import DecompositionError, slab_bounds
+    case = build_preset("dam-break", dx=0.05)
+    with pytest.raises(DecompositionError, match="ranks: a slab would be"):
+        slab_bounds(case.particles.x, 64, case.scheme.smoothing_length(case.dx))

@@ -200,8 +200,11 @@ def _finish_run(sim, out: Path) -> int:
     try:
         summary = sim.run()
     except InstabilityError as e:
-        print(f"sphillway: run stopped: {e}; last good state in {out / 'last_good.h5'}", file=sys.stderr)
+        if sim.writer:
+            print(f"sphillway: run stopped: {e}; last good state in {out / 'last_good.h5'}", file=sys.stderr)
         return 3
+    if not sim.writer:  # the other MPI ranks: rank 0 reports and draws the figures
+        return 0 if summary["status"] == "finished" else 130
     if summary["status"] != "finished":
         _ignore_further_interrupts()
         print(f"sphillway: run {summary['status']} at t = {summary['simulated_time_s']:.6g} s; "
@@ -319,6 +322,7 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
                         format="%(asctime)s %(levelname)s %(message)s", datefmt="%H:%M:%S")
     logging.getLogger("numba").setLevel(logging.WARNING)
+    _quiet_other_ranks()
     logging.getLogger("matplotlib").setLevel(logging.WARNING)
     for noisy in ("distributed", "tornado", "asyncio"):
         logging.getLogger(noisy).setLevel(logging.WARNING)
@@ -335,6 +339,16 @@ def main(argv: list[str] | None = None) -> int:
         _ignore_further_interrupts()
         print("sphillway: interrupted", file=sys.stderr)
         return 130
+
+
+def _quiet_other_ranks() -> None:
+    """Under mpirun only rank 0 logs progress (the others: warnings and errors)."""
+    from .parallel.comm import LAUNCHER_VARIABLES
+    import os
+    for name in ("PMI_RANK", "OMPI_COMM_WORLD_RANK", "PMIX_RANK"):
+        if os.environ.get(name, "0") != "0" and any(v in os.environ for v in LAUNCHER_VARIABLES):
+            logging.getLogger("sphillway").setLevel(logging.WARNING)
+            return
 
 
 def _ignore_further_interrupts() -> None:

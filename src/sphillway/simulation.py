@@ -30,7 +30,8 @@ from .backends import check_backend, make_stepper
 from .cases.case import Case
 from .checks import InstabilityError
 from .io.checkpoint import NAME as CHECKPOINT
-from .io.run_folder import RunFolder
+from .io.run_folder import RunFolder, RunFolderError
+from .parallel.comm import Collective, CollectiveStop, world
 from .run import checkpointing
 from .run.checkpointing import Checkpointer
 from .run.outputs import Callback, Gauges, OutflowLog, Series, Snapshots
@@ -47,19 +48,27 @@ class Simulation:
     def __init__(self, case: Case, out_dir: str | Path | None = None, t_end: float | None = None,
                  snapshots: bool = True, progress_seconds: float = 5.0,
                  checkpoint_every=None, steady_stop=None, backend: str | None = None,
-                 overwrite: bool = False, folder: RunFolder | None = None):
+                 overwrite: bool = False, folder: RunFolder | None = None, comm=None):
         """``out_dir`` must be new or empty, or hold a run and ``overwrite`` be given (it is
         emptied; :mod:`sphillway.io.run_folder`); ``folder`` is the opened folder of a
         resumed run (:meth:`resume`). ``steady_stop``: a
         :class:`~sphillway.analysis.steady_stop.SteadyStop` criterion, or None;
-        ``checkpoint_every``: a schedule (default every 120 wall seconds)."""
+        ``checkpoint_every``: a schedule (default every 120 wall seconds). ``comm``: the MPI
+        ranks to share the run (default: those of ``mpirun -n N``, :func:`sphillway.parallel.comm.world`;
+        rank 0 writes the files, every rank steps its slab)."""
         self.case = case
         self.t_end = case.t_end if t_end is None else t_end
         self.backend = check_backend(backend or case.backend)
-        self.stepper = make_stepper(self.backend, case.particles, case.scheme, case.eos, case.dx, case.boundaries)
+        self.comm = comm if comm is not None else world()
+        self.writer = self.comm is None or self.comm.Get_rank() == 0  # the process that writes the files
+        if self.comm is not None:
+            from .parallel.stepper import RankStepper
+            self.stepper = RankStepper(case.particles, case.scheme, case.eos, case.dx, case.boundaries, self.comm)
+        else:
+            self.stepper = make_stepper(self.backend, case.particles, case.scheme, case.eos, case.dx, case.boundaries)
         self.folder = folder
         if folder is None and out_dir is not None:
-            self.folder = RunFolder.create(out_dir, case.spec, overwrite)
+            self.folder = self._create_folder(out_dir, case.spec, overwrite)
         self.out_dir = Path(out_dir) if out_dir is not None else None
         # the clock
         self.t = 0.0
@@ -86,6 +95,24 @@ class Simulation:
         self.stop_rules = [EndTime(), self.signals] + ([SteadyFlow(steady_stop)] if steady_stop is not None else [])
         self.checkpointer = Checkpointer(checkpoint_every)
         self.progress_seconds = progress_seconds
+        if self.comm is not None:  # wall-clock decisions are rank 0's, stop requests anyone's
+            self.checkpointer.schedule = Collective(self.checkpointer.schedule, self.comm)
+            self.stop_rules = [CollectiveStop(rule, self.comm) for rule in self.stop_rules]
+
+    def _create_folder(self, out_dir, spec, overwrite):
+        """Rank 0 creates the run folder; the other ranks learn whether it could."""
+        if self.comm is None:
+            return RunFolder.create(out_dir, spec, overwrite)
+        folder, error = None, None
+        if self.writer:
+            try:
+                folder = RunFolder.create(out_dir, spec, overwrite)
+            except RunFolderError as e:
+                error = str(e)
+        error = self.comm.bcast(error, root=0)
+        if error is not None:
+            raise RunFolderError(error)
+        return folder
 
     def attach(self, output) -> None:
         """Add an output (:mod:`sphillway.run.outputs`): recorded on its schedule, kept in
@@ -98,7 +125,7 @@ class Simulation:
     def add_stop_rule(self, rule) -> None:
         """Add a stop rule (:mod:`sphillway.run.stop_rules`): ``rule.check(sim)`` asked
         before every step, a :class:`~sphillway.run.stop_rules.Stop` ends the run."""
-        self.stop_rules.append(rule)
+        self.stop_rules.append(rule if self.comm is None else CollectiveStop(rule, self.comm))
 
     def add_callback(self, schedule, fn) -> None:
         """Call ``fn(sim)`` whenever ``schedule`` (see :mod:`sphillway.schedules`) is due."""
@@ -209,7 +236,7 @@ class Simulation:
         """Run to t_end (or to step ``stop_step``, leaving a checkpoint); returns the summary
         (also written to ``summary.json``). Ctrl-C (SIGINT) or SIGTERM finishes the step in
         progress, writes a checkpoint and returns with status "interrupted"."""
-        if self.out_dir is not None:
+        if self.out_dir is not None and self.writer:
             self.out_dir.mkdir(parents=True, exist_ok=True)
         for output in self.outputs:
             output.open(self)
@@ -221,6 +248,8 @@ class Simulation:
         rules = self.stop_rules + ([StepLimit(stop_step)] if stop_step is not None else [])
         self.timing = timing = StepTiming(self.t, self.resumed_state.get("timing"))
         progress = Progress(self.progress_seconds, timing)
+        if self.comm is not None:
+            progress.schedule = Collective(progress.schedule, self.comm)
         self.status = "running"
         restore_signals = self.signals.catching()
         try:
@@ -257,7 +286,7 @@ class Simulation:
         return summary
 
     def _write_results(self, summary: dict) -> None:
-        if self.out_dir is None:
+        if self.out_dir is None or not self.writer:
             return
         for output in self.outputs:
             output.write(self.out_dir, self.stamp())

@@ -24,12 +24,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..inputs import CaseError
+
 REBALANCE_AT = 1.2      # max count / mean count above which the bounds move
 MIN_SLAB_SUPPORTS = 4   # the narrowest slab, in kernel supports (2h): wider than the halo
 
 
-class DecompositionError(ValueError):
-    """The domain cannot be cut into this many slabs."""
+class DecompositionError(CaseError):
+    """The domain cannot be cut into this many slabs (bad input: too many ranks)."""
 
 
 def slab_bounds(x: np.ndarray, ranks: int, h: float) -> np.ndarray:

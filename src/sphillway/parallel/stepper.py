@@ -111,7 +111,12 @@ class RankStepper:
         return dt_next, self.comm.allreduce(count), self.comm.allreduce(mass)
 
     def last_good(self) -> Particles:
-        return self.integrator.last_good(self.model)
+        """The state at the start of the failed step, all ranks' owned particles (collective)."""
+        local = self.integrator.last_good(self.model)
+        mine = subset(local, np.nonzero(np.isin(local.pid, self.own.pid))[0])
+        p = join(self.comm.allgather(mine))
+        p.permute(np.argsort(p.pid, kind="stable"))
+        return p
 
 
 def _min():

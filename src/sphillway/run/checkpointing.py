@@ -44,7 +44,10 @@ class Checkpointer:
         for output in sim.outputs:
             state |= output.state()
             datasets |= output.datasets()
-        path = write_checkpoint(sim.out_dir, sim.particles, state, datasets)
+        particles = sim.particles  # on several ranks: gathered by every rank
+        if not sim.writer:
+            return None
+        path = write_checkpoint(sim.out_dir, particles, state, datasets)
         if with_outputs:
             for output in sim.outputs:
                 if output.at_checkpoints:
@@ -119,5 +122,7 @@ def write_last_good(sim) -> None:
         return
     good = sim.stepper.last_good()
     t_good = sim.t - (sim.dts[-1] if sim.dts else 0.0)
+    if not sim.writer:
+        return
     write_state(sim.out_dir / "last_good.h5", good, {"t": t_good, "step": sim.step - 1, **sim.file_attrs()})
     sim.snapshot_output.write_particles(good, sim.case.eos, sim.step - 1, t_good)

@@ -61,7 +61,7 @@ class Snapshots(Output):
         self._h5 = self._vtk = None
 
     def open(self, sim) -> None:
-        if not self.enabled or sim.out_dir is None:
+        if not self.enabled or sim.out_dir is None or not sim.writer:
             return
         self._h5 = SnapshotFile(sim.out_dir / "snapshots.h5", sim.file_attrs(), keep=sim.resumed, after=sim.t)
         self._vtk = VTKSeries(sim.out_dir, keep_until=sim.t if sim.resumed else None)
