@@ -1,7 +1,9 @@
 """Two MPI ranks against one process: run with ``mpirun -n 2 python tests/mpi_checks.py``
 (tests/test_mpi.py does); rank 0 prints one JSON object.
 
-The dam break at dx = 0.05 m, 300 steps, by :class:`sphillway.parallel.stepper.RankStepper`
+``python tests/mpi_checks.py [dam-break|spillway]``: the dam break at dx = 0.05 m or the
+push-paddle Meireles-Matos spillway at dx = 0.025 m (a moving wall group crossing slabs),
+300 steps, by :class:`sphillway.parallel.stepper.RankStepper`
 on the ranks, then by the CPU stepper in one process with the same dt rule; the states,
 matched by particle id, are compared as backend_comparison does.
 """
@@ -20,38 +22,47 @@ from sphillway.parallel.stepper import RankStepper
 
 import os
 STEPS = int(os.environ.get("MPI_CHECK_STEPS", "300"))
+CASES = {"dam-break": ("dam-break", dict(dx=0.05, t_end=10.0)),
+         "spillway": ("meireles-matos", dict(dx=0.025, t_end=10.0))}  # the paddle, the outlet, the floor check
 
 
 def drive(stepper, case, steps: int):
     dt = case.scheme.cfl * stepper.h / case.eos.c0
-    t, dts = 0.0, []
+    t, dts, removed = 0.0, [], 0
     for k in range(steps):
-        dt_next, _, _ = stepper.step(k, t, dt, t + dt, 1e-3 * dt)
+        dt_next, count, _ = stepper.step(k, t, dt, t + dt, 1e-3 * dt)
         t += dt
         dts.append(dt)
         dt = dt_next
-    return t, dts
+        removed += count
+    return t, dts, removed
+
+
+def build(which: str):
+    name, options = CASES[which]
+    return build_preset(name, **options)
 
 
 def main() -> int:
+    which = sys.argv[1] if len(sys.argv) > 1 else "dam-break"
     numba.set_num_threads(1)
     comm = MPI.COMM_WORLD
-    case = build_preset("dam-break", dx=0.05, t_end=10.0)
+    case = build(which)
     ranked = RankStepper(case.particles.copy(), case.scheme, case.eos, case.dx, case.boundaries, comm)
-    t_mpi, dts_mpi = drive(ranked, case, STEPS)
+    t_mpi, dts_mpi, removed_mpi = drive(ranked, case, STEPS)
     got = ranked.particles  # collective
     own_counts = comm.allgather(ranked.own.n)
     if comm.Get_rank() != 0:
         return 0
-    ref_case = build_preset("dam-break", dx=0.05, t_end=10.0)
+    ref_case = build(which)
     single = CpuStepper(ref_case.particles, ref_case.scheme, ref_case.eos, ref_case.dx, ref_case.boundaries)
-    t_one, dts_one = drive(single, ref_case, STEPS)
+    t_one, dts_one, removed = drive(single, ref_case, STEPS)
     want = single.particles.copy()
     want.permute(np.argsort(want.pid, kind="stable"))
     fluid = want.kind == 0
     speed = float(np.max(np.hypot(want.u[fluid], want.v[fluid])))
-    out = {"ranks": comm.Get_size(), "steps": STEPS, "particles_per_rank": own_counts,
-           "same_particles": bool(np.array_equal(got.pid, want.pid)),
+    out = {"case": which, "ranks": comm.Get_size(), "steps": STEPS, "removed": removed, "particles_per_rank": own_counts,
+           "same_particles": bool(np.array_equal(got.pid, want.pid)) and removed_mpi == removed,
            "relative_time_difference": abs(t_mpi - t_one) / t_one,
            "position_over_dx": float(np.max(np.hypot(got.x - want.x, got.y - want.y)) / case.dx),
            "velocity_over_max_speed": float(np.max(np.hypot(got.u - want.u, got.v - want.v)) / speed),

@@ -21,14 +21,18 @@ MPIRUN = shutil.which("mpirun", path=str(Path(sys.executable).parent)) or shutil
 
 
 @pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
-def test_two_ranks_step_the_dam_break_as_one_process_does():
+@pytest.mark.parametrize("case, moving", [("dam-break", 1.0), ("spillway", 0.5)])
+def test_two_ranks_step_as_one_process_does(case, moving):
+    """The dam break, and the push-paddle spillway (its paddle a wall group moving through
+    the slabs): 2 ranks against one process after 300 steps. Measured for the spillway
+    (dx 0.025 m): 1.1e-13 dx, 8.7e-14 of the largest speed, 1.8e-15 rho0."""
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
-    done = subprocess.run([MPIRUN, "-n", "2", sys.executable, str(HERE / "mpi_checks.py")], env=env,
+    done = subprocess.run([MPIRUN, "-n", "2", sys.executable, str(HERE / "mpi_checks.py"), case], env=env,
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
     r = json.loads(done.stdout.strip().splitlines()[-1])
     assert r["ranks"] == 2 and min(r["particles_per_rank"]) > 0.3 * sum(r["particles_per_rank"])
-    assert r["same_particles"] and r["max_speed_m_per_s"] > 1.0  # the column collapsed
+    assert r["same_particles"] and r["max_speed_m_per_s"] > moving  # the water moved
     for key, limit in AGREEMENT.items():
         assert r[key] < limit, (key, r)
 
@@ -65,3 +69,12 @@ def test_too_many_ranks_for_the_case_is_a_clear_error():
     case = build_preset("dam-break", dx=0.05)
     with pytest.raises(DecompositionError, match="ranks: a slab would be"):
         slab_bounds(case.particles.x, 64, case.scheme.smoothing_length(case.dx))
+
+
+@pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
+def test_mpirun_with_too_many_ranks_says_so_once(tmp_path):
+    done = _cli(["run", "dam-break", "--dx", "0.1", "--t-end", "0.1", "--out", str(tmp_path / "r")], ranks=5)
+    assert done.returncode == 2
+    errors = [line for line in done.stderr.splitlines() if line.startswith("sphillway: error:")]
+    assert len(errors) == 1 and "5 ranks: a slab would be" in errors[0] and "at most about 4 ranks" in errors[0]
+    assert "Traceback" not in done.stderr and not (tmp_path / "r").exists()
