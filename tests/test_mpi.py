@@ -78,3 +78,41 @@ def test_mpirun_with_too_many_ranks_says_so_once(tmp_path):
     errors = [line for line in done.stderr.splitlines() if line.startswith("sphillway: error:")]
     assert len(errors) == 1 and "5 ranks: a slab would be" in errors[0] and "at most about 4 ranks" in errors[0]
     assert "Traceback" not in done.stderr and not (tmp_path / "r").exists()
+
+
+@pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
+def test_kill_9_of_the_whole_job_then_resume_on_one_rank_matches_one_process(tmp_path):
+    """The 2-rank job killed with SIGKILL (mpirun and its ranks, no clean-up) after a
+    checkpoint; resumed on one rank it ends as an uninterrupted one-process run does."""
+    import signal
+    import time
+    import h5py
+    args = ["run", "hydrostatic-tank", "--dx", "0.05", "--t-end", "3.0", "--no-snapshots"]
+    ref = _cli([*args, "--out", str(tmp_path / "ref")])
+    assert ref.returncode == 0, ref.stderr[-2000:]
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    job = subprocess.Popen([MPIRUN, "-n", "2", sys.executable, "-m", "sphillway.cli", *args, "--checkpoint-every",
+                            "0.3", "--out", str(tmp_path / "killed")], env=env, stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL, start_new_session=True)
+    checkpoint = tmp_path / "killed" / "checkpoint.h5"
+    t0 = time.time()
+    while not checkpoint.exists():
+        assert time.time() - t0 < 300 and job.poll() is None, "no checkpoint appeared"
+        time.sleep(0.2)
+    time.sleep(1.0)
+    os.killpg(job.pid, signal.SIGKILL)  # the whole job at once
+    job.wait()
+    with h5py.File(checkpoint) as f:
+        t_killed = json.loads(f.attrs["state"])["t"]
+    assert 0.0 < t_killed < 3.0
+    again = _cli(["resume", str(tmp_path / "killed")])
+    assert again.returncode == 0, again.stderr[-2000:]
+    a = json.loads((tmp_path / "ref" / "summary.json").read_text())
+    b = json.loads((tmp_path / "killed" / "summary.json").read_text())
+    assert a["steps"] == b["steps"] and a["simulated_time_s"] == b["simulated_time_s"]
+    rows = [(tmp_path / d / "series.csv").read_text().splitlines() for d in ("ref", "killed")]
+    assert len(rows[0]) == len(rows[1])
+    # bottom pressure (Pa) and kinetic energy: the same run to round-off (sums in another order)
+    for x, y in zip(rows[0][1:], rows[1][1:]):
+        for u, v in zip(x.split(","), y.split(",")):
+            assert float(u) == pytest.approx(float(v), rel=1e-9, abs=1e-9)
