@@ -73,6 +73,15 @@ def cell_order(x, y, cell_size, y0, period):
 
 
 @njit(cache=True, fastmath=True, inline="always")
+def minimum_image(d, period):
+    """The separation ``d`` across a periodic length ``period`` (0: not periodic), brought
+    into [-period/2, period/2): d - period round(d / period). Used by every pair loop."""
+    if period > 0.0:
+        return d - period * math.floor(d / period + 0.5)
+    return d
+
+
+@njit(cache=True, fastmath=True, inline="always")
 def _scan(i, xi, yi, wall_i, start, stop, x, y, kind, r2max, period, nbl, count, far):
     """Append to row i of the list the j in [start, stop) closer than sqrt(r2max); pairs
     of two wall particles are left out (no term uses them)."""
@@ -81,9 +90,7 @@ def _scan(i, xi, yi, wall_i, start, stop, x, y, kind, r2max, period, nbl, count,
         if wall_i and kind[j] == WALL:
             continue
         dx = xi - x[j]
-        dy = yi - y[j]
-        if period > 0.0:
-            dy -= period * math.floor(dy / period + 0.5)
+        dy = minimum_image(yi - y[j], period)
         if dx * dx + dy * dy < r2max:
             if count < width:
                 nbl[i, count] = j
@@ -117,16 +124,13 @@ def fill_half_list(x, y, kind, cell_start, ncx, ncy, xmin, ymin, cell_size, row_
         # own row: the rest of the own cell and the next cell
         stop = cell_start[cy * ncx + min(cx + 1, ncx - 1) + 1]
         count, far = _scan(i, xi, yi, wall_i, i + 1, stop, x, y, kind, r2max, period, nbl, 0, 0)
-        if cy + 1 < ncy:  # next row: the three cells above
-            row = (cy + 1) * ncx
-            count, far = _scan(i, xi, yi, wall_i, cell_start[row + max(cx - 1, 0)],
-                               cell_start[row + min(cx + 1, ncx - 1) + 1], x, y, kind, r2max, period, nbl,
-                               count, far)
-        if period > 0.0 and cy == 0:  # across the seam: the three cells of the top row
-            row = (ncy - 1) * ncx
-            count, far = _scan(i, xi, yi, wall_i, cell_start[row + max(cx - 1, 0)],
-                               cell_start[row + min(cx + 1, ncx - 1) + 1], x, y, kind, r2max, period, nbl,
-                               count, far)
+        # the three cells of the next row, and across the seam those of the top row
+        for ry in (cy + 1, ncy - 1 if period > 0.0 and cy == 0 else ncy):
+            if ry < ncy:
+                row = ry * ncx
+                count, far = _scan(i, xi, yi, wall_i, cell_start[row + max(cx - 1, 0)],
+                                   cell_start[row + min(cx + 1, ncx - 1) + 1], x, y, kind, r2max, period, nbl,
+                                   count, far)
         nbc[i] = min(count, width)
         most = max(most, count)
         span = max(span, far)

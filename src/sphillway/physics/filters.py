@@ -21,6 +21,7 @@ import numpy as np
 from numba import njit
 
 from ..kernels import Kernel
+from ..neighbours import minimum_image
 from ..state import FLUID, WALL
 
 
@@ -61,9 +62,7 @@ def make_shepard(kernel: Kernel, period: float = 0.0):
                 if kind[j] == WALL:  # inlet buffer particles count as fluid
                     continue
                 dx = x[i] - x[j]
-                dy = y[i] - y[j]
-                if period > 0.0:
-                    dy -= period * np.floor(dy / period + 0.5)
+                dy = minimum_image(y[i] - y[j], period)
                 w = w_of(np.sqrt(dx * dx + dy * dy) * inv_h, h)
                 a_num, a_den = shepard_terms(w, m[j], rho[j])
                 b_num, b_den = shepard_terms(w, m[i], rho[i])

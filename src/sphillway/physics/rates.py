@@ -20,6 +20,7 @@ from functools import lru_cache
 
 from numba import njit, prange
 
+from ..neighbours import minimum_image
 from ..state import WALL
 from .eos import tait_pressure
 from .pair import pair_contribution, particle_finish
@@ -109,9 +110,7 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float
                         j = nbl[i, k]
                         fj = isf[j]
                         dx = xi - x[j]
-                        dy = yi - y[j]
-                        if period > 0.0:  # a compile-time constant: no branch when not periodic
-                            dy -= period * math.floor(dy / period + 0.5)
+                        dy = minimum_image(yi - y[j], period)  # period: a compile-time constant
                         q = math.sqrt(dx * dx + dy * dy) * inv_h
                         f = f_of(q, h)
                         w = w_of(q, h) if use_w else 0.0
