@@ -61,11 +61,8 @@ class Simulation:
         self.backend = check_backend(backend or case.backend)
         self.comm = comm if comm is not None else world()
         self.writer = self.comm is None or self.comm.Get_rank() == 0  # the process that writes the files
-        if self.comm is not None:
-            from .parallel.stepper import RankStepper
-            self.stepper = RankStepper(case.particles, case.scheme, case.eos, case.dx, case.boundaries, self.comm)
-        else:
-            self.stepper = make_stepper(self.backend, case.particles, case.scheme, case.eos, case.dx, case.boundaries)
+        self.stepper = make_stepper(self.backend, case.particles, case.scheme, case.eos, case.dx, case.boundaries,
+                                    self.comm)
         self.folder = folder
         if folder is None and out_dir is not None:
             self.folder = self._create_folder(out_dir, case.spec, overwrite)
@@ -242,8 +239,9 @@ class Simulation:
             output.open(self)
         if not self.resumed:
             self._record_due()
+        p = self.particles  # (gathered once on several ranks)
         log.info("%s: %d particles (%d fluid), dx = %g m, h = %.4g m, c0 = %.4g m/s, t = %g s -> %g s, %d threads",
-                 self.case.name, self.particles.n, self.particles.n_fluid, self.case.dx,
+                 self.case.name, p.n, p.n_fluid, self.case.dx,
                  self.stepper.h, self.case.eos.c0, self.t, self.t_end, numba.get_num_threads())
         rules = self.stop_rules + ([StepLimit(stop_step)] if stop_step is not None else [])
         self.timing = timing = StepTiming(self.t, self.resumed_state.get("timing"))

@@ -118,11 +118,15 @@ class Particles:
     def copy(self) -> "Particles":
         return Particles(**{k: a.copy() for k, a in self.arrays().items()})
 
+    def take(self, idx) -> "Particles":
+        """A new set of the particles at ``idx`` (copies; ids kept)."""
+        return Particles(**{k: np.ascontiguousarray(a[idx]) for k, a in self.arrays().items()})
+
     @classmethod
     def concatenate(cls, parts: list["Particles"]) -> "Particles":
-        out = cls(**{k: np.concatenate([getattr(p, k) for p in parts]) for k in parts[0].arrays()})
-        out.pid = np.arange(out.n, dtype=np.int64)
-        return out
+        """The particles of ``parts`` in order (ids kept: they are already unique)."""
+        return cls(**{k: np.ascontiguousarray(np.concatenate([getattr(p, k) for p in parts]))
+                      for k in parts[0].arrays()})
 
     def __repr__(self) -> str:
         buffer = int(np.count_nonzero(self.kind == BUFFER))

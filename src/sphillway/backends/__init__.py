@@ -25,9 +25,16 @@ def check_backend(name: str) -> str:
     return name
 
 
-def make_stepper(name: str, particles, scheme, eos, dx: float, boundaries):
-    """The stepper of backend ``name``; :class:`BackendError` if it cannot run."""
+def make_stepper(name: str, particles, scheme, eos, dx: float, boundaries, comm=None):
+    """The stepper of backend ``name``; :class:`BackendError` if it cannot run. With an MPI
+    ``comm`` of several ranks, the CPU step on this rank's slab
+    (:class:`sphillway.parallel.stepper.RankStepper`)."""
     check_backend(name)
+    if comm is not None:
+        if name != "cpu":
+            raise BackendError(f"backend {name!r} on several MPI ranks: allowed 'cpu' (one rank per GPU is future work)")
+        from ..parallel.stepper import RankStepper
+        return RankStepper(particles, scheme, eos, dx, boundaries, comm)
     if name == "cuda":
         if boundaries.period_y is not None:
             raise BackendError("the case is periodic in y: periodic domains run on the cpu backend")

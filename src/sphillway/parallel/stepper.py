@@ -11,20 +11,8 @@ from ..integrators import PredictorCorrector
 from ..model import Model
 from ..neighbours import SKIN
 from ..state import Particles
-from ..timestep import stable_dt
+from ..timestep import limiting_particle, stable_dt
 from .decomposition import halo_for, migrants, needs_rebalance, owner, slab_bounds
-
-
-def subset(p: Particles, idx) -> Particles:
-    """The particles at ``idx`` (a copy, pids kept)."""
-    return Particles(**{k: np.ascontiguousarray(a[idx]) for k, a in p.arrays().items()})
-
-
-def join(parts: list[Particles]) -> Particles:
-    """The particles of ``parts`` in order, pids kept."""
-    parts = [q for q in parts if q is not None and q.n]
-    return Particles(**{k: np.ascontiguousarray(np.concatenate([getattr(q, k) for q in parts]))
-                        for k in parts[0].arrays()})
 
 
 class RankStepper:
@@ -46,7 +34,8 @@ class RankStepper:
         radii = 3.0 if scheme.shepard is not None else 2.0
         self.halo_width = radii * 2.0 * self.h * (1.0 + SKIN)
         self.bounds = slab_bounds(particles.x, self.size, self.h)
-        self.own = subset(particles, np.nonzero(owner(particles.x, self.bounds) == self.rank)[0])
+        self.own = particles.take(np.nonzero(owner(particles.x, self.bounds) == self.rank)[0])
+        self._count = particles.n
         self.model = Model(self.own, scheme, eos, dx, boundaries.motions)
         self.integrator = PredictorCorrector()
         self._floor = floor_lookup(boundaries, dx)
@@ -54,13 +43,16 @@ class RankStepper:
 
     @property
     def count(self) -> int:
-        return self.comm.allreduce(self.own.n)
+        """Particles on all ranks after the last step (known from its gather: no message)."""
+        return self._count
 
     @property
     def particles(self) -> Particles:
         """All ranks' particles in pid order on every rank (a collective call)."""
-        parts = self.comm.allgather(self.own)
-        p = join(parts)
+        return self._gathered(self.own)
+
+    def _gathered(self, mine: Particles) -> Particles:
+        p = Particles.concatenate([q for q in self.comm.allgather(mine) if q.n])
         p.permute(np.argsort(p.pid, kind="stable"))
         return p
 
@@ -70,55 +62,50 @@ class RankStepper:
         return [q for q in out if q is not None and q.n]
 
     def step(self, step: int, t: float, dt: float, t_new: float, dt_floor: float) -> tuple[float, int, float]:
+        """One exchange of halos, the CPU step on own + halo, one gather of what is global
+        (dt, counts, outflow, a failure), then migration: three messages a step."""
         own = self.own
-        halo = self._exchange({r: subset(own, idx) for r, idx in halo_for(own.x, self.rank, self.bounds,
-                                                                          self.halo_width).items()})
-        owned_pids = own.pid.copy()
-        self.model.particles = join([own] + halo) if halo else own
+        halo = self._exchange({r: own.take(idx) for r, idx in halo_for(own.x, self.rank, self.bounds,
+                                                                     self.halo_width).items()})
+        owned_pids = own.pid
         m = self.model
+        m.particles = Particles.concatenate([own] + halo) if halo else own
         m.prepare_step(step)
         r = self.integrator.step(m, t, dt)
-        p = m.particles
-        mine = np.isin(p.pid, owned_pids)
-        local_dt = stable_dt(r.ax[mine], r.ay[mine], r.signal[mine], p.kind[mine], m.h, self.eos.c0, self.scheme.cfl) \
-            if mine.any() else 1e30
-        dt_next = self.comm.allreduce(local_dt, op=_min())
-        own = subset(p, np.nonzero(mine)[0])
+        mine = np.isin(m.particles.pid, owned_pids)
+        args = (r.ax[mine], r.ay[mine], r.signal[mine], m.particles.kind[mine], m.h, self.eos.c0, self.scheme.cfl)
+        own = m.particles.take(np.nonzero(mine)[0])
+        local_dt = stable_dt(*args) if own.n else 1e30
         b = self.bounds_of
-        count, mass = (0, 0.0) if b.outlet is None else b.outlet.remove(own)
+        removed, mass = (0, 0.0) if b.outlet is None else b.outlet.remove(own)
         error = None
-        try:
-            check_state(own, b.domain, self._floor, self.dx, t_new)
-        except InstabilityError as e:
-            error = e
-        errors = [e for e in self.comm.allgather(error) if e is not None]
+        if local_dt < dt_floor:
+            where = limiting_particle(*args)[1]
+            error = InstabilityError(f"time step collapsed to {local_dt:.3g} s (floor {dt_floor:.3g} s)", t_new,
+                                     int(own.pid[where]), float(own.x[where]), float(own.y[where]))
+        else:
+            try:
+                check_state(own, b.domain, self._floor, self.dx, t_new)
+            except InstabilityError as e:
+                error = e
+        shared = self.comm.allgather((local_dt, own.n, removed, mass, error))
+        errors = [e for *_, e in shared if e is not None]
         if errors:
             raise errors[0]
-        if dt_next < dt_floor:
-            raise InstabilityError(f"time step collapsed to {dt_next:.3g} s (floor {dt_floor:.3g} s)", t_new, -1,
-                                   float("nan"), float("nan"))
-        # migration, and new bounds when the load has drifted
-        counts = self.comm.allgather(own.n)
-        if needs_rebalance(counts):
+        counts = [n for _, n, *_ in shared]
+        self._count = sum(counts)
+        if needs_rebalance(counts):  # new bounds when the load has drifted (rare: one more gather)
             self.bounds = slab_bounds(np.concatenate(self.comm.allgather(own.x)), self.size, self.h)
         leaving = migrants(own.x, self.rank, self.bounds)
-        arrived = self._exchange({r: subset(own, idx) for r, idx in leaving.items()})
+        arrived = self._exchange({r: own.take(idx) for r, idx in leaving.items()})
         stay = np.ones(own.n, bool)
         for idx in leaving.values():
             stay[idx] = False
-        self.own = join([subset(own, np.nonzero(stay)[0])] + arrived)
-        self.model.particles = self.own
-        return dt_next, self.comm.allreduce(count), self.comm.allreduce(mass)
+        self.own = m.particles = Particles.concatenate([own.take(np.nonzero(stay)[0])] + arrived)
+        return min(d for d, *_ in shared), sum(s[2] for s in shared), sum(s[3] for s in shared)
 
     def last_good(self) -> Particles:
         """The state at the start of the failed step, all ranks' owned particles (collective)."""
         local = self.integrator.last_good(self.model)
-        mine = subset(local, np.nonzero(np.isin(local.pid, self.own.pid))[0])
-        p = join(self.comm.allgather(mine))
-        p.permute(np.argsort(p.pid, kind="stable"))
-        return p
+        return self._gathered(local.take(np.nonzero(np.isin(local.pid, self.own.pid))[0]))
 
-
-def _min():
-    from mpi4py import MPI
-    return MPI.MIN
