@@ -333,7 +333,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return commands[args.command](args)
     except (CaseError, RunFolderError, BackendError) as e:
-        if not _other_rank():  # every rank finds the same error; one says it
+        from .parallel.comm import launched_as_other_rank
+        if not launched_as_other_rank():  # every rank finds the same error; one says it
             print(f"sphillway: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
@@ -342,19 +343,10 @@ def main(argv: list[str] | None = None) -> int:
         return 130
 
 
-def _other_rank() -> bool:
-    """True on the MPI ranks other than 0 of a run started by mpirun (from the launcher's
-    environment, before MPI is loaded)."""
-    import os
-
-    from .parallel.comm import LAUNCHER_VARIABLES
-    return any(v in os.environ for v in LAUNCHER_VARIABLES) and any(
-        os.environ.get(name, "0") != "0" for name in ("PMI_RANK", "OMPI_COMM_WORLD_RANK", "PMIX_RANK"))
-
-
 def _quiet_other_ranks() -> None:
     """Under mpirun only rank 0 logs progress and prints errors (the others: warnings)."""
-    if _other_rank():
+    from .parallel.comm import launched_as_other_rank
+    if launched_as_other_rank():
         logging.getLogger("sphillway").setLevel(logging.WARNING)
 
 

@@ -89,12 +89,14 @@ class Simulation:
         self.outputs = [self.series, self.snapshot_output, self.gauge_output, self.outflow]
         self.signals = SignalStop()
         self.steady_stop = steady_stop
-        self.stop_rules = [EndTime(), self.signals] + ([SteadyFlow(steady_stop)] if steady_stop is not None else [])
+        # every rank takes the same t, dt and gauge records, so only a signal (it reaches the
+        # ranks at different steps) and a user's rule are asked collectively
+        signals = self.signals if self.comm is None else CollectiveStop(self.signals, self.comm)
+        self.stop_rules = [EndTime(), signals] + ([SteadyFlow(steady_stop)] if steady_stop is not None else [])
         self.checkpointer = Checkpointer(checkpoint_every)
         self.progress_seconds = progress_seconds
-        if self.comm is not None:  # wall-clock decisions are rank 0's, stop requests anyone's
+        if self.comm is not None:  # wall-clock decisions are rank 0's
             self.checkpointer.schedule = Collective(self.checkpointer.schedule, self.comm)
-            self.stop_rules = [CollectiveStop(rule, self.comm) for rule in self.stop_rules]
 
     def _create_folder(self, out_dir, spec, overwrite):
         """Rank 0 creates the run folder; the other ranks learn whether it could."""

@@ -14,6 +14,13 @@ from ..inputs import CaseError
 LAUNCHER_VARIABLES = ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "MPI_LOCALNRANKS")
 
 
+def launched_as_other_rank() -> bool:
+    """True on the ranks other than 0 of a run started by mpirun (from the launcher's
+    environment, before MPI is loaded)."""
+    return any(v in os.environ for v in LAUNCHER_VARIABLES) and any(
+        os.environ.get(name, "0") != "0" for name in ("PMI_RANK", "OMPI_COMM_WORLD_RANK", "PMIX_RANK"))
+
+
 def world():
     """COMM_WORLD when this process is one of several MPI ranks, else None."""
     if not any(v in os.environ for v in LAUNCHER_VARIABLES):

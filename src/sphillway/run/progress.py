@@ -21,9 +21,7 @@ def format_duration(s: float) -> str:
 
 
 class Progress:
-    """Logs the progress line every ``seconds`` of wall time (an output without files)."""
-
-    at_checkpoints = False
+    """Logs the progress line every ``seconds`` of wall time."""
 
     def __init__(self, seconds: float, timing):
         self.schedule = WallTimeInterval(seconds)
