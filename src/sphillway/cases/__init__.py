@@ -25,12 +25,6 @@ class Preset:
     coarsest_dx: float
     description: str
 
-    @property
-    def alpha(self) -> float:
-        """The artificial viscosity of its scheme (0 = none)."""
-        art = self.scheme().artificial
-        return art.alpha if art is not None else 0.0
-
 
 def _standard(alpha: float) -> Callable[[], Scheme]:
     return lambda: Scheme.standard(alpha)
@@ -60,7 +54,6 @@ REGISTRY = [
 ]
 
 PRESETS = {p.name: p.build for p in REGISTRY}
-PRESET_ALPHA = {p.name: p.alpha for p in REGISTRY}
 PRESET_SCHEME = {p.name: p.scheme for p in REGISTRY}
 PRESET_PARAMETERS = {p.name: p.parameters for p in REGISTRY}
 COARSEST_DX = {p.name: p.coarsest_dx for p in REGISTRY}
@@ -92,5 +85,5 @@ def rebuild(spec: dict) -> Case:
     return build_preset(spec["preset"], scheme=Scheme.from_dict(spec["scheme"]), **spec["options"])
 
 
-__all__ = ["Preset", "REGISTRY", "rebuild", "COARSEST_DX", "PRESETS", "PRESET_PARAMETERS", "PRESET_ALPHA", "PRESET_SCHEME", "DESCRIPTIONS", "build_preset", "Case", "CaseError", "Box"]
+__all__ = ["Preset", "REGISTRY", "rebuild", "COARSEST_DX", "PRESETS", "PRESET_PARAMETERS", "PRESET_SCHEME", "DESCRIPTIONS", "build_preset", "Case", "CaseError", "Box"]
 from . import casefile  # noqa: E402  (after the registries it reads)
