@@ -1,15 +1,17 @@
 """Two MPI ranks against one process: run with ``mpirun -n 2 python tests/mpi_checks.py``
 (tests/test_mpi.py does); rank 0 prints one JSON object.
 
-``python tests/mpi_checks.py [dam-break|spillway]``: the dam break at dx = 0.05 m or the
-push-paddle Meireles-Matos spillway at dx = 0.025 m (a moving wall group crossing slabs),
-300 steps, by :class:`sphillway.parallel.stepper.RankStepper`
+``python tests/mpi_checks.py [dam-break|spillway|inlet|periodic]``: the dam break at dx =
+0.05 m, the push-paddle Meireles-Matos spillway at dx = 0.025 m (a moving wall group crossing
+slabs), the inlet-fed one (the buffer on rank 0, its state shared) or the Poiseuille channel
+(periodic in y, cut along x), a few hundred steps (``MPI_CHECK_STEPS`` to change), by :class:`sphillway.parallel.stepper.RankStepper`
 on the ranks, then by the CPU stepper in one process with the same dt rule; the states,
 matched by particle id, are compared as backend_comparison does.
 """
 from __future__ import annotations
 
 import json
+import os
 import sys
 
 import numba
@@ -20,10 +22,12 @@ from sphillway.backends.cpu import CpuStepper
 from sphillway.cases import build_preset
 from sphillway.parallel.stepper import RankStepper
 
-import os
-STEPS = int(os.environ.get("MPI_CHECK_STEPS", "300"))
-CASES = {"dam-break": ("dam-break", dict(dx=0.05, t_end=10.0)),
-         "spillway": ("meireles-matos", dict(dx=0.025, t_end=10.0))}  # the paddle, the outlet, the floor check
+# case: (preset, options, steps); the inlet-fed spillway's first buffer columns cross the
+# inlet line after about 1,000 steps
+CASES = {"dam-break": ("dam-break", dict(dx=0.05, t_end=10.0), 300),
+         "spillway": ("meireles-matos", dict(dx=0.025, t_end=10.0), 300),  # the paddle, the outlet, the floor check
+         "inlet": ("meireles-matos", dict(dx=0.025, t_end=10.0, inflow="inlet"), 1500),
+         "periodic": ("poiseuille", dict(t_end=10.0), 300)}
 
 
 def drive(stepper, case, steps: int):
@@ -39,7 +43,7 @@ def drive(stepper, case, steps: int):
 
 
 def build(which: str):
-    name, options = CASES[which]
+    name, options, _ = CASES[which]
     return build_preset(name, **options)
 
 
@@ -48,26 +52,32 @@ def main() -> int:
     numba.set_num_threads(1)
     comm = MPI.COMM_WORLD
     case = build(which)
+    steps = int(os.environ.get("MPI_CHECK_STEPS", CASES[which][2]))
     ranked = RankStepper(case.particles.copy(), case.scheme, case.eos, case.dx, case.boundaries, comm)
-    t_mpi, dts_mpi, removed_mpi = drive(ranked, case, STEPS)
+    t_mpi, dts_mpi, removed_mpi = drive(ranked, case, steps)
+    inlet_state = case.inlet.state() if case.inlet is not None else None
     got = ranked.particles  # collective
     own_counts = comm.allgather(ranked.own.n)
     if comm.Get_rank() != 0:
         return 0
     ref_case = build(which)
     single = CpuStepper(ref_case.particles, ref_case.scheme, ref_case.eos, ref_case.dx, ref_case.boundaries)
-    t_one, dts_one, removed = drive(single, ref_case, STEPS)
+    t_one, dts_one, removed = drive(single, ref_case, steps)
+    inlet_one = ref_case.inlet.state() if ref_case.inlet is not None else None
     want = single.particles.copy()
     want.permute(np.argsort(want.pid, kind="stable"))
     fluid = want.kind == 0
     speed = float(np.max(np.hypot(want.u[fluid], want.v[fluid])))
-    out = {"case": which, "ranks": comm.Get_size(), "steps": STEPS, "removed": removed, "particles_per_rank": own_counts,
+    out = {"case": which, "ranks": comm.Get_size(), "steps": steps, "removed": removed, "particles_per_rank": own_counts,
            "same_particles": bool(np.array_equal(got.pid, want.pid)) and removed_mpi == removed,
            "relative_time_difference": abs(t_mpi - t_one) / t_one,
            "position_over_dx": float(np.max(np.hypot(got.x - want.x, got.y - want.y)) / case.dx),
            "velocity_over_max_speed": float(np.max(np.hypot(got.u - want.u, got.v - want.v)) / speed),
            "density_over_rho0": float(np.max(np.abs(got.rho - want.rho)) / case.eos.rho0),
-           "max_speed_m_per_s": speed}
+           "max_speed_m_per_s": speed, "rebalances": ranked.rebalances,
+           "inlet_fed": inlet_one["count_in"] if inlet_one else None,
+           "inlet_state_same": inlet_state == inlet_one if inlet_one is None else
+           all(np.allclose(inlet_state[k], inlet_one[k], rtol=1e-9, atol=1e-12) for k in inlet_one)}
     print(json.dumps(out))
     return 0
 

@@ -46,3 +46,18 @@ def test_halo_and_migrants_against_brute_force():
     out = migrants(moved[mine], r, b)
     assert all(np.all(owner(moved[mine][idx], b) == dest) for dest, idx in out.items())
     assert sum(len(i) for i in out.values()) == np.count_nonzero(owner(moved[mine], b) != r)
+
+
+def test_the_first_slab_holds_the_inlet_zone_and_the_rest_share_the_others():
+    """The inlet's buffer update reads up to its reach: the first bound lies one support
+    (2h) beyond it, the other slabs share what lies beyond equally; the imbalance this
+    forces does not trigger a rebalance every step."""
+    rng = np.random.default_rng(2)
+    x = rng.uniform(0.0, 10.0, 10000)
+    b = slab_bounds(x, 4, h=0.01, first_beyond=4.0)
+    assert b[1] == pytest.approx(4.02)
+    counts = np.bincount(owner(x, b), minlength=4)
+    assert counts[1:].max() - counts[1:].min() <= 2 and counts[0] > counts[1]
+    assert counts.max() > 1.2 * counts.mean() and not needs_rebalance(counts, given=counts)
+    assert needs_rebalance(counts + np.array([0, 600, 0, 0]), given=counts)  # 600 > 0.2 x the mean
+    assert slab_bounds(x, 4, h=0.01, first_beyond=1.0)[1] == pytest.approx(np.quantile(x, 0.25))  # not binding

@@ -1,4 +1,4 @@
-"""Two MPI ranks against one process (issue 15, in progress): the dam break after 300 steps
+"""Two MPI ranks against one process (issue 15): the dam break after 300 steps
 by tests/mpi_checks.py under ``mpirun -n 2``. The states must agree within
 :data:`sphillway.backend_comparison.AGREEMENT` (a thousand times the CPU's own 1- against
 2-thread round-off after 1,000 steps); measured 2026-12-16: 7.8e-14 dx in position, 1.7e-13
@@ -21,11 +21,15 @@ MPIRUN = shutil.which("mpirun", path=str(Path(sys.executable).parent)) or shutil
 
 
 @pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
-@pytest.mark.parametrize("case, moving", [("dam-break", 1.0), ("spillway", 0.5)])
+@pytest.mark.parametrize("case, moving", [("dam-break", 1.0), ("spillway", 0.5), ("inlet", 0.5),
+                                          ("periodic", 0.02)])
 def test_two_ranks_step_as_one_process_does(case, moving):
-    """The dam break, and the push-paddle spillway (its paddle a wall group moving through
-    the slabs): 2 ranks against one process after 300 steps. Measured for the spillway
-    (dx 0.025 m): 1.1e-13 dx, 8.7e-14 of the largest speed, 1.8e-15 rho0."""
+    """The dam break, the push-paddle spillway (its paddle a wall group moving through
+    the slabs), the inlet-fed spillway (the buffer on rank 0: its particles, numbering and
+    state as in one process) and the Poiseuille channel (periodic in y): 2 ranks against one
+    process after 300 steps (the inlet 1,500, to feed its first columns). Measured
+    2026-12-16: spillway (dx 0.025 m) 1.1e-13 dx, 8.7e-14 of the largest speed, 1.8e-15
+    rho0; inlet 4.6e-13 dx, 3.2e-13, 9.3e-15 with 8 particles fed; Poiseuille 1.4e-14 dx."""
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     done = subprocess.run([MPIRUN, "-n", "2", sys.executable, str(HERE / "mpi_checks.py"), case], env=env,
                           capture_output=True, text=True, timeout=600)
@@ -33,6 +37,7 @@ def test_two_ranks_step_as_one_process_does(case, moving):
     r = json.loads(done.stdout.strip().splitlines()[-1])
     assert r["ranks"] == 2 and min(r["particles_per_rank"]) > 0.3 * sum(r["particles_per_rank"])
     assert r["same_particles"] and r["max_speed_m_per_s"] > moving  # the water moved
+    assert r["inlet_state_same"] and (r["inlet_fed"] is None or r["inlet_fed"] > 0)
     for key, limit in AGREEMENT.items():
         assert r[key] < limit, (key, r)
 
@@ -61,6 +66,24 @@ def test_mpirun_sphillway_run_then_resume_on_one_rank_matches_one_process(tmp_pa
     assert len(series[0]) == len(series[1]) == 62
     front = [[float(r.split(",")[1]) for r in s[1:]] for s in series]
     assert max(abs(x - y) for x, y in zip(*front)) <= 1e-9  # the surge front, m
+
+
+@pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
+def test_inlet_fed_spillway_on_two_ranks_resumed_on_one_feeds_what_one_process_feeds(tmp_path):
+    """The inlet-fed spillway, 2 ranks to 0.16 s (a gauge time) and resumed on one to 0.3 s, against one
+    process to 0.3 s: the same steps, the same particles fed by the inlet, and a mass
+    balance that closes exactly."""
+    base = ["meireles-matos", "--inflow", "inlet", "--dx", "0.025", "--no-snapshots"]
+    one = _cli(["run", *base, "--t-end", "0.3", "--out", str(tmp_path / "one")])
+    two = _cli(["run", *base, "--t-end", "0.16", "--out", str(tmp_path / "two")], ranks=2)
+    assert one.returncode == 0 and two.returncode == 0, two.stderr[-2000:]
+    again = _cli(["resume", str(tmp_path / "two"), "--t-end", "0.3"])
+    assert again.returncode == 0, again.stderr[-2000:]
+    a, b = (json.loads((tmp_path / d / "summary.json").read_text()) for d in ("one", "two"))
+    assert a["steps"] == b["steps"] and b["mass_balance_error_kg_per_m"] == 0.0
+    assert a["inlet"]["particles_in"] == b["inlet"]["particles_in"] > 0
+    assert b["inlet"]["mass_in_kg_per_m"] == pytest.approx(a["inlet"]["mass_in_kg_per_m"], rel=1e-12)
+    assert b["inlet"]["level_m"] == pytest.approx(a["inlet"]["level_m"], rel=1e-12)
 
 
 def test_too_many_ranks_for_the_case_is_a_clear_error():

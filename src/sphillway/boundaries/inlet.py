@@ -282,6 +282,12 @@ class Inlet:
         return self.columns * self.dx
 
     @property
+    def reach(self) -> float:
+        """The largest x (m) the buffer update reads or changes: the level probe's support
+        (x_line + 4h + 2h) or the MLS zone (x_line + width + 2h)."""
+        return self.x_line + max(PROBE_DISTANCE * self.h, self.width) + 2.0 * self.h
+
+    @property
     def u_in(self) -> float:
         """The buffer's mean speed (m/s): q / (n dx)."""
         n = self.rows()

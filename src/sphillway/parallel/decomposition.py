@@ -5,8 +5,9 @@ bounds, and which particles cross them.
   inner bounds at the r/N quantiles of the particles' x, so that every rank steps about the
   same number of particles (the cost of a step is proportional to it; DESIGN §8).
 * **Rebalancing rule**: the bounds are recomputed when the busiest rank holds more than
-  ``REBALANCE_AT`` = 1.2 times the mean count (checked every step: one allreduce of a
-  count). The flows move from the reservoir to the chute, so fixed bounds would leave the
+  ``REBALANCE_AT`` = 1.2 times the mean count (checked every step from the counts the step's
+  gather brings); where the bounds could not balance (the inlet's slab below), when a rank
+  holds 0.2 times the mean more than the bounds gave it. The flows move from the reservoir to the chute, so fixed bounds would leave the
   upstream ranks with the water's start and the downstream ranks idle.
 * **A slab is at least** ``MIN_SLAB_SUPPORTS`` = 4 kernel supports (2h) wide, more than the
   halo, so a halo only reaches the adjacent ranks; more ranks than that allows is refused
@@ -17,6 +18,12 @@ bounds, and which particles cross them.
   particles needs no second exchange: one exchange a step, the outer halo computed and
   discarded. The Shepard filter adds one more radius (the inner halo's predictor reads
   filtered densities of particles whose own neighbours must be there): three list radii.
+* **The inlet stays on rank 0**: its buffer update reads and changes the particles from the
+  buffer's back to its level probe and MLS zone (:attr:`sphillway.boundaries.inlet.Inlet.reach`),
+  and numbers the particles it adds. The first inner bound is kept at least one kernel support
+  beyond that reach (the particles move far less than that in a step), so one rank holds the
+  whole zone and does exactly what one process does; its state goes to the other ranks with
+  the step's gather.
 * **Migration**: after the step, a particle whose x left the slab goes to the rank that owns
   its new x.
 """
@@ -34,20 +41,26 @@ class DecompositionError(CaseError):
     """The domain cannot be cut into this many slabs (bad input: too many ranks)."""
 
 
-def slab_bounds(x: np.ndarray, ranks: int, h: float) -> np.ndarray:
+def slab_bounds(x: np.ndarray, ranks: int, h: float, first_beyond: float | None = None) -> np.ndarray:
     """The N + 1 bounds (-inf, b_1, ..., b_N-1, +inf) of ``ranks`` slabs at the count
-    quantiles of ``x`` (m); :class:`DecompositionError` when a slab would be narrower than
-    MIN_SLAB_SUPPORTS x 2h."""
+    quantiles of ``x`` (m); with ``first_beyond`` (m), b_1 >= first_beyond + 2h and the other
+    slabs share the particles beyond b_1 equally. :class:`DecompositionError` when a slab
+    would be narrower than MIN_SLAB_SUPPORTS x 2h."""
     x = np.asarray(x, float)
     if ranks < 1:
         raise DecompositionError(f"ranks = {ranks}: allowed >= 1")
     inner = np.quantile(x, np.arange(1, ranks) / ranks) if ranks > 1 else np.zeros(0)
+    if ranks > 1 and first_beyond is not None and inner[0] < first_beyond + 2.0 * h:
+        first = first_beyond + 2.0 * h
+        rest = x[x >= first]
+        inner = np.concatenate([[first], np.quantile(rest, np.arange(1, ranks - 1) / (ranks - 1))
+                                if rest.size else np.full(ranks - 2, first)])
     edges = np.concatenate([[x.min()], inner, [x.max()]])
     widths = np.diff(edges)
     narrowest = MIN_SLAB_SUPPORTS * 2.0 * h
     if ranks > 1 and widths.min() < narrowest:
         most = max(1, int((x.max() - x.min()) / narrowest))
-        raise DecompositionError(f"{ranks} ranks: a slab would be {widths.min():.3g} m wide, under "
+        raise DecompositionError(f"{ranks} ranks: a slab would be {max(widths.min(), 0.0):.3g} m wide, under "
                                  f"{MIN_SLAB_SUPPORTS} kernel supports ({narrowest:.3g} m); allowed at most "
                                  f"about {most} ranks for this case at this dx")
     return np.concatenate([[-np.inf], inner, [np.inf]])
@@ -58,10 +71,15 @@ def owner(x: np.ndarray, bounds: np.ndarray) -> np.ndarray:
     return np.searchsorted(bounds, np.asarray(x, float), side="right") - 1
 
 
-def needs_rebalance(counts) -> bool:
-    """True when the busiest rank holds more than REBALANCE_AT times the mean count."""
+def needs_rebalance(counts, given=None) -> bool:
+    """True when a rank holds more than (REBALANCE_AT - 1) x the mean count beyond what the
+    last bounds ``given`` it (default: the mean, so the busiest rank above REBALANCE_AT x
+    the mean); ``given`` matters where the bounds could not balance (the inlet's slab)."""
     counts = np.asarray(counts, float)
-    return counts.size > 1 and counts.max() > REBALANCE_AT * counts.mean()
+    if counts.size < 2:
+        return False
+    given = np.full(counts.size, counts.mean()) if given is None else np.asarray(given, float)
+    return bool(np.max(counts - given) > (REBALANCE_AT - 1.0) * counts.mean())
 
 
 def halo_for(x: np.ndarray, rank: int, bounds: np.ndarray, width: float) -> dict[int, np.ndarray]:

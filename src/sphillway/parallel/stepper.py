@@ -1,6 +1,6 @@
 """The CPU backend on one MPI rank: its slab's particles plus a halo, one exchange a step
-(:mod:`.decomposition`, docs/mpi.md). Work in progress (issue 15): the step and its
-agreement with one rank are in place; the inlet, the gathered outputs and the CLI are not.
+(:mod:`.decomposition`, docs/mpi.md). The inlet's buffer is rank 0's; a domain periodic in
+y is cut along x like any other.
 """
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 from ..checks import InstabilityError, check_state, floor_lookup
 from ..integrators import PredictorCorrector
 from ..model import Model
-from ..neighbours import SKIN
+from ..neighbours import SKIN, wrap_periodic
 from ..state import Particles
 from ..timestep import limiting_particle, stable_dt
 from .decomposition import halo_for, migrants, needs_rebalance, owner, slab_bounds
@@ -23,8 +23,6 @@ class RankStepper:
     name = "cpu"
 
     def __init__(self, particles: Particles, scheme, eos, dx: float, boundaries, comm):
-        if boundaries.inlet is not None or boundaries.period_y is not None:
-            raise NotImplementedError("an inlet or a periodic case on several ranks: not yet (issue 15)")
         self.comm, self.rank, self.size = comm, comm.Get_rank(), comm.Get_size()
         self.scheme, self.eos, self.dx, self.bounds_of = scheme, eos, dx, boundaries
         self.h = scheme.smoothing_length(dx)
@@ -33,13 +31,21 @@ class RankStepper:
         # their filtered densities need theirs (three)
         radii = 3.0 if scheme.shepard is not None else 2.0
         self.halo_width = radii * 2.0 * self.h * (1.0 + SKIN)
-        self.bounds = slab_bounds(particles.x, self.size, self.h)
+        self._first_beyond = None if boundaries.inlet is None else boundaries.inlet.reach
+        self.bounds = self._slabs(particles.x)
+        self.rebalances = 0  # times the bounds moved
         self.own = particles.take(np.nonzero(owner(particles.x, self.bounds) == self.rank)[0])
         self._count = particles.n
-        self.model = Model(self.own, scheme, eos, dx, boundaries.motions)
+        self.model = Model(self.own, scheme, eos, dx, boundaries.motions, boundaries.period_y)
         self.integrator = PredictorCorrector()
         self._floor = floor_lookup(boundaries, dx)
         self.device = f"CPU, {self.size} MPI ranks"
+
+    def _slabs(self, x: np.ndarray) -> np.ndarray:
+        """Bounds for all ranks' particles at ``x``; notes the counts they give the ranks."""
+        bounds = slab_bounds(x, self.size, self.h, self._first_beyond)
+        self._given = np.bincount(owner(x, bounds), minlength=self.size)
+        return bounds
 
     @property
     def count(self) -> int:
@@ -62,8 +68,9 @@ class RankStepper:
         return [q for q in out if q is not None and q.n]
 
     def step(self, step: int, t: float, dt: float, t_new: float, dt_floor: float) -> tuple[float, int, float]:
-        """One exchange of halos, the CPU step on own + halo, one gather of what is global
-        (dt, counts, outflow, a failure), then migration: three messages a step."""
+        """One exchange of halos, the CPU step on own + halo, the inlet's buffer update
+        (rank 0), one gather of what is global (dt, counts, outflow, a failure, the inlet's
+        state), then migration: three messages a step."""
         own = self.own
         halo = self._exchange({r: own.take(idx) for r, idx in halo_for(own.x, self.rank, self.bounds,
                                                                      self.halo_width).items()})
@@ -76,26 +83,34 @@ class RankStepper:
         args = (r.ax[mine], r.ay[mine], r.signal[mine], m.particles.kind[mine], m.h, self.eos.c0, self.scheme.cfl)
         own = m.particles.take(np.nonzero(mine)[0])
         local_dt = stable_dt(*args) if own.n else 1e30
-        b = self.bounds_of
-        removed, mass = (0, 0.0) if b.outlet is None else b.outlet.remove(own)
         error = None
-        if local_dt < dt_floor:
+        if local_dt < dt_floor:  # (the index is into the particles as they were integrated)
             where = limiting_particle(*args)[1]
             error = InstabilityError(f"time step collapsed to {local_dt:.3g} s (floor {dt_floor:.3g} s)", t_new,
                                      int(own.pid[where]), float(own.x[where]), float(own.y[where]))
-        else:
+        b = self.bounds_of
+        if b.inlet is not None and self.rank == 0:  # the whole buffer zone is rank 0's (decomposition)
+            b.inlet.update(own, t_new, dt)
+        removed, mass = (0, 0.0) if b.outlet is None else b.outlet.remove(own)
+        if b.period_y is not None:
+            wrap_periodic(own.y, *b.period_y)
+        if error is None:
             try:
                 check_state(own, b.domain, self._floor, self.dx, t_new)
             except InstabilityError as e:
                 error = e
-        shared = self.comm.allgather((local_dt, own.n, removed, mass, error))
-        errors = [e for *_, e in shared if e is not None]
+        inlet_state = b.inlet.state() if b.inlet is not None and self.rank == 0 else None
+        shared = self.comm.allgather((local_dt, own.n, removed, mass, error, inlet_state))
+        errors = [s[4] for s in shared if s[4] is not None]
         if errors:
             raise errors[0]
-        counts = [n for _, n, *_ in shared]
+        if b.inlet is not None and self.rank != 0:
+            b.inlet.restore(shared[0][5])
+        counts = [s[1] for s in shared]
         self._count = sum(counts)
-        if needs_rebalance(counts):  # new bounds when the load has drifted (rare: one more gather)
-            self.bounds = slab_bounds(np.concatenate(self.comm.allgather(own.x)), self.size, self.h)
+        if needs_rebalance(counts, self._given):  # new bounds when the load has drifted (rare: one more gather)
+            self.bounds = self._slabs(np.concatenate(self.comm.allgather(own.x)))
+            self.rebalances += 1
         leaving = migrants(own.x, self.rank, self.bounds)
         arrived = self._exchange({r: own.take(idx) for r, idx in leaving.items()})
         stay = np.ones(own.n, bool)
