@@ -61,3 +61,27 @@ def test_the_first_slab_holds_the_inlet_zone_and_the_rest_share_the_others():
     assert counts.max() > 1.2 * counts.mean() and not needs_rebalance(counts, given=counts)
     assert needs_rebalance(counts + np.array([0, 600, 0, 0]), given=counts)  # 600 > 0.2 x the mean
     assert slab_bounds(x, 4, h=0.01, first_beyond=1.0)[1] == pytest.approx(np.quantile(x, 0.25))  # not binding
+
+
+def test_the_cluster_projection_model_on_a_uniform_line():
+    """The projection's parts against hand arithmetic: the busiest slab and the one-sided
+    halo of a uniform line, one rank = compute only, the slab rule's largest rank count."""
+    from sphillway.parallel.projection import MeasuredCosts, most_ranks, project, slabs_of, step_seconds
+    x = np.linspace(0.0, 10.0, 100001)[:-1]  # 10^4 particles a metre
+    slabs = slabs_of(x, 4, h=0.01, halo_width=0.05)
+    assert slabs.n_max == 25000 and abs(slabs.n_halo - 500) <= 1
+    costs = MeasuredCosts(t_pp=5e-7, t_fixed=2e-3, c_copy=1e-7, bytes_per_particle=100.0, thread_efficiency=0.8)
+    one = step_seconds(costs, slabs_of(x, 1, 0.01, 0.05), 1, latency=2e-6, bandwidth=1e10)
+    assert one["total"] == pytest.approx(2e-3 + 5e-7 * 100000)
+    four = step_seconds(costs, slabs, 1, latency=2e-6, bandwidth=1e10)
+    assert four["own"] == pytest.approx(2e-3 + 5e-7 * 25000)
+    assert four["halo"] == pytest.approx(5e-7 * 1000, rel=1e-2)  # the halo from both sides, stepped too
+    assert four["copies"] == pytest.approx(1e-7 * 26000, rel=1e-3)
+    assert four["latency"] == pytest.approx(3 * 2 * 2e-6) and four["transfer"] == pytest.approx(2 * 500 * 100 / 1e10, rel=1e-2)
+    top = most_ranks(x, 0.01, 1000)
+    slab_bounds(x, top, 0.01)
+    with pytest.raises(DecompositionError):
+        slab_bounds(x, top + 1, 0.01)
+    hybrid = project(costs, x, 0.01, 0.05, steps=1e6, cores=4 * top, latency=2e-6, bandwidth=1e10)
+    assert hybrid["ranks"] == top and hybrid["threads"] == 4  # cores beyond the slab rule go to threads
+    assert project(costs, x, 0.01, 0.05, 1e6, 4 * top + 1, 2e-6, 1e10)["threads"] == 5

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import sys
 from pathlib import Path
 
@@ -77,7 +78,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=_folder, default=None, help="output folder, new or empty (default runs/CASE)")
     run.add_argument("--overwrite", action="store_true",
                      help="replace the run already in --out (the folder is emptied first)")
-    run.add_argument("--threads", type=_positive_int, default=None, help="threads (default: all cores)")
+    run.add_argument("--threads", type=_positive_int, default=None, help="threads (default: all cores; under mpirun one a rank)")
     run.add_argument("--backend", choices=BACKENDS, default=None,
                      help="where the time step runs: cpu (default) or cuda (one NVIDIA GPU, numba-cuda)")
     run.add_argument("--no-snapshots", action="store_true", help="skip HDF5/VTK particle snapshots")
@@ -148,7 +149,12 @@ def _cmd_cases(args) -> int:
 
 
 def _set_threads(n: int | None) -> None:
+    """``--threads``; by default all cores, or one a rank under mpirun (one rank per core)
+    unless NUMBA_NUM_THREADS says otherwise."""
     import numba
+    from .parallel.comm import launched_by_mpirun
+    if n is None and launched_by_mpirun() and "NUMBA_NUM_THREADS" not in os.environ:
+        n = 1
     if n is not None:
         if n > numba.config.NUMBA_NUM_THREADS:
             raise CaseError(f"--threads = {n}: allowed range 1 to {numba.config.NUMBA_NUM_THREADS}")

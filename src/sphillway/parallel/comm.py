@@ -14,16 +14,21 @@ from ..inputs import CaseError
 LAUNCHER_VARIABLES = ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "MPI_LOCALNRANKS")
 
 
+def launched_by_mpirun() -> bool:
+    """True in a process started by mpirun/mpiexec (from the launcher's environment)."""
+    return any(v in os.environ for v in LAUNCHER_VARIABLES)
+
+
 def launched_as_other_rank() -> bool:
     """True on the ranks other than 0 of a run started by mpirun (from the launcher's
     environment, before MPI is loaded)."""
-    return any(v in os.environ for v in LAUNCHER_VARIABLES) and any(
+    return launched_by_mpirun() and any(
         os.environ.get(name, "0") != "0" for name in ("PMI_RANK", "OMPI_COMM_WORLD_RANK", "PMIX_RANK"))
 
 
 def world():
     """COMM_WORLD when this process is one of several MPI ranks, else None."""
-    if not any(v in os.environ for v in LAUNCHER_VARIABLES):
+    if not launched_by_mpirun():
         return None
     try:
         from mpi4py import MPI

@@ -4,6 +4,8 @@ y is cut along x like any other.
 """
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from ..checks import InstabilityError, check_state, floor_lookup
@@ -34,6 +36,11 @@ class RankStepper:
         self._first_beyond = None if boundaries.inlet is None else boundaries.inlet.reach
         self.bounds = self._slabs(particles.x)
         self.rebalances = 0  # times the bounds moved
+        # wall seconds in each part of the steps so far (the benchmark's shares): "compute"
+        # the CPU step, the inlet, outlet and checks; "halo", "gather", "migration" and
+        # "rebalance" the messages with their packing (a message also waits for the slowest rank)
+        self.timers = dict.fromkeys(("compute", "halo", "gather", "migration", "rebalance"), 0.0)
+        self.halo_received = 0  # halo particles received so far
         self.own = particles.take(np.nonzero(owner(particles.x, self.bounds) == self.rank)[0])
         self._count = particles.n
         self.model = Model(self.own, scheme, eos, dx, boundaries.motions, boundaries.period_y)
@@ -71,12 +78,16 @@ class RankStepper:
         """One exchange of halos, the CPU step on own + halo, the inlet's buffer update
         (rank 0), one gather of what is global (dt, counts, outflow, a failure, the inlet's
         state), then migration: three messages a step."""
+        clock, timers = time.perf_counter, self.timers
+        t0 = clock()
         own = self.own
         halo = self._exchange({r: own.take(idx) for r, idx in halo_for(own.x, self.rank, self.bounds,
                                                                      self.halo_width).items()})
         owned_pids = own.pid
         m = self.model
         m.particles = Particles.concatenate([own] + halo) if halo else own
+        self.halo_received += sum(q.n for q in halo)
+        t1 = clock()
         m.prepare_step(step)
         r = self.integrator.step(m, t, dt)
         mine = np.isin(m.particles.pid, owned_pids)
@@ -100,6 +111,7 @@ class RankStepper:
             except InstabilityError as e:
                 error = e
         inlet_state = b.inlet.state() if b.inlet is not None and self.rank == 0 else None
+        t2 = clock()
         shared = self.comm.allgather((local_dt, own.n, removed, mass, error, inlet_state))
         errors = [s[4] for s in shared if s[4] is not None]
         if errors:
@@ -108,15 +120,19 @@ class RankStepper:
             b.inlet.restore(shared[0][5])
         counts = [s[1] for s in shared]
         self._count = sum(counts)
+        t3 = clock()
         if needs_rebalance(counts, self._given):  # new bounds when the load has drifted (rare: one more gather)
             self.bounds = self._slabs(np.concatenate(self.comm.allgather(own.x)))
             self.rebalances += 1
+        t4 = clock()
         leaving = migrants(own.x, self.rank, self.bounds)
         arrived = self._exchange({r: own.take(idx) for r, idx in leaving.items()})
         stay = np.ones(own.n, bool)
         for idx in leaving.values():
             stay[idx] = False
         self.own = m.particles = Particles.concatenate([own.take(np.nonzero(stay)[0])] + arrived)
+        for name, seconds in zip(timers, (t2 - t1, t1 - t0, t3 - t2, clock() - t4, t4 - t3)):
+            timers[name] += seconds
         return min(d for d, *_ in shared), sum(s[2] for s in shared), sum(s[3] for s in shared)
 
     def last_good(self) -> Particles:
