@@ -47,8 +47,45 @@ def build(which: str):
     return build_preset(name, **options)
 
 
+def unstable(out: str) -> int:
+    """A NaN put into one of rank 1's particles after 5 steps of a 2-rank run: the run stops
+    on every rank with the particle, its place and its rank, and rank 0 keeps the state
+    before the failed step. Prints the message, the particle and the last good state's size."""
+    import h5py
+    from sphillway.checks import InstabilityError
+    from sphillway.simulation import Simulation
+    comm = MPI.COMM_WORLD
+    sim = Simulation(build_preset("dam-break", dx=0.05, t_end=0.05), out_dir=out, comm=comm)
+    advance, spoiled = sim.advance, {}
+
+    def spoil():
+        advance()
+        if sim.step == 5 and comm.Get_rank() == 1:
+            own = sim.stepper.own
+            fluid = np.flatnonzero(own.kind == 0)
+            i = int(fluid[np.argmax(own.x[fluid])])  # the farthest from rank 0's slab: beyond its halo
+            spoiled["pid"] = int(own.pid[i])
+            own.u[i] = np.nan
+    sim.advance = spoil
+    try:
+        sim.run()
+        message = None
+    except InstabilityError as e:
+        message = str(e)
+    pids = [q for q in comm.allgather(spoiled.get("pid")) if q is not None]
+    if comm.Get_rank() == 0:
+        with h5py.File(f"{out}/last_good.h5") as f:
+            good = {"n": int(f["x"].shape[0]), "finite": bool(np.all(np.isfinite(f["x"][()])) and np.all(np.isfinite(f["rho"][()]))),
+                    "step": int(f.attrs["step"])}
+        print(json.dumps({"message": message, "spoiled_pid": pids[0], "last_good": good, "steps": sim.step,
+                          "particles": build_preset("dam-break", dx=0.05).particles.n}))
+    return 0
+
+
 def main() -> int:
     which = sys.argv[1] if len(sys.argv) > 1 else "dam-break"
+    if which == "unstable":
+        return unstable(sys.argv[2])
     numba.set_num_threads(1)
     comm = MPI.COMM_WORLD
     case = build(which)

@@ -5,6 +5,7 @@ by tests/mpi_checks.py under ``mpirun -n 2``. The states must agree within
 of the largest speed, 2.3e-15 rho0, dt sequences equal to 5e-16. A halo one list radius too
 narrow on the Shepard filter's steps gave 6e-9 dx and 1.5e-8 (and fails here)."""
 import json
+import re
 import os
 import shutil
 import subprocess
@@ -84,6 +85,21 @@ def test_inlet_fed_spillway_on_two_ranks_resumed_on_one_feeds_what_one_process_f
     assert a["inlet"]["particles_in"] == b["inlet"]["particles_in"] > 0
     assert b["inlet"]["mass_in_kg_per_m"] == pytest.approx(a["inlet"]["mass_in_kg_per_m"], rel=1e-12)
     assert b["inlet"]["level_m"] == pytest.approx(a["inlet"]["level_m"], rel=1e-12)
+
+
+@pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
+def test_an_instability_on_one_rank_stops_all_with_its_particle_rank_and_last_good_state(tmp_path):
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    done = subprocess.run([MPIRUN, "-n", "2", sys.executable, str(HERE / "mpi_checks.py"), "unstable",
+                           str(tmp_path / "run")], env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    r = json.loads(done.stdout.strip().splitlines()[-1])
+    assert r["message"] is not None and "non-finite" in r["message"] and "(MPI rank 1)" in r["message"]
+    assert re.search(r"at t = .* s particle \d+ at \(x=", r["message"])
+    good = r["last_good"]
+    assert good["finite"] and good["n"] == r["particles"] and good["step"] == r["steps"] - 1
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["status"] == "unstable"
 
 
 def test_too_many_ranks_for_the_case_is_a_clear_error():

@@ -24,13 +24,23 @@ ESCAPE_DEPTH = 1.5
 
 
 class InstabilityError(RuntimeError):
-    def __init__(self, what: str, t: float, pid: int = -1, x: float = math.nan, y: float = math.nan):
-        self.what, self.t, self.pid, self.x, self.y = what, t, pid, x, y
+    def __init__(self, what: str, t: float, pid: int = -1, x: float = math.nan, y: float = math.nan,
+                 rank: int | None = None):
+        """``rank``: the MPI rank that found it (runs on several ranks)."""
+        self.what, self.t, self.pid, self.x, self.y, self.rank = what, t, pid, x, y, rank
         where = f" particle {pid} at (x={x:.4g} m, y={y:.4g} m)" if pid >= 0 else ""
-        super().__init__(f"{what} at t = {t:.6g} s{where}")
+        on = f" (MPI rank {rank})" if rank is not None else ""
+        super().__init__(f"{what} at t = {t:.6g} s{where}{on}")
+
+    def __reduce__(self):  # pickled between MPI ranks
+        return InstabilityError, (self.what, self.t, self.pid, self.x, self.y, self.rank)
+
+    def on_rank(self, rank: int) -> "InstabilityError":
+        return InstabilityError(self.what, self.t, self.pid, self.x, self.y, rank)
 
     def as_dict(self) -> dict:
-        return {"what": self.what, "t": self.t, "pid": self.pid, "x": self.x, "y": self.y}
+        return {"what": self.what, "t": self.t, "pid": self.pid, "x": self.x, "y": self.y} | (
+            {"rank": self.rank} if self.rank is not None else {})
 
 
 @njit(cache=True, inline="always")

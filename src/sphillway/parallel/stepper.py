@@ -113,7 +113,7 @@ class RankStepper:
         inlet_state = b.inlet.state() if b.inlet is not None and self.rank == 0 else None
         t2 = clock()
         shared = self.comm.allgather((local_dt, own.n, removed, mass, error, inlet_state))
-        errors = [s[4] for s in shared if s[4] is not None]
+        errors = [s[4].on_rank(r) for r, s in enumerate(shared) if s[4] is not None]
         if errors:
             raise errors[0]
         if b.inlet is not None and self.rank != 0:
