@@ -72,8 +72,8 @@ def test_mpirun_sphillway_run_then_resume_on_one_rank_matches_one_process(tmp_pa
 @pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
 def test_inlet_fed_spillway_on_two_ranks_resumed_on_one_feeds_what_one_process_feeds(tmp_path):
     """The inlet-fed spillway, 2 ranks to 0.16 s (a gauge time) and resumed on one to 0.3 s, against one
-    process to 0.3 s: the same steps, the same particles fed by the inlet, and a mass
-    balance that closes exactly."""
+    process to 0.3 s: the same steps, the same particles fed by the inlet, a mass balance
+    that closes exactly, and every gauge record the same to round-off."""
     base = ["meireles-matos", "--inflow", "inlet", "--dx", "0.025", "--no-snapshots"]
     one = _cli(["run", *base, "--t-end", "0.3", "--out", str(tmp_path / "one")])
     two = _cli(["run", *base, "--t-end", "0.16", "--out", str(tmp_path / "two")], ranks=2)
@@ -85,6 +85,14 @@ def test_inlet_fed_spillway_on_two_ranks_resumed_on_one_feeds_what_one_process_f
     assert a["inlet"]["particles_in"] == b["inlet"]["particles_in"] > 0
     assert b["inlet"]["mass_in_kg_per_m"] == pytest.approx(a["inlet"]["mass_in_kg_per_m"], rel=1e-12)
     assert b["inlet"]["level_m"] == pytest.approx(a["inlet"]["level_m"], rel=1e-12)
+    import h5py
+    import numpy as np
+    with h5py.File(tmp_path / "one" / "gauges.h5") as f, h5py.File(tmp_path / "two" / "gauges.h5") as g:
+        names = []
+        f.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
+        assert len(names) > 20 and all(name in g for name in names)
+        for name in names:  # every gauge (discharge, depths, velocity profiles, pressures) to round-off
+            np.testing.assert_allclose(g[name][()], f[name][()], rtol=1e-9, atol=1e-9, err_msg=name)
 
 
 @pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
