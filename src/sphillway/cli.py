@@ -82,6 +82,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--backend", choices=BACKENDS, default=None,
                      help="where the time step runs: cpu (default) or cuda (one NVIDIA GPU, numba-cuda)")
     run.add_argument("--no-snapshots", action="store_true", help="skip HDF5/VTK particle snapshots")
+    run.add_argument("--animate", action="store_true", help="at the end, write animation.mp4 and animation.gif "
+                     "(the report embeds the GIF)")
     run.add_argument("--checkpoint-every", type=_checked(CHECKPOINT_EVERY), default=CHECKPOINT_EVERY.default,
                      help=f"wall seconds between checkpoints ({CHECKPOINT_EVERY.allowed()}; default 120)")
     run.add_argument("--steady-stop", action="store_true",
@@ -97,19 +99,30 @@ def _parser() -> argparse.ArgumentParser:
     resume.add_argument("--t-end", type=float, help="new end time (s), beyond where the run stands; default the "
                         "run's (a finished run needs a later one)")
     resume.add_argument("--threads", type=_positive_int, default=None)
+    resume.add_argument("--animate", action="store_true", help="at the end, write animation.mp4 and .gif")
     resume.add_argument("--backend", choices=BACKENDS, default=None,
                         help="backend to continue on (default: the one the run used)")
     resume.add_argument("--checkpoint-every", type=_checked(CHECKPOINT_EVERY), default=None,
                         help="wall seconds between checkpoints (default: the run's)")
     sub.add_parser("cases", help="list the preset cases")
-    new = sub.add_parser("new", help="print a preset as a commented TOML case file")
+    new = sub.add_parser("new", help="print a preset as a commented TOML case file (--out: write it, with the "
+                         "spillway preset's example profile, into a folder)")
     new.add_argument("preset")
+    new.add_argument("--out", type=Path, default=None, help="folder to write PRESET.toml (and profile.csv) into")
     for name, text in (("plot", "make every figure of a run folder from its saved output"),
                        ("report", "write a self-contained HTML report of a run folder")):
         cmd = sub.add_parser(name, help=text)
         cmd.add_argument("out", type=_folder, help="the run's output folder")
-        cmd.add_argument("--scale", type=float, default=1.0,
-                         help="Froude length ratio prototype/model for prototype units (e.g. 10 for 1:10)")
+        cmd.add_argument("--scale", type=float, default=None,
+                         help="Froude length ratio prototype/model for prototype units (e.g. 10 for 1:10; "
+                              "default: the run's own scale, else 1)")
+    animate = sub.add_parser("animate", help="write animation.mp4 and animation.gif of a run's snapshots")
+    animate.add_argument("out", type=_folder, help="the run's output folder")
+    animate.add_argument("--color", choices=("speed", "pressure"), default="speed", help="what colours the fluid")
+    animate.add_argument("--fps", type=float, default=10.0, help="frames a second (1 to 60)")
+    animate.add_argument("--no-gif", action="store_true", help="the MP4 only")
+    animate.add_argument("--scale", type=float, default=None,
+                         help="Froude length ratio for prototype labels (default: the run's own, else 1)")
     sweep = sub.add_parser("sweep", help="run a family of variants on Dask and compare them")
     sweep.add_argument("spec", type=Path, help="sweep file (see 'sphillway new-sweep dahua')")
     sweep.add_argument("--out", type=_folder, required=True,
@@ -198,10 +211,10 @@ def _cmd_run(args) -> int:
     sim = Simulation(case, out_dir=out, snapshots=not args.no_snapshots, backend=args.backend,
                      checkpoint_every=WallTimeInterval(args.checkpoint_every), steady_stop=steady,
                      overwrite=args.overwrite)
-    return _finish_run(sim, out)
+    return _finish_run(sim, out, args.animate)
 
 
-def _finish_run(sim, out: Path) -> int:
+def _finish_run(sim, out: Path, animate: bool = False) -> int:
     from .checks import InstabilityError
     try:
         summary = sim.run()
@@ -224,8 +237,32 @@ def _finish_run(sim, out: Path) -> int:
           f"{summary['particles']} particles, {per if per is None else round(per, 4)} {what}, "
           f"{summary['wall_s']:.1f} s wall")
     print(f"results and figures in {out.resolve()}")
+    if animate:
+        from .animation import write_animation
+        for path in write_animation(out, scale=run_scale(out)):
+            print(f"animation: {path.resolve()}")
     from .report import write_report
     print(f"report: {write_report(out).resolve()}")
+    return 0
+
+
+def run_scale(out) -> float:
+    """The Froude scale a run was set up at (the spillway preset's ``scale``), else 1."""
+    from .io.run_folder import RunFolder
+    return float(RunFolder.open(out).summary().get("parameters", {}).get("model_scale", 1.0))
+
+
+def _cmd_animate(args) -> int:
+    from .animation import AnimationError, write_animation
+    from .io.run_folder import RunFolder
+    RunFolder.open(args.out).summary()
+    scale = run_scale(args.out) if args.scale is None else args.scale
+    try:
+        paths = write_animation(args.out, args.color, args.fps, gif=not args.no_gif, scale=scale)
+    except AnimationError as e:
+        raise CaseError(str(e)) from None
+    for path in paths:
+        print(path)
     return 0
 
 
@@ -234,11 +271,13 @@ def _cmd_from_saved_output(args) -> int:
     are checked before any work."""
     from .analysis.scaling import FroudeScale
     from .io.run_folder import RunFolder
+    RunFolder.open(args.out).summary()
+    if args.scale is None:
+        args.scale = run_scale(args.out)
     try:
         FroudeScale(args.scale)
     except ValueError as e:
         raise CaseError(f"--{e}") from None  # the option's name: --scale
-    RunFolder.open(args.out).summary()
     if args.command == "plot":
         from .figures import plot_run
         for path in plot_run(args.out, args.scale):
@@ -254,12 +293,17 @@ def _cmd_resume(args) -> int:
     _set_threads(args.threads)
     every = None if args.checkpoint_every is None else WallTimeInterval(args.checkpoint_every)
     sim = Simulation.resume(args.out, t_end=args.t_end, backend=args.backend, checkpoint_every=every)
-    return _finish_run(sim, args.out)
+    return _finish_run(sim, args.out, args.animate)
 
 
 def _cmd_new(args) -> int:
-    from .cases.casefile import case_template
-    sys.stdout.write(case_template(args.preset))
+    from .cases.casefile import case_template, write_example
+    if args.out is None:
+        sys.stdout.write(case_template(args.preset))
+        return 0
+    for path in write_example(args.preset, args.out):
+        print(path)
+    print(f"run it with: sphillway run {args.out / (args.preset + '.toml')} --out runs/{args.preset}")
     return 0
 
 
@@ -334,7 +378,7 @@ def main(argv: list[str] | None = None) -> int:
         logging.getLogger(noisy).setLevel(logging.WARNING)
     commands = {"run": _cmd_run, "resume": _cmd_resume, "cases": _cmd_cases, "new": _cmd_new,
                 "plot": _cmd_from_saved_output, "report": _cmd_from_saved_output, "sweep": _cmd_sweep, "new-sweep": _cmd_new_sweep,
-                "bench": _cmd_bench, "compare-backends": _cmd_compare_backends}
+                "bench": _cmd_bench, "compare-backends": _cmd_compare_backends, "animate": _cmd_animate}
     from .backends import BackendError
     try:
         return commands[args.command](args)

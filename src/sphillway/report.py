@@ -230,11 +230,27 @@ def figure_html(path: Path) -> str:
             f"<figcaption>{html.escape(caption)} ({html.escape(path.name)})</figcaption></figure>")
 
 
-def write_report(run_dir, scale: float = 1.0) -> Path:
-    """Analyse ``run_dir``, make its figures, and write ``report.html``; returns its path."""
+def animation_html(run_dir: Path) -> str:
+    """The run's ``animation.gif`` embedded (``sphillway animate``), with the MP4 named."""
+    from .animation import GIF, MP4
+    gif = run_dir / GIF
+    if not gif.is_file():
+        return ""
+    data = base64.b64encode(gif.read_bytes()).decode("ascii")
+    mp4 = f"; the full-size video: {MP4}" if (run_dir / MP4).is_file() else ""
+    return (f"<h2>Animation</h2><figure><img class='animation' alt='animation of the run' "
+            f"src='data:image/gif;base64,{data}'><figcaption>The particles in time ({GIF}{mp4})</figcaption></figure>")
+
+
+def write_report(run_dir, scale: float | None = None) -> Path:
+    """Analyse ``run_dir``, make its figures, and write ``report.html``; returns its path.
+    ``scale``: the Froude length ratio for prototype units (default: the run's own, a
+    ``spillway`` case's ``scale``, else 1)."""
     run_dir = Path(run_dir)
-    fs = FroudeScale(scale)
     run = RunOutput(run_dir)
+    if scale is None:
+        scale = float(run.summary.get("parameters", {}).get("model_scale", 1.0))
+    fs = FroudeScale(scale)
     a = analyse(run_dir, scale, run=run)
     figures = plot_run(run_dir, scale, a, run=run)
     s = run.summary
@@ -267,9 +283,10 @@ def write_report(run_dir, scale: float = 1.0) -> Path:
                  "<p>Normalised average error " + (f"{100 * f['normalised_average_error']:.2f} %.</p>"
                                                     if f["normalised_average_error"] is not None else
                                                     "not defined: the run ended before the first measured point.</p>")]
-    body += ["<h2>Figures</h2>"] + [figure_html(Path(p)) for p in figures]
+    body += [animation_html(run_dir), "<h2>Figures</h2>"] + [figure_html(Path(p)) for p in figures]
     page = (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
             f"<style>{STYLE}</style><script>{SCRIPT}</script></head><body>" + "\n".join(body) + "</body></html>")
-    path = run_dir / (NAME if fs.ratio == 1.0 else f"report_prototype{fs.ratio:g}.html")
+    own = float(s.get("parameters", {}).get("model_scale", 1.0))
+    path = run_dir / (NAME if fs.ratio in (1.0, own) else f"report_prototype{fs.ratio:g}.html")
     path.write_text(page, encoding="utf-8")
     return path

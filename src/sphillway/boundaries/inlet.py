@@ -108,6 +108,11 @@ class Hydrograph:
             raise InletError(f"hydrograph {path}: q = {bad[0]} m^2/s: allowed range 0 to {q_max:g} m^2/s")
         return cls(tuple(t), tuple(q), ramp)
 
+    def scaled(self, time_ratio: float, q_ratio: float) -> "Hydrograph":
+        """The same hydrograph with times / time_ratio and q / q_ratio (prototype to model)."""
+        return Hydrograph(tuple(t / time_ratio for t in self.times), tuple(q / q_ratio for q in self.values),
+                          self.ramp / time_ratio)
+
     def q(self, t: float) -> float:
         s = 1.0 if self.ramp <= 0.0 else min(1.0, max(t, 0.0) / self.ramp)
         return s * float(np.interp(t, self.times, self.values))

@@ -6,7 +6,7 @@ import difflib
 from dataclasses import dataclass
 from typing import Callable
 
-from . import channel, dahua, dam_break, hydrostatic_tank, meireles_matos, poiseuille
+from . import channel, dahua, dam_break, hydrostatic_tank, meireles_matos, own_spillway, poiseuille
 from .case import Box, Case, CaseError
 from .params import unknown_key
 from ..scheme import Scheme
@@ -48,6 +48,9 @@ REGISTRY = [
            "stepped spillway, 10 steps 0.05 x 0.10 m, push-paddle or inlet inflow (Gu et al. 2017 §4)"),
     *[Preset(f"dahua-{n}", dahua.BUILDERS[f"dahua-{n}"], _standard(dahua.ALPHA), dahua.PARAMETERS, dahua.STEPS[n][1] / 2,
              f"Dahua 1:10 model, WES ogee, {text}") for n, text in _DAHUA_STEPS.items()],
+    Preset("spillway", own_spillway.build, _standard(own_spillway.ALPHA), own_spillway.PARAMETERS,
+           own_spillway.EXAMPLE_RISER / 2,  # of the built-in example; a drawing's own steps set its own
+           "your own spillway: the wall profile from a CSV, TOML or DXF drawing, prototype units with scale"),
     Preset("dahua", dahua.BUILDERS["dahua"], _standard(dahua.ALPHA), dahua.CUSTOM_PARAMETERS,
            dahua.DROP / 45 / 2,  # at the default 45 steps: the riser is 3.72 m / steps
            "Dahua 1:10 model with any number of steps (steps) and chute angle (chute_angle), for sweeps"),

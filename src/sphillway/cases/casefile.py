@@ -92,17 +92,39 @@ def _lines(params: list[Param]) -> list[str]:
     return out
 
 
-def case_template(name: str) -> str:
-    """The preset ``name`` as a commented TOML case file."""
+def case_template(name: str, values: dict | None = None) -> str:
+    """The preset ``name`` as a commented TOML case file; ``values`` replace defaults."""
     if name not in PRESET_PARAMETERS:
         raise unknown_key(name, PRESET_PARAMETERS, "presets")
     lines = [f"# sphillway case file: preset {name!r}. SI units.",
              "# Run with: sphillway run THIS_FILE.toml --out DIR (--dx / --t-end override).", "",
              "[case]", f'preset = "{name}"']
-    lines += _lines(PRESET_PARAMETERS[name])
+    lines += _lines([replace(p, default=values[p.name]) if values and p.name in values else p
+                     for p in PRESET_PARAMETERS[name]])
     lines += ["", "[scheme]"] + _lines(scheme_parameters(PRESET_SCHEME[name]()))
     lines += ["", "[run]"] + _lines(RUN_PARAMETERS)
     return "\n".join(lines) + "\n"
+
+
+def write_example(name: str, folder) -> list[Path]:
+    """``sphillway new NAME --out FOLDER``: the case file ``FOLDER/NAME.toml``, and for the
+    ``spillway`` preset the example profile beside it (``profile.csv``, the file's
+    ``profile``). Refuses to overwrite."""
+    from .own_spillway import EXAMPLE_PROFILE, EXAMPLE_Q
+    folder = Path(folder)
+    files = {folder / f"{name}.toml": None}
+    values = None
+    if name == "spillway":
+        files[folder / "profile.csv"] = EXAMPLE_PROFILE.read_text()
+        values = {"profile": "profile.csv", "q": EXAMPLE_Q}
+    for f in files:
+        if f.exists():
+            raise CaseError(f"--out {folder}: {f.name} exists there; give another folder or remove it")
+    files[folder / f"{name}.toml"] = case_template(name, values)
+    folder.mkdir(parents=True, exist_ok=True)
+    for f, text in files.items():
+        f.write_text(text)
+    return list(files)
 
 
 def load_case_file(path, **overrides) -> Case:
@@ -130,8 +152,9 @@ def load_case_file(path, **overrides) -> Case:
     if name not in PRESET_PARAMETERS:
         raise unknown_key(name, PRESET_PARAMETERS, f"{path} [case] preset")
     check_params(PRESET_PARAMETERS[name], case_values, f"{path} [case]")
-    if case_values.get("hydrograph"):  # a relative path is relative to the case file, kept absolute for resume
-        case_values["hydrograph"] = str((path.parent / case_values["hydrograph"]).resolve())
+    for key in ("hydrograph", "profile"):  # a relative path is relative to the case file, kept absolute for resume
+        if case_values.get(key):
+            case_values[key] = str((path.parent / case_values[key]).resolve())
     scheme = scheme_from_values(data.get("scheme", {}), PRESET_SCHEME[name]())
     case_values.update({k: v for k, v in overrides.items() if v is not None})
     case = build_preset(name, scheme=scheme, **case_values)

@@ -58,6 +58,21 @@ class SnapshotFile:
         return name
 
 
+def snapshot_times(path) -> list[float]:
+    """The times (s) of a file's snapshots, in order, reading no particle data."""
+    with h5py.File(path, "r") as f:
+        return [float(f["snapshots"][name].attrs["t"]) for name in sorted(f["snapshots"])]
+
+
+def iter_snapshots(path, fields=None):
+    """The snapshots as (t, arrays) one at a time, in time order (``fields``: only these
+    arrays): a long series streams from the file, never all frames in memory."""
+    with h5py.File(path, "r") as f:
+        for name in sorted(f["snapshots"]):
+            g = f["snapshots"][name]
+            yield float(g.attrs["t"]), {k: g[k][()] for k in g if fields is None or k in fields}
+
+
 def read_snapshots(path) -> list[tuple[float, dict[str, np.ndarray]]]:
     """All snapshots of a file as (t, arrays), in time order."""
     out = []
