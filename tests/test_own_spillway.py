@@ -67,7 +67,9 @@ def test_prototype_units_at_a_froude_scale_build_the_model(tmp_path):
     pts = read_profile(EXAMPLE_PROFILE)
     path = _write([(20 * x, 20 * y) for x, y in pts], tmp_path / "proto.csv", "csv")
     proto = build_preset("spillway", profile=str(path), scale=20.0, q=0.04 * 20 ** 1.5, dx=DX * 20,
-                         t_end=10.0 * math.sqrt(20))
+                         t_end=10.0 * math.sqrt(20), inlet_ramp=0.5 * math.sqrt(20))
+    for t in (0.1, 0.3, 5.0):  # the inlet feeds the model's q(t), its ramp included
+        assert proto.inlet.hydrograph.q(t) == pytest.approx(model.inlet.hydrograph.q(t), rel=1e-12)
     assert proto.particles.n == model.particles.n and proto.t_end == pytest.approx(model.t_end)
     for a, b in zip(_sorted(proto.particles), _sorted(model.particles)):
         np.testing.assert_allclose(a, b, atol=1e-9)

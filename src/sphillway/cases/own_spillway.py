@@ -43,7 +43,7 @@ from ..geometry import join
 from ..geometry.drawing import ProfileError, find_steps, read_profile, uniform_run
 from ..gauges import Chute
 from ..scheme import Scheme
-from .case import Case, CaseError, check_resolution
+from .case import Case, CaseError, check_resolution, check_t_end
 from .params import Param, check_inflow, check_params, inflow_params
 from .spillway import Spillway, buffer_start, inlet_options, spillway_case, weir_head
 
@@ -53,8 +53,7 @@ MIN_STEPS = 3
 EXAMPLE_PROFILE = Path(__file__).parent / "data" / "example_spillway.csv"
 EXAMPLE_RISER = 0.05  # m
 EXAMPLE_Q = 0.04  # m^2/s: h_c = 0.055 m over the example's 0.05 m steps (skimming)
-LENGTH = "m (prototype when scale > 1)"
-TIME = "s (prototype when scale > 1)"
+LENGTH, TIME = "m", "s"  # prototype values when scale > 1
 
 _INFLOW = {p.name: p for p in inflow_params(approach_length=1.0, approach_depth=0.3, depth_hi=2.0)}
 PARAMETERS = [
@@ -67,10 +66,11 @@ PARAMETERS = [
           choices=("auto", "m", "cm", "mm")),
     Param("scale", 1.0, "-", "model scale 1:scale (Froude): the keys here are prototype values, the run is "
           "at model scale", 1.0, 1000.0),
-    Param("dx", None, LENGTH, "particle spacing; default a fifth of the step height", 1e-4, 10.0),
-    Param("t_end", 20.0, TIME, "end time of the run", 1e-3, 1e5),
+    Param("dx", None, LENGTH, "particle spacing (prototype when scale > 1); default a fifth of the step height",
+          allowed_text="> 0, at least 2 particles a step height"),
+    Param("t_end", 20.0, TIME, "end time of the run (prototype when scale > 1)", allowed_text="> 0"),
     Param("c0", None, "m/s", "numerical sound speed (model scale); default 10 x the free-fall speed", 1.0, 1e4),
-    Param("q", None, "m^2/s (prototype when scale > 1)", "unit discharge: required with your own profile (the "
+    Param("q", None, "m^2/s", "unit discharge (prototype when scale > 1): required with your own profile (the "
           "built-in example's default: 0.04)", 1e-5, 1e3),
     Param("weir_cd", 0.7, "-", "discharge coefficient used to choose the prefill head", 0.3, 1.2),
     Param("prefill_head", None, LENGTH, "initial water level above the crest; default from weir_cd", 1e-4, 100.0),
@@ -111,6 +111,7 @@ def build(profile: str = "", scheme: Scheme | None = None, **values) -> Case:
     length = lambda key: None if v[key] is None else fs.to_model(float(v[key]), "length")
     seconds = lambda key: None if v[key] is None else fs.to_model(float(v[key]), "time")
     q = fs.to_model(float(v["q"]), "unit_discharge")
+    check_t_end(float(v["t_end"]))
     t_end = seconds("t_end")
     try:
         drawn = read_profile(profile, v["profile_layer"], v["profile_units"], tolerance=0.01 * fs.ratio)
@@ -127,7 +128,8 @@ def build(profile: str = "", scheme: Scheme | None = None, **values) -> Case:
     _check_water(pts, crest, crest_y + head, name, fs)
     chute = _chute(pts, x_crest, length("chute_start_x"), length("chute_end_x"), name, fs)
     dx = length("dx") if v["dx"] is not None else chute.riser / 5.0
-    check_resolution(dx, chute.riser, "step height", min_particles=2)
+    check_resolution(fs.to_prototype(dx, "length"), round(fs.to_prototype(chute.riser, "length"), 12), "step height",
+                     min_particles=2)  # in the units the keys were given in
     x_end = pts[-1][0]
     x_outlet = length("outlet_x") if v["outlet_x"] is not None else x_end - 10.0 * dx
     if not chute.toe[0] < x_outlet <= x_end - 2.0 * dx:
@@ -137,11 +139,11 @@ def build(profile: str = "", scheme: Scheme | None = None, **values) -> Case:
     inlet = None
     if v["inflow"] == "inlet":
         approach = length("approach_length") if v["approach_length"] is not None else 4.5 * head
-        inlet = inlet_options(x_face - approach, crest_y - floor_y, q, seconds("inlet_ramp"), v["hydrograph"],
-                              v["inlet_columns"], v["inlet_density"], float(v["level_tau"]), math.inf,
-                              v["inlet_profile"])
-        if fs.ratio != 1.0:
-            inlet = replace(inlet, hydrograph=inlet.hydrograph.scaled(fs.factor("time"), fs.factor("unit_discharge")))
+        # q(t) as given (prototype: q, the ramp, a hydrograph file), then to model scale
+        inlet = inlet_options(x_face - approach, crest_y - floor_y, float(v["q"]), float(v["inlet_ramp"]),
+                              v["hydrograph"], v["inlet_columns"], v["inlet_density"], float(v["level_tau"]),
+                              math.inf, v["inlet_profile"])
+        inlet = replace(inlet, hydrograph=inlet.hydrograph.scaled(fs.factor("time"), fs.factor("unit_discharge")))
         start = buffer_start(inlet.x_line, inlet.columns, dx)
         if start < pts[0][0]:
             most = x_face - pts[0][0] - (inlet.columns + 3) * dx
