@@ -10,7 +10,7 @@ from sphillway.analysis.energy import energy_along_chute
 from sphillway.analysis.hydraulics import (critical_depth, dissipation_efficiency, normalised_average_error,
                                            specific_energy, upstream_head)
 from sphillway.analysis.pressure import step_pressures
-from sphillway.analysis.scaling import FroudeScale
+from sphillway.scaling import FroudeScale
 from sphillway.analysis.steady import steady_window
 
 G = 9.81

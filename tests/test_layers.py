@@ -8,13 +8,13 @@ import sphillway
 
 #: low to high; a unit is a top-level module or sub-package of sphillway
 LAYERS = [
-    {"version", "inputs", "state", "schedules", "kernels"},
+    {"version", "inputs", "state", "schedules", "kernels", "scaling"},
     {"physics", "checks", "timestep", "neighbours", "boundaries", "scheme", "reference"},
     {"geometry", "model", "integrators", "gauges", "io"},
     {"backends", "parallel"},
     {"cases"},
     {"analysis", "plotting"},
-    {"run", "figures", "hydraulic_figures"},
+    {"run", "figures", "hydraulic_figures", "animation"},
     {"simulation"},
     {"report", "backend_comparison", "benchmark"},
     {"sweeps"},

@@ -96,7 +96,7 @@ def write_animation(run_dir, color: str = "speed", fps: float = 10.0, gif: bool 
     dpi = 100
     fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
     canvas = FigureCanvasAgg(fig)
-    ax = fig.add_axes((0.05, 0.07, axes_w - 0.05, 0.88))
+    ax = fig.add_axes((0.075, 0.07, axes_w - 0.075, 0.88))
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal", adjustable="box")

@@ -255,6 +255,12 @@ def run_scale(out) -> float:
 def _cmd_animate(args) -> int:
     from .animation import AnimationError, write_animation
     from .io.run_folder import RunFolder
+    from .scaling import FroudeScale
+    try:
+        if args.scale is not None:
+            FroudeScale(args.scale)
+    except ValueError as e:
+        raise CaseError(f"--{e}") from None
     RunFolder.open(args.out).summary()
     scale = run_scale(args.out) if args.scale is None else args.scale
     try:
@@ -269,15 +275,16 @@ def _cmd_animate(args) -> int:
 def _cmd_from_saved_output(args) -> int:
     """``plot`` and ``report``: the run folder (consistent, with a summary) and the scale
     are checked before any work."""
-    from .analysis.scaling import FroudeScale
+    from .scaling import FroudeScale
     from .io.run_folder import RunFolder
+    try:
+        if args.scale is not None:
+            FroudeScale(args.scale)
+    except ValueError as e:
+        raise CaseError(f"--{e}") from None  # the option's name: --scale
     RunFolder.open(args.out).summary()
     if args.scale is None:
         args.scale = run_scale(args.out)
-    try:
-        FroudeScale(args.scale)
-    except ValueError as e:
-        raise CaseError(f"--{e}") from None  # the option's name: --scale
     if args.command == "plot":
         from .figures import plot_run
         for path in plot_run(args.out, args.scale):

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from . import hydraulic_figures as hf
 from .analysis.run import RunOutput, analyse
-from .analysis.scaling import FroudeScale
+from .scaling import FroudeScale
 from .io.checkpoint import read_checkpoint
 from .io.hdf5 import read_snapshots, state_arrays
 from .physics.eos import TaitEOS

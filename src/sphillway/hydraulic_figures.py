@@ -3,7 +3,7 @@ discharge hydrograph (Gu et al. 2017 Fig. 7), velocity profiles (Fig. 5), pressu
 horizontal and vertical step faces (Figs. 10-11), energy dissipation along the chute
 (Fig. 12), flow depth along the chute and the free-surface profile.
 
-Every function takes a :class:`~sphillway.analysis.scaling.FroudeScale`; with a ratio other
+Every function takes a :class:`~sphillway.scaling.FroudeScale`; with a ratio other
 than 1 the axes read in prototype units (Froude similarity).
 """
 from __future__ import annotations
@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis.scaling import FroudeScale
+from .scaling import FroudeScale
 from .analysis.steady import block_means
 from .plotting import save_figure, plt
 from .reference import GU_DAHUA_DISSIPATION_PCT

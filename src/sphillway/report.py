@@ -17,7 +17,7 @@ from pathlib import Path
 
 from .version import __version__
 from .analysis.run import analyse, RunOutput
-from .analysis.scaling import FroudeScale
+from .scaling import FroudeScale
 from .figures import plot_run
 
 NAME = "report.html"

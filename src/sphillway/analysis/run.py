@@ -5,7 +5,7 @@ Reads ``summary.json`` (the case parameters), ``gauges.h5``, ``outflow.csv`` and
 the paper's terms: steady unit discharge by three estimates, specific energy and
 dissipation efficiency along the chute, velocity profiles, step-face pressures, the
 empirical design relations, and the comparison with Gu et al. (2017). A Froude scale
-(:class:`~sphillway.analysis.scaling.FroudeScale`) adds the prototype values.
+(:class:`~sphillway.scaling.FroudeScale`) adds the prototype values.
 """
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ from .discharge import discharge_summary, relative_error_pct
 from .energy import energy_along_chute
 from .hydraulics import critical_depth, normalised_average_error
 from .pressure import step_pressures, step_pressures_at_offsets
-from .scaling import FroudeScale
+from ..scaling import FroudeScale
 from .velocity import velocity_profile
 
 NAME = "analysis.json"

@@ -23,7 +23,7 @@ the chute and along the tailwater floor to the downstream end. From it:
   beyond the chute's toe).
 
 **Prototype units** (``scale`` = lambda > 1, a 1:lambda model; Froude similarity,
-:mod:`sphillway.analysis.scaling`): the profile, q, dx, t_end and every length, time and
+:mod:`sphillway.scaling`): the profile, q, dx, t_end and every length, time and
 discharge key are prototype values; the case is built and run at model scale (lengths /
 lambda, times / lambda^0.5, q / lambda^1.5) and the report shows both (its default scale is
 the case's). ``sphillway resume --t-end`` is in the run's (model) seconds.
@@ -38,7 +38,7 @@ import math
 from dataclasses import replace
 from pathlib import Path
 
-from ..analysis.scaling import FroudeScale
+from ..scaling import FroudeScale
 from ..geometry import join
 from ..geometry.drawing import ProfileError, find_steps, read_profile, uniform_run
 from ..gauges import Chute
