@@ -28,6 +28,7 @@ from sphillway.physics.eos import TaitEOS
 from sphillway.physics.filters import ShepardFilter
 from sphillway.physics.viscosity import ArtificialViscosity
 from sphillway.schedules import IterationInterval
+from sphillway.physics.diffusion import DensityDiffusion
 from sphillway.scheme import Scheme
 from sphillway.simulation import Simulation
 from sphillway.state import BUFFER, FLUID, WALL, Particles
@@ -61,6 +62,8 @@ SCHEMES = {
     "all_terms": Scheme(artificial=ArtificialViscosity(0.05), shepard=ShepardFilter(2)),
     # the presets' scheme (no kernel correction) with the cubic spline
     "validated_cubic": Scheme.standard(0.02).with_(kernel=CUBIC, shepard=ShepardFilter(2)),
+    # density diffusion (delta-SPH, hydrostatic part subtracted) instead of the Shepard filter
+    "delta_sph": Scheme.standard(0.02).with_(shepard=None, diffusion=DensityDiffusion(0.1)),
 }
 
 

@@ -35,7 +35,7 @@ def simulated():
     return json.loads(done.stdout)
 
 
-@pytest.mark.parametrize("scheme", ["all_terms", "validated_cubic"])
+@pytest.mark.parametrize("scheme", ["all_terms", "validated_cubic", "delta_sph"])
 def test_cuda_kernels_match_cpu_backend(simulated, scheme):
     r = simulated["schemes"][scheme]
     assert (r["cuda_device"] != SIMULATOR) if ON_HARDWARE else (r["cuda_device"] == SIMULATOR)
@@ -156,6 +156,6 @@ def test_every_kernel_compiles_for_the_gpu():
     compiled = json.loads(done.stdout)
     expected = {"cell_keys", "scan_blocks", "scan_totals", "add_offsets", "place", "sort_cells",
                 "gather", "shepard", "particle_terms"} | {f"{stage}[{scheme}]" for stage in ("predictor", "corrector")
-                                       for scheme in ("all_terms", "validated_cubic")}
+                                       for scheme in ("all_terms", "validated_cubic", "delta_sph")}
     assert set(compiled) == expected
     assert all(lines > 50 for lines in compiled.values())

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field, replace
 from .inputs import Param
 from .kernels import KERNELS, WENDLAND, Kernel
 from .physics.correction import KernelCorrection
+from .physics.diffusion import DensityDiffusion
 from .physics.filters import ShepardFilter
 from .physics.sps import SPSTurbulence
 from .physics.viscosity import ArtificialViscosity, LaminarViscosity
@@ -24,6 +25,8 @@ CFL = Param("cfl", 0.2, "-", "Courant number of the variable time step", 0.01, 0
 ALPHA = Param("alpha", 0.0, "-", "Monaghan artificial viscosity alpha (0 = off)", 0.0, 1.0)
 NU0 = Param("nu0", 1e-6, "m^2/s", "laminar kinematic viscosity, Lo & Shao 2002 (0 = off)", 0.0, 1.0)
 XSPH_EPS = Param("xsph_eps", 0.5, "-", "XSPH velocity correction epsilon (0 = off)", 0.0, 1.0)
+DELTA = Param("delta", 0.0, "-", "density diffusion (delta-SPH, Molteni & Colagrossi 2009) coefficient; "
+              "DualSPHysics: 0.1 (0 = off)", 0.0, 1.0)
 SHEPARD_EVERY = Param("shepard_every", 30, "steps", "Shepard density filter period (0 = off)", 0, 10000,
                       integer=True)
 
@@ -40,6 +43,7 @@ class Scheme:
     xsph: XSPH | None = field(default_factory=XSPH)
     shepard: ShepardFilter | None = field(default_factory=ShepardFilter)
     correction: KernelCorrection | None = field(default_factory=KernelCorrection)
+    diffusion: DensityDiffusion | None = None  # delta-SPH (physics.diffusion); off in the paper's scheme
 
     def __post_init__(self):
         H_FACTOR.check(self.h_factor)
@@ -50,6 +54,8 @@ class Scheme:
             NU0.check(self.laminar.nu0)
         if self.xsph is not None:
             XSPH_EPS.check(self.xsph.eps)
+        if self.diffusion is not None:
+            DELTA.check(self.diffusion.delta)
         if self.shepard is not None:
             SHEPARD_EVERY.check(self.shepard.every)
             if self.shepard.every < 1:
@@ -84,7 +90,8 @@ class Scheme:
     def from_dict(cls, d: dict) -> "Scheme":
         """Inverse of :meth:`describe` (used to rebuild a case on resume)."""
         opts = {"laminar": LaminarViscosity, "sps": SPSTurbulence, "artificial": ArtificialViscosity,
-                "xsph": XSPH, "shepard": ShepardFilter, "correction": KernelCorrection}
+                "xsph": XSPH, "shepard": ShepardFilter, "correction": KernelCorrection,
+                "diffusion": DensityDiffusion}
         kw = {k: (None if d.get(k) is None else c(**d[k])) for k, c in opts.items()}
         return cls(kernel=cls.kernel_named(d["kernel"]), h_factor=d["h_factor"], cfl=d["cfl"],
                    gravity=d["gravity"], **kw)
@@ -96,6 +103,6 @@ class Scheme:
             "kernel": self.kernel.name, "h_factor": self.h_factor, "cfl": self.cfl,
             "gravity": self.gravity, "laminar": opt(self.laminar), "sps": opt(self.sps),
             "artificial": opt(self.artificial), "xsph": opt(self.xsph),
-            "shepard": opt(self.shepard), "correction": opt(self.correction),
+            "shepard": opt(self.shepard), "correction": opt(self.correction), "diffusion": opt(self.diffusion),
             "integrator": "predictor-corrector (Monaghan 1989)",
         }

@@ -47,6 +47,7 @@ from ..integrators import particle_update
 from ..boundaries.outflow import in_outlet
 from ..physics.eos import tait_pressure
 from ..physics.filters import shepard_terms
+from ..physics.diffusion import diffusion_pair
 from ..physics.pair import pair_continuity, pair_contribution, particle_finish
 from ..physics.rates import term_constants
 from ..state import BUFFER, FLUID, WALL
@@ -243,7 +244,7 @@ def particle_terms_kernel():
 
 
 @lru_cache(maxsize=None)
-def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: bool):
+def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, corrector: bool):
     """One predictor-corrector stage for one choice of kernel and optional terms (compiled
     in or out, as :func:`sphillway.physics.rates.make_rates` does).
 
@@ -258,13 +259,15 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
     f_of = device_function(kernel.grad_factor)
     pair_terms = device_function(pair_contribution)
     wall_terms = device_function(pair_continuity)
+    diffusion_terms = device_function(diffusion_pair)
     finish = device_function(particle_finish)
     update = device_function(particle_update)
     dt_limit = device_function(particle_dt)
     leaves = device_function(in_outlet)
     bad = device_function(bad_code)
-    (use_lam, use_sps, use_art, use_xsph, use_corr,
-     nu0, cs, ci, alpha, eps, min_sum) = term_constants(laminar, sps, artificial, xsph, correction)
+    (use_lam, use_sps, use_art, use_xsph, use_corr, use_diff,
+     nu0, cs, ci, alpha, eps, min_sum, delta, hydro) = term_constants(laminar, sps, artificial, xsph, correction,
+                                                                       diffusion)
     use_w = use_xsph or use_corr  # the kernel value is needed
 
     @cuda.jit
@@ -339,6 +342,9 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, corrector: 
                         sxi + cur[SXX, j], sxyi + cur[SXY, j], syi + cur[SYY, j], not fluid_j, fluid_j,
                         h, eta2, c0, alpha, nu0, use_art, use_lam, use_sps, use_xsph)
                     dr += mj * cf
+                    if use_diff and fluid_j:
+                        dr += delta * h * c0 * volj * diffusion_terms(f, dx * dx + dy * dy, eta2, rhoi, rhoj, dy, rho0,
+                                                                      b, gravity, hydro)
                     vmax = max(vmax, mu)
                     fx += mj * px
                     fy += mj * py

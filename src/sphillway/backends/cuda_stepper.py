@@ -76,7 +76,8 @@ class CudaStepper:
         self.grid = CellGrid(particles, boundaries.domain, self.radius)
         self._sort = K.sort_kernels()
         self._shepard = K.shepard_kernel(scheme.kernel) if scheme.shepard is not None else None
-        terms = (scheme.kernel, scheme.laminar, scheme.sps, scheme.artificial, scheme.xsph, scheme.correction)
+        terms = (scheme.kernel, scheme.laminar, scheme.sps, scheme.artificial, scheme.xsph, scheme.correction,
+                 scheme.diffusion)
         self._particle_terms = K.particle_terms_kernel()
         self._predictor = K.stage_kernel(*terms, False)
         self._corrector = K.stage_kernel(*terms, True)

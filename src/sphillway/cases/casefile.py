@@ -26,11 +26,12 @@ from pathlib import Path
 from ..backends import BACKENDS
 from ..kernels import KERNELS
 from ..physics.correction import KernelCorrection
+from ..physics.diffusion import DensityDiffusion
 from ..physics.filters import ShepardFilter
 from ..physics.sps import SPSTurbulence
 from ..physics.viscosity import ArtificialViscosity, LaminarViscosity
 from ..physics.xsph import XSPH
-from ..scheme import ALPHA, CFL, H_FACTOR, NU0, SHEPARD_EVERY, XSPH_EPS, Scheme
+from ..scheme import ALPHA, CFL, DELTA, H_FACTOR, NU0, SHEPARD_EVERY, XSPH_EPS, Scheme
 from . import PRESET_PARAMETERS, PRESET_SCHEME, build_preset
 from .case import Case, CaseError
 from .params import Param, check_params, unknown_key
@@ -49,6 +50,10 @@ def scheme_parameters(base: Scheme) -> list[Param]:
         replace(SHEPARD_EVERY, default=base.shepard.every if base.shepard is not None else 0),
         Param("kernel_correction", base.correction is not None, "-",
               "Bonet-Lok constant kernel correction (see Scheme.standard)"),
+        replace(DELTA, default=base.diffusion.delta if base.diffusion is not None else 0.0),
+        Param("delta_hydrostatic", base.diffusion.hydrostatic if base.diffusion is not None else True, "-",
+              "density diffusion: subtract the hydrostatic part (Fourtakas et al. 2019) or not (Molteni & "
+              "Colagrossi 2009)"),
     ]
 
 
@@ -72,6 +77,7 @@ def scheme_from_values(values: dict, base: Scheme) -> Scheme:
         xsph=XSPH(float(v["xsph_eps"])) if v["xsph_eps"] > 0 else None,
         shepard=ShepardFilter(int(v["shepard_every"])) if v["shepard_every"] > 0 else None,
         correction=KernelCorrection() if v["kernel_correction"] else None,
+        diffusion=DensityDiffusion(float(v["delta"]), bool(v["delta_hydrostatic"])) if v["delta"] > 0 else None,
     )
 
 

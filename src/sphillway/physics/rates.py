@@ -23,28 +23,32 @@ from numba import njit, prange
 from ..neighbours import minimum_image
 from ..state import WALL
 from .eos import tait_pressure
+from .diffusion import diffusion_pair
 from .pair import pair_contribution, particle_finish
 
 
-def term_constants(laminar, sps, artificial, xsph, correction) -> tuple:
+def term_constants(laminar, sps, artificial, xsph, correction, diffusion=None) -> tuple:
     """The optional terms as compile-time constants: which are on (use_lam, use_sps,
-    use_art, use_xsph, use_corr), then nu0, C_s, C_I, alpha, eps and the correction's
-    min_sum (0 for a term that is off). Shared by the CPU pass and the CUDA stage kernels."""
+    use_art, use_xsph, use_corr, use_diff), then nu0, C_s, C_I, alpha, eps, the correction's
+    min_sum, the diffusion's delta and whether it subtracts the hydrostatic part (0 for a
+    term that is off). Shared by the CPU pass and the CUDA stage kernels."""
     on = lambda term: term is not None
-    return (on(laminar), on(sps), on(artificial), on(xsph), on(correction),
+    return (on(laminar), on(sps), on(artificial), on(xsph), on(correction), on(diffusion),
             laminar.nu0 if on(laminar) else 0.0, *((sps.cs, sps.ci) if on(sps) else (0.0, 0.0)),
             artificial.alpha if on(artificial) else 0.0, xsph.eps if on(xsph) else 0.0,
-            correction.min_sum if on(correction) else 0.0)
+            correction.min_sum if on(correction) else 0.0, diffusion.delta if on(diffusion) else 0.0,
+            on(diffusion) and diffusion.hydrostatic)
 
 
 @lru_cache(maxsize=None)
-def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float = 0.0):
+def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float = 0.0, diffusion=None):
     """Compile the interaction pass for one choice of kernel and optional terms; ``period``
     > 0: the domain is periodic in y with that length (minimum-image separations)."""
     w_of = kernel.value
     f_of = kernel.grad_factor
-    (use_lam, use_sps, use_art, use_xsph, use_corr,
-     nu0, cs, ci, alpha, eps, min_sum) = term_constants(laminar, sps, artificial, xsph, correction)
+    (use_lam, use_sps, use_art, use_xsph, use_corr, use_diff,
+     nu0, cs, ci, alpha, eps, min_sum, delta, hydro) = term_constants(laminar, sps, artificial, xsph, correction,
+                                                                       diffusion)
     use_w = use_xsph or use_corr  # the kernel value is needed
 
     @njit(parallel=True, fastmath=True)
@@ -55,6 +59,7 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float
         inv_h = 1.0 / h
         eta2 = 0.01 * h * h
         w0 = w_of(0.0, h)
+        dhc = delta * h * c0  # the diffusion's delta h c0
         prho2 = work[0]
         vol = work[1]
         isf = work[2]
@@ -123,6 +128,11 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float
                             use_art, use_lam, use_sps, use_xsph)
                         dr += mj * cf
                         drho[j] += mi * cf
+                        if use_diff and fi * fj != 0.0:
+                            r2 = dx * dx + dy * dy
+                            dr += dhc * vol[j] * diffusion_pair(f, r2, eta2, rhoi, rho[j], dy, rho0, b, gravity, hydro)
+                            drho[j] += dhc * voli * diffusion_pair(f, r2, eta2, rho[j], rhoi, -dy, rho0, b, gravity,
+                                                                   hydro)
                         fx += mj * px
                         fy += mj * py
                         ax[j] -= fj * mi * px

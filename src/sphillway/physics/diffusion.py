@@ -1,0 +1,45 @@
+"""Density diffusion (delta-SPH): Molteni & Colagrossi 2009 (Comput. Phys. Commun.
+180:861-872), with the hydrostatic part subtracted (Fourtakas, Dominguez, Vacondio &
+Rogers 2019, Comput. Fluids 190:346-361), as DualSPHysics uses it.
+
+    d rho_a / dt += delta h c0 sum_b psi_ab . grad_a W_ab V_b,
+    psi_ab = 2 rho_ba^T r_ba / (|r_ab|^2 + eta^2),  r_ba = r_b - r_a,
+
+so with grad_a W_ab = f r_ab: psi_ab . grad_a W_ab = -2 f rho_ba^T r^2 / (r^2 + eta^2) (f < 0:
+a particle denser than its neighbours loses density). rho_ba^T = rho_b - rho_a (Molteni &
+Colagrossi), or with ``hydrostatic`` (the default) rho_b - rho_a - rho_ba^H,
+rho_ba^H = rho0 [(1 + rho0 g (y_a - y_b) / B)^(1/gamma) - 1] the difference a still column
+has between the two heights (Fourtakas et al.): the plain term diffuses that too and pulls
+the pressure off hydrostatic near walls and the free surface.
+
+Between fluid (and inlet buffer) particles only: dynamic boundary particles neither give nor
+take (as in DualSPHysics with DBC). The term acts at every step, like a continuous Shepard
+filter: DualSPHysics runs no Shepard filter with it; here the two are separate keys
+(``shepard_every = 0`` to drop the filter, as the validation does for "DBC + delta").
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from numba import njit
+
+from .eos import GAMMA
+
+
+@dataclass(frozen=True)
+class DensityDiffusion:
+    """delta (Molteni & Colagrossi's coefficient, 0.1) and whether the hydrostatic part is
+    subtracted (Fourtakas et al. 2019)."""
+
+    delta: float = 0.1
+    hydrostatic: bool = True
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def diffusion_pair(f, r2, eta2, rho_a, rho_b, dy, rho0, b, gravity, hydrostatic):
+    """psi_ab . grad_a W_ab (kg/m^3 per m^2 of b's volume, without delta h c0), dy = y_a - y_b.
+    For b: the same function with rho_a, rho_b swapped and -dy."""
+    drho = rho_b - rho_a
+    if hydrostatic:
+        drho -= rho0 * ((1.0 + rho0 * gravity * dy / b) ** (1.0 / GAMMA) - 1.0)
+    return -2.0 * f * drho * r2 / (r2 + eta2)
