@@ -163,7 +163,7 @@ def summary_table(runs: dict, series: dict) -> str:
         if c.get("critical_found"):
             rows.append(f"| h_c = {hc} m: depth at the critical section (Fr = 1) = h_c | 1 (definition) | "
                         f"{c['d_critical_over_h_c']:.3f} h_c | {done[0]} | {c['d_critical_error_pct']:+.1f} % |")
-    best = {}
+    best, best_dx = {}, {}
     for steps in DAHUA_STEPS:
         ref = reference.GU_DAHUA_DISSIPATION_PCT[steps]
         pts = sorted(series.get(steps, []))
@@ -172,11 +172,11 @@ def summary_table(runs: dict, series: dict) -> str:
                         f"not run yet | | |")
             continue
         dx, eff = pts[0]
-        best[steps] = eff
+        best[steps], best_dx[steps] = eff, dx
         rows.append(f"| Dahua {steps} steps: dissipation, end of chute | {ref['sph']} % (exp. {ref['exp']} %) | "
                     f"{eff:.1f} % | {dx} | {eff - ref['exp']:+.1f} points vs exp. |")
     order = " > ".join(f"{k}" for k in sorted(best, key=best.get, reverse=True)) if len(best) == 3 else "–"
-    rows.append(f"| Dahua ranking by dissipation | 45 > 31 > 62 | {order} | {DAHUA_DX[0] if best else ''} | "
+    rows.append(f"| Dahua ranking by dissipation | 45 > 31 > 62 | {order} | {max(best_dx.values()) if best else ''} | "
                 f"{'same' if order == '45 > 31 > 62' else ('differs' if len(best) == 3 else 'not run yet')} |")
     finest = sorted(((dx, hc) for hc, dx in runs))
     if finest:

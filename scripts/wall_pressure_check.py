@@ -1,0 +1,171 @@
+"""Walls that carry the pressure (issue 17): the still tank and the dam break with the
+paper's DBC, DBC + density diffusion (delta-SPH without the Shepard filter, as DualSPHysics
+runs it) and DBC + delta-SPH + the Shepard filter. Writes the table and the figures of
+docs/validation/wall_pressure.md.
+
+    NUMBA_NUM_THREADS=1 .venv/bin/python scripts/wall_pressure_check.py [--dx 0.02]
+        [--out docs/validation]
+
+* Hydrostatic tank (1 m wide, 0.5 m deep, 3 s): the pressure of the first fluid column next
+  to each side wall, averaged over t = 1-3 s (every 0.05 s), against rho0 g (H - y) at
+  every depth below the top three layers; the pressure noise: the RMS over the fluid of p
+  minus its kernel (Shepard) average, over rho0 g H, averaged over the same samples.
+* Dam break (1 m x 2 m column, 4 m tank, 1.2 s): the pressure at a sensor on the
+  downstream wall 0.16 m above the floor (the kernel average of the fluid's pressure a dx
+  off the wall surface), every 2 ms: the impact peak's time and value, and the noise (RMS
+  of the signal minus its 11-sample running mean, after the impact); the surge front against
+  Koshizuka & Oka (1996) as docs/validation reports it (normalised average error, deviation).
+* The cost: CPU-us per particle-step of each scheme's tank run (one process, one after the
+  other, so the ratios are comparable).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from sphillway import reference
+from sphillway.analysis.hydraulics import normalised_average_error
+from sphillway.cases import PRESET_SCHEME, build_preset
+from sphillway.cases.casefile import scheme_from_values
+from sphillway.gauges.sampling import kernel_average
+from sphillway.schedules import TimeInterval
+from sphillway.simulation import Simulation
+from sphillway.state import FLUID
+
+SCHEMES = {"DBC": {}, "DBC + delta": {"delta": 0.1, "shepard_every": 0},
+           "DBC + delta + Shepard": {"delta": 0.1}}
+SENSOR_Y = 0.16  # m above the floor, on the downstream wall
+
+
+def _scheme(preset: str, values: dict):
+    return scheme_from_values(values, PRESET_SCHEME[preset]())
+
+
+def tank(values: dict, dx: float) -> dict:
+    case = build_preset("hydrostatic-tank", dx=dx, t_end=3.0, scheme=_scheme("hydrostatic-tank", values))
+    depth, width = case.parameters["water_depth_m"], case.parameters["tank_width_m"]
+    rho0, g = case.eos.rho0, case.scheme.gravity
+    h = case.scheme.smoothing_length(dx)
+    rows = int(round(depth / dx))
+    p_sum, y_sum, n_sum = np.zeros(rows), np.zeros(rows), np.zeros(rows)
+    noise = []
+    sim = Simulation(case, snapshots=False, progress_seconds=1e9)
+
+    def sample(s):
+        if s.t < 1.0 - 1e-9:
+            return
+        p = s.particles
+        fluid = p.kind == FLUID
+        pres = case.eos.pressure(p.rho)
+        first = fluid & ((p.x < dx) | (p.x > width - dx))  # the column next to each wall
+        k = np.clip(np.floor(p.y[first] / dx).astype(int), 0, rows - 1)
+        np.add.at(p_sum, k, pres[first])
+        np.add.at(y_sum, k, p.y[first])
+        np.add.at(n_sum, k, 1)
+        smooth, _ = kernel_average(p.x[fluid], p.y[fluid], p, [pres], h, min_fill=0.0)
+        noise.append(float(np.sqrt(np.mean((pres[fluid] - smooth[0]) ** 2)) / (rho0 * g * depth)))
+
+    sim.add_callback(TimeInterval(0.05), sample)
+    summary = sim.run()
+    ok = n_sum > 0
+    y_mean = y_sum[ok] / n_sum[ok]
+    expected = rho0 * g * (depth - y_mean)
+    deviation = (p_sum[ok] / n_sum[ok] - expected) / expected
+    below = y_mean < depth - 3 * dx  # below the top three layers
+    return {"y_m": y_mean.tolist(), "deviation": deviation.tolist(),
+            "max_abs_deviation_below_top3": float(np.max(np.abs(deviation[below]))),
+            "noise_over_rho_g_H": float(np.mean(noise)), "samples": len(noise),
+            "cpu_us_per_particle_step": summary["cpu_us_per_particle_step"], "steps": summary["steps"]}
+
+
+def dam_break(values: dict, dx: float) -> dict:
+    case = build_preset("dam-break", dx=dx, t_end=1.2, scheme=_scheme("dam-break", values))
+    wall_x = case.parameters["tank_width_m"]
+    h = case.scheme.smoothing_length(dx)
+    times, pressures = [], []
+    sim = Simulation(case, snapshots=False, progress_seconds=1e9)
+
+    def sample(s):
+        p = s.particles
+        value, fill = kernel_average(np.array([wall_x - dx]), np.array([SENSOR_Y]), p, [case.eos.pressure(p.rho)], h)
+        times.append(s.t)
+        pressures.append(float(value[0, 0]) if np.isfinite(value[0, 0]) else 0.0)
+
+    sim.add_callback(TimeInterval(0.002), sample)
+    sim.run()
+    rows = sim.series_rows
+    width = case.parameters["column_width_m"]
+    ts, front = np.array([r["t"] for r in rows]), np.array([r["front_x"] for r in rows])
+    T, dev = reference.front_deviation(ts, front, width)
+    z_sph = np.interp(T, *reference.dam_break_nondimensional(ts, front, width))
+    z_exp = np.interp(T, reference.KOSHIZUKA_OKA_T, reference.KOSHIZUKA_OKA_Z)
+    t, pr = np.array(times), np.array(pressures)
+    peak = int(np.argmax(pr))
+    wet = np.flatnonzero(pr > 0)
+    after = slice(peak, None)
+    running = np.convolve(pr, np.ones(11) / 11, mode="same")
+    return {"t_s": t.tolist(), "p_pa": pr.tolist(), "arrival_s": float(t[wet[0]]) if wet.size else None,
+            "peak_s": float(t[peak]), "peak_pa": float(pr[peak]),
+            "noise_pa": float(np.sqrt(np.mean((pr[after] - running[after])[5:-5] ** 2))),
+            "front": {"T": T.tolist(), "deviation_pct": (100 * dev).tolist(),
+                      "normalised_average_error": normalised_average_error(z_sph, z_exp)}}
+
+
+def figures(results: dict, out: Path) -> list[Path]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    paths = []
+    fig, ax = plt.subplots(figsize=(6, 4.5), constrained_layout=True)
+    for name, r in results.items():
+        ax.plot(100 * np.array(r["tank"]["deviation"]), r["tank"]["y_m"], "o-", ms=3, label=name)
+    ax.axvspan(-2, 2, color="0.9", label="+-2 % (issue 17)")
+    ax.set_xlabel("first fluid column: p / rho0 g (H - y) - 1 (%)")
+    ax.set_ylabel("y (m)")
+    ax.set_title("Hydrostatic tank, t = 1-3 s, next to the side walls")
+    ax.legend(fontsize=8)
+    paths.append(out / "wall_pressure_tank.png")
+    fig.savefig(paths[-1], dpi=120)
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(8, 4), constrained_layout=True)
+    for name, r in results.items():
+        ax.plot(r["dam_break"]["t_s"], np.array(r["dam_break"]["p_pa"]) / 1e3, lw=0.8, label=name)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("p (kPa)")
+    ax.set_title(f"Dam break: pressure on the downstream wall, {SENSOR_Y} m above the floor")
+    ax.legend(fontsize=8)
+    paths.append(out / "wall_pressure_dam_break.png")
+    fig.savefig(paths[-1], dpi=120)
+    plt.close(fig)
+    return paths
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--dx", type=float, default=0.02)
+    ap.add_argument("--out", type=Path, default=Path("docs/validation"))
+    args = ap.parse_args()
+    results = {}
+    for name, values in SCHEMES.items():
+        results[name] = {"scheme": values, "tank": tank(values, args.dx), "dam_break": dam_break(values, args.dx)}
+        r = results[name]
+        print(f"{name:22s} tank: first column within {100 * r['tank']['max_abs_deviation_below_top3']:.2f} % "
+              f"below the top 3 layers, noise {r['tank']['noise_over_rho_g_H']:.4f} rho g H, "
+              f"{r['tank']['cpu_us_per_particle_step']:.3f} CPU-us/particle-step; dam break: wet at "
+              f"{r['dam_break']['arrival_s']} s, peak {r['dam_break']['peak_pa'] / 1e3:.2f} kPa at "
+              f"{r['dam_break']['peak_s']:.3f} s, noise {r['dam_break']['noise_pa'] / 1e3:.2f} kPa; front against "
+              f"Koshizuka & Oka: {100 * r['dam_break']['front']['normalised_average_error']:.2f} %, deviation "
+              f"{min(r['dam_break']['front']['deviation_pct']):+.1f} to {max(r['dam_break']['front']['deviation_pct']):+.1f} %",
+              flush=True)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "wall_pressure.json").write_text(json.dumps(results))
+    for path in figures(results, args.out):
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
