@@ -10,11 +10,13 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
+import numpy as np
+
 from . import hydraulic_figures as hf
 from .analysis.run import RunOutput, analyse
 from .scaling import FroudeScale
 from .io.checkpoint import read_checkpoint
-from .io.hdf5 import read_snapshots, state_arrays
+from .io.hdf5 import read_snapshots, snapshot_times, state_arrays
 from .physics.eos import TaitEOS
 from .plotting import cavity_figure, dam_break_front_figure, snapshot_figure, snapshot_sequence_figure
 
@@ -42,7 +44,11 @@ def plot_run(run_dir, scale: float = 1.0, analysis: dict | None = None, run: Run
     suffix = "" if fs.ratio == 1.0 else f"_prototype{fs.ratio:g}"
     dx, name, par = run.summary["dx_m"], run.case, run.parameters
     files = []
-    snaps = read_snapshots(run_dir / "snapshots.h5") if (run_dir / "snapshots.h5").exists() else []
+    snaps = []
+    if (run_dir / "snapshots.h5").exists():  # the four of the sequence figure (the last among them), no more
+        n = len(snapshot_times(run_dir / "snapshots.h5"))
+        snaps = read_snapshots(run_dir / "snapshots.h5", indices=np.linspace(0, n - 1, min(4, n)).round().astype(int)) \
+            if n else []
     final = final_particles(run, snaps)
     if final is not None:
         t, arrays = final

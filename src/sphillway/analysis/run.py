@@ -114,7 +114,7 @@ def spillway_analysis(run: RunOutput) -> dict:
         from ..io.hdf5 import read_snapshots
         geo = run.gauges["chute"]["geometry"]
         edges = np.column_stack([geo["x"], geo["y"]])
-        snapshots = read_snapshots(run.dir / "snapshots.h5")
+        snapshots = read_snapshots(run.dir / "snapshots.h5", t0, t1)  # the steady window's only
         out["cavities"] = cavity_flow(snapshots, edges, t0, t1, dx)
         if "profile_m" in par and "x_weir_m" in par:
             out["crest"] = crest_section(snapshots, par["profile_m"], par["x_weir_m"], float(geo["x"][0]), t0, t1,

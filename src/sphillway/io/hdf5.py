@@ -11,6 +11,7 @@ row from snapshot to snapshot while none leave.
 """
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
@@ -73,13 +74,19 @@ def iter_snapshots(path, fields=None):
             yield float(g.attrs["t"]), {k: g[k][()] for k in g if fields is None or k in fields}
 
 
-def read_snapshots(path) -> list[tuple[float, dict[str, np.ndarray]]]:
-    """All snapshots of a file as (t, arrays), in time order."""
+def read_snapshots(path, t0: float = -math.inf, t1: float = math.inf,
+                   indices=None) -> list[tuple[float, dict[str, np.ndarray]]]:
+    """The snapshots of a file as (t, arrays), in time order: those with t0 <= t <= t1, or
+    the ones at ``indices`` (of the time-ordered list); only those are read."""
     out = []
     with h5py.File(path, "r") as f:
-        for name in sorted(f["snapshots"]):
+        names = sorted(f["snapshots"])
+        chosen = names if indices is None else [names[k] for k in sorted(set(indices))]
+        for name in chosen:
             g = f["snapshots"][name]
-            out.append((float(g.attrs["t"]), {k: g[k][()] for k in g}))
+            t = float(g.attrs["t"])
+            if t0 - 1e-9 <= t <= t1 + 1e-9:
+                out.append((t, {k: g[k][()] for k in g}))
     return out
 
 
