@@ -35,11 +35,19 @@ class DensityDiffusion:
     hydrostatic: bool = True
 
 
+# (1 + x)^(1/7) - 1 by its series to x^4: x = rho0 g dy / B <= 7 g 2h / c0^2, under 1e-2 for any
+# c0 >= 10 sqrt(g H) with h < H / 20, so the x^5 term left out is below 2e-9 of the first; a
+# pow() in each pair evaluation nearly doubled the cost of a step
+K1, K2, K3, K4 = 1.0 / GAMMA, -3.0 / 49.0, 13.0 / 343.0, -65.0 / 2401.0
+assert GAMMA == 7.0  # the coefficients above are those of the exponent 1/7
+
+
 @njit(cache=True, fastmath=True, inline="always")
 def diffusion_pair(f, r2, eta2, rho_a, rho_b, dy, rho0, b, gravity, hydrostatic):
     """psi_ab . grad_a W_ab (kg/m^3 per m^2 of b's volume, without delta h c0), dy = y_a - y_b.
     For b: the same function with rho_a, rho_b swapped and -dy."""
     drho = rho_b - rho_a
     if hydrostatic:
-        drho -= rho0 * ((1.0 + rho0 * gravity * dy / b) ** (1.0 / GAMMA) - 1.0)
+        x = rho0 * gravity * dy / b
+        drho -= rho0 * x * (K1 + x * (K2 + x * (K3 + x * K4)))
     return -2.0 * f * drho * r2 / (r2 + eta2)
