@@ -5,6 +5,7 @@ docs/validation/wall_pressure.md.
 
     NUMBA_NUM_THREADS=1 .venv/bin/python scripts/wall_pressure_check.py [--dx 0.02]
         [--out docs/validation]
+    NUMBA_NUM_THREADS=1 .venv/bin/python scripts/wall_pressure_check.py --cost   # the cost alone
 
 * Hydrostatic tank (1 m wide, 0.5 m deep, 3 s): the pressure of the first fluid column next
   to each side wall, averaged over t = 1-3 s (every 0.05 s), against rho0 g (H - y) at
@@ -114,6 +115,22 @@ def dam_break(values: dict, dx: float) -> dict:
                       "normalised_average_error": normalised_average_error(z_sph, z_exp)}}
 
 
+def cost(dx: float, repeat: int = 2) -> dict:
+    """CPU-us per particle-step of each scheme on the still tank (1 s), interleaved ``repeat``
+    times in this process, the best of each (noise only adds time): pause other work first."""
+    best = {}
+    build_preset("hydrostatic-tank", dx=0.1, t_end=0.01)
+    for name, values in SCHEMES.items():  # compile every scheme's pass first
+        Simulation(build_preset("hydrostatic-tank", dx=0.1, t_end=0.01, scheme=_scheme("hydrostatic-tank", values)),
+                   snapshots=False, progress_seconds=1e9).run()
+    for _ in range(repeat):
+        for name, values in SCHEMES.items():
+            case = build_preset("hydrostatic-tank", dx=dx, t_end=1.0, scheme=_scheme("hydrostatic-tank", values))
+            s = Simulation(case, snapshots=False, progress_seconds=1e9).run()
+            best[name] = min(best.get(name, 1e9), s["cpu_us_per_particle_step"])
+    return best
+
+
 def figures(results: dict, out: Path) -> list[Path]:
     import matplotlib
     matplotlib.use("Agg")
@@ -147,7 +164,13 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--dx", type=float, default=0.02)
     ap.add_argument("--out", type=Path, default=Path("docs/validation"))
+    ap.add_argument("--cost", action="store_true", help="only the cost of each scheme (tank, 1 s, best of 2)")
     args = ap.parse_args()
+    if args.cost:
+        costs = cost(args.dx)
+        for name, us in costs.items():
+            print(f"{name:22s} {us:.3f} CPU-us per particle-step ({us / costs['DBC']:.2f} x DBC)")
+        return 0
     results = {}
     for name, values in SCHEMES.items():
         results[name] = {"scheme": values, "tank": tank(values, args.dx), "dam_break": dam_break(values, args.dx)}
