@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 
 from ..scaling import FroudeScale
@@ -108,8 +109,7 @@ def build(profile: str = "", scheme: Scheme | None = None, **values) -> Case:
         raise CaseError(f"q = None: the unit discharge (m^2/s) is required with your own profile ({profile})")
     check_inflow(v["inflow"], v["hydrograph"])
     fs = FroudeScale(float(v["scale"]))
-    length = lambda key: None if v[key] is None else fs.to_model(float(v[key]), "length")
-    seconds = lambda key: None if v[key] is None else fs.to_model(float(v[key]), "time")
+    length, seconds = partial(_model_value, v, fs, "length"), partial(_model_value, v, fs, "time")
     q = fs.to_model(float(v["q"]), "unit_discharge")
     check_t_end(float(v["t_end"]))
     t_end = seconds("t_end")
@@ -136,35 +136,7 @@ def build(profile: str = "", scheme: Scheme | None = None, **values) -> Case:
         raise CaseError(f"outlet_x = {fs.to_prototype(x_outlet, 'length'):.4g} m: allowed range from the chute's toe "
                         f"({fs.to_prototype(chute.toe[0], 'length'):.4g} m) to 2 dx before the profile's end "
                         f"({fs.to_prototype(x_end - 2 * dx, 'length'):.4g} m)")
-    inlet = None
-    if v["inflow"] == "inlet":
-        approach = length("approach_length") if v["approach_length"] is not None else 4.5 * head
-        # q(t) as given (prototype: q, the ramp, a hydrograph file), then to model scale
-        inlet = inlet_options(x_face - approach, crest_y - floor_y, float(v["q"]), float(v["inlet_ramp"]),
-                              v["hydrograph"], v["inlet_columns"], v["inlet_density"], float(v["level_tau"]),
-                              math.inf, v["inlet_profile"])
-        inlet = replace(inlet, hydrograph=inlet.hydrograph.scaled(fs.factor("time"), fs.factor("unit_discharge")))
-        start = buffer_start(inlet.x_line, inlet.columns, dx)
-        if start < pts[0][0]:
-            most = x_face - pts[0][0] - (inlet.columns + 3) * dx
-            raise CaseError(f"approach_length = {fs.to_prototype(approach, 'length'):.4g} m: the inlet buffer would "
-                            f"start upstream of the drawn reservoir floor; allowed up to "
-                            f"{fs.to_prototype(most, 'length'):.4g} m (or draw a longer floor)")
-        x_up, profile_pts, x_up_end = inlet.x_line, join([(start, floor_y)], [p for p in pts if p[0] > start]), \
-            inlet.x_line + 4.0 * dx
-    else:
-        x_up = length("paddle_x") if v["paddle_x"] is not None else pts[0][0] + 10.0 * dx
-        depth = crest_y + head - floor_y
-        travel = q / depth * (t_end + seconds("paddle_ramp"))
-        if not pts[0][0] + 2.0 * dx <= x_up < x_face:
-            raise CaseError(f"paddle_x = {fs.to_prototype(x_up, 'length'):.4g} m: allowed range from 2 dx after the "
-                            f"profile's start to the weir face ({fs.to_prototype(x_face, 'length'):.4g} m)")
-        if x_up + travel > x_face - 0.25 * (x_face - x_up):
-            raise CaseError(f"t_end = {v['t_end']} s: the paddle pushing q would travel "
-                            f"{fs.to_prototype(travel, 'length'):.3g} m, past three quarters of the reservoir "
-                            f"({fs.to_prototype(x_face - x_up, 'length'):.3g} m long): draw a longer reservoir, a "
-                            f"shorter t_end, or inflow = \"inlet\"")
-        profile_pts, x_up_end = pts, x_up + travel
+    inlet, x_up, profile_pts, x_up_end = _inflow(v, fs, pts, q, head, dx, t_end, crest_y, floor_y, x_face)
     x_gauge = length("gauge_x") if v["gauge_x"] is not None else x_face - min(3.0 * head, 0.5 * (x_face - x_up_end))
     if not x_up_end < x_gauge < chute.edges[0][0]:
         raise CaseError(f"gauge_x = {fs.to_prototype(x_gauge, 'length'):.4g} m: allowed range from "
@@ -172,7 +144,8 @@ def build(profile: str = "", scheme: Scheme | None = None, **values) -> Case:
                         f"first step ({fs.to_prototype(chute.edges[0][0], 'length'):.4g} m)")
     mid = chute.edges[chute.steps // 2][0]
     x_velocity = length("velocity_x") if v["velocity_x"] is not None else mid
-    sp = Spillway(profile_pts, x_up, x_face, crest_y, x_gauge, x_outlet, chute, velocity_sections=(round(x_velocity, 6),))
+    sp = Spillway(profile_pts, x_up, x_face, crest_y, x_gauge, x_outlet, chute,
+                  velocity_sections=(round(x_velocity, 6),))
     drop = crest_y - chute.toe[1]
     snapshot = seconds("snapshot_every") if v["snapshot_every"] is not None else t_end / 60.0
     prototype = {"scale": fs.ratio, "q_m2_per_s": float(v["q"]), "dx_m": fs.to_prototype(dx, "length"),
@@ -188,6 +161,45 @@ def build(profile: str = "", scheme: Scheme | None = None, **values) -> Case:
         parameters={"profile_file": str(profile), "model_scale": fs.ratio, "prototype": prototype,
                     "weir_height_m": crest_y - floor_y, "weir_cd_for_prefill": float(v["weir_cd"]),
                     "x_crest_m": x_crest, "chute_steps_analysed": chute.steps})
+
+
+def _model_value(v: dict, fs: FroudeScale, quantity: str, key: str) -> float | None:
+    """Key ``key`` (a prototype value when scale > 1) at model scale, or None if not given."""
+    return None if v[key] is None else fs.to_model(float(v[key]), quantity)
+
+
+def _inflow(v: dict, fs: FroudeScale, pts, q: float, head: float, dx: float, t_end: float, crest_y: float,
+            floor_y: float, x_face: float):
+    """(inlet set-up or None, x where the water starts, the profile under it, the x the
+    inflow reaches downstream): the inlet on the drawn floor, or the paddle and its travel."""
+    length, seconds = partial(_model_value, v, fs, "length"), partial(_model_value, v, fs, "time")
+    if v["inflow"] == "inlet":
+        approach = length("approach_length") if v["approach_length"] is not None else 4.5 * head
+        # q(t) as given (prototype: q, the ramp, a hydrograph file), then to model scale
+        inlet = inlet_options(x_face - approach, crest_y - floor_y, float(v["q"]), float(v["inlet_ramp"]),
+                              v["hydrograph"], v["inlet_columns"], v["inlet_density"], float(v["level_tau"]),
+                              math.inf, v["inlet_profile"])
+        inlet = replace(inlet, hydrograph=inlet.hydrograph.scaled(fs.factor("time"), fs.factor("unit_discharge")))
+        start = buffer_start(inlet.x_line, inlet.columns, dx)
+        if start < pts[0][0]:
+            most = x_face - pts[0][0] - (inlet.columns + 3) * dx
+            raise CaseError(f"approach_length = {fs.to_prototype(approach, 'length'):.4g} m: the inlet buffer would "
+                            f"start upstream of the drawn reservoir floor; allowed up to "
+                            f"{fs.to_prototype(most, 'length'):.4g} m (or draw a longer floor)")
+        return inlet, inlet.x_line, join([(start, floor_y)], [p for p in pts if p[0] > start]), inlet.x_line + 4.0 * dx
+    else:
+        x_up = length("paddle_x") if v["paddle_x"] is not None else pts[0][0] + 10.0 * dx
+        depth = crest_y + head - floor_y
+        travel = q / depth * (t_end + seconds("paddle_ramp"))
+        if not pts[0][0] + 2.0 * dx <= x_up < x_face:
+            raise CaseError(f"paddle_x = {fs.to_prototype(x_up, 'length'):.4g} m: allowed range from 2 dx after the "
+                            f"profile's start to the weir face ({fs.to_prototype(x_face, 'length'):.4g} m)")
+        if x_up + travel > x_face - 0.25 * (x_face - x_up):
+            raise CaseError(f"t_end = {v['t_end']} s: the paddle pushing q would travel "
+                            f"{fs.to_prototype(travel, 'length'):.3g} m, past three quarters of the reservoir "
+                            f"({fs.to_prototype(x_face - x_up, 'length'):.3g} m long): draw a longer reservoir, a "
+                            f"shorter t_end, or inflow = \"inlet\"")
+        return None, x_up, pts, x_up + travel
 
 
 def _check_size(pts, name: str, fs: FroudeScale) -> None:
