@@ -184,7 +184,8 @@ def with_prototype(result: dict, scale: FroudeScale) -> dict:
 
 def analyse(run_dir, scale: float = 1.0, write: bool = True, run: RunOutput | None = None) -> dict:
     """The analysis of a run folder (its output ``run`` if already read; see the module
-    docstring); writes ``analysis.json``."""
+    docstring); writes ``analysis.json`` (``analysis_prototypeS.json`` at a scale S other
+    than the run's own)."""
     fs = FroudeScale(scale)
     run = run or RunOutput(run_dir)
     if run.is_spillway:
@@ -195,6 +196,7 @@ def analyse(run_dir, scale: float = 1.0, write: bool = True, run: RunOutput | No
         result = {"case": run.case}
     result = _clean(result | {"status": run.summary["status"], "scale": fs.ratio})
     if write:
-        name = NAME if fs.ratio == 1.0 else f"analysis_prototype{fs.ratio:g}.json"
+        own = float(run.parameters.get("model_scale", 1.0))  # a spillway case set up at a Froude scale
+        name = NAME if fs.ratio in (1.0, own) else f"analysis_prototype{fs.ratio:g}.json"
         (run.dir / name).write_text(json.dumps(result, indent=1))
     return result
