@@ -119,9 +119,8 @@ def cost(dx: float, repeat: int = 2) -> dict:
     """CPU-us per particle-step of each scheme on the still tank (1 s), interleaved ``repeat``
     times in this process, the best of each (noise only adds time): pause other work first."""
     best = {}
-    build_preset("hydrostatic-tank", dx=0.1, t_end=0.01)
     for name, values in SCHEMES.items():  # compile every scheme's pass first
-        Simulation(build_preset("hydrostatic-tank", dx=0.1, t_end=0.01, scheme=_scheme("hydrostatic-tank", values)),
+        Simulation(build_preset("hydrostatic-tank", dx=0.05, t_end=0.01, scheme=_scheme("hydrostatic-tank", values)),
                    snapshots=False, progress_seconds=1e9).run()
     for _ in range(repeat):
         for name, values in SCHEMES.items():
