@@ -147,6 +147,9 @@ def test_cavity_fill_and_eddy_on_a_synthetic_cavity():
     r = cavity_flow([(1.0, full)], edges, 0.0, 2.0, dx)
     assert r["fill_fraction"][0] > 0.85 and r["eddy"] == [True]
     assert abs(r["omega_rad_per_s"][0] + 2.0) < 0.05
+    assert r["tread_gap_dx"][0] == pytest.approx(0.5)  # the lattice's first row: dx/2 over the tread
+    lifted = dict(full, y=full["y"] + 0.75 * dx)  # the same water held 3/4 dx higher
+    assert cavity_flow([(1.0, lifted)], edges, 0.0, 2.0, dx)["tread_gap_dx"][0] == pytest.approx(1.25)
     low = y < 0.025
     half = {k: (a[low] if a.shape == x.shape else a) for k, a in full.items()}
     half["u"], half["v"] = np.zeros(low.sum()), np.zeros(low.sum())

@@ -15,6 +15,11 @@ the nook of step k and the outer edge of step k: area A = l h / 2.
   the tread of the water in the lowest third of the cavity, u_tread (m/s; negative = back
   toward the riser). An eddy is reported where, over the wet snapshots (fill >= 0.1),
   Omega < 0 and u_tread < 0 in their mean, and Omega < 0 in at least 3/4 of them.
+* Gap over the tread: the height of the lowest fluid particle above the middle half of
+  each tread (away from the riser's corner and the edge), in dx, averaged over the
+  snapshots: a fluid particle on the drawn lattice sits dx/2 from a wall surface; dynamic
+  boundary particles hold the flow about a dx off (issue 17), so the gap says how much of
+  the cavity's height the wall treatment takes.
 """
 from __future__ import annotations
 
@@ -65,6 +70,7 @@ def cavity_flow(snapshots: list, edges: np.ndarray, t0: float, t1: float, dx: fl
     fill = np.full((len(chosen), n), np.nan)
     omega = np.full((len(chosen), n), np.nan)
     u_tread = np.full((len(chosen), n), np.nan)
+    gap = np.full((len(chosen), n), np.nan)
     cells = [_cells(edges[k], edges[k + 1], dx) for k in range(n)]
     for s, (_, a) in enumerate(chosen):
         fluid = a["kind"] == 0
@@ -73,6 +79,10 @@ def cavity_flow(snapshots: list, edges: np.ndarray, t0: float, t1: float, dx: fl
         for k in range(n):
             p, q = edges[k], edges[k + 1]
             riser = p[1] - q[1]
+            quarter = 0.25 * (q[0] - p[0])
+            over = (x > p[0] + quarter) & (x < q[0] - quarter) & (y > q[1])
+            if over.any():
+                gap[s, k] = (y[over].min() - q[1]) / dx
             sel = _inside(x, y, p, q)
             fill[s, k] = _wet(a, *cells[k], 1.3 * dx)
             if not sel.any():
@@ -96,6 +106,9 @@ def cavity_flow(snapshots: list, edges: np.ndarray, t0: float, t1: float, dx: fl
         out["omega_rad_per_s"].append(om_mean)
         out["u_tread_m_per_s"].append(ut_mean)
         out["eddy"].append(eddy)
+    out["tread_gap_dx"] = [float(np.nanmean(gap[:, k])) if np.isfinite(gap[:, k]).any() else math.nan
+                           for k in range(n)]
+    out["mean_tread_gap_dx"] = float(np.nanmean(gap)) if np.isfinite(gap).any() else math.nan
     out["mean_fill_fraction"] = float(np.nanmean(fill)) if chosen else math.nan
     out["cavities_with_eddy"] = int(sum(out["eddy"]))
     return out
