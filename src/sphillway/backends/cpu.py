@@ -51,24 +51,41 @@ class CpuStepper:
         m = self.model
         m.prepare_step(step)
         r = self.integrator.step(m, t, dt)
-        # the next dt from this step's rates, before the outlet removes particles (the rate
-        # arrays are aligned with the particles as they were integrated)
-        args = (r.ax, r.ay, r.signal, m.particles.kind, m.h, self.eos.c0, self.scheme.cfl)
-        dt_next = stable_dt(*args)
-        if dt_next < dt_floor:
-            _, where = limiting_particle(*args)
-            p = m.particles
-            raise InstabilityError(f"time step collapsed to {dt_next:.3g} s (floor {dt_floor:.3g} s)",
-                                   t_new, int(p.pid[where]), float(p.x[where]), float(p.y[where]))
-        b = self.bounds
-        if b.inlet is not None:
-            b.inlet.update(m.particles, t_new, dt)
-        count, mass = (0, 0.0) if b.outlet is None else b.outlet.remove(m.particles)
-        if b.period_y is not None:
-            wrap_periodic(m.particles.y, *b.period_y)
-        check_state(m.particles, b.domain, self._floor, self.dx, t_new)
+        dt_next, collapsed = next_dt(r, m.particles, m.h, self.eos.c0, self.scheme.cfl, dt_floor, t_new)
+        if collapsed is not None:
+            raise collapsed
+        count, mass = after_step(m.particles, self.bounds, self._floor, self.dx, t_new, dt)
         return dt_next, count, mass
 
     def last_good(self) -> Particles:
         """The state at the start of the step in progress."""
         return self.integrator.last_good(self.model)
+
+
+def next_dt(rates, p: Particles, h: float, c0: float, cfl: float, dt_floor: float, t_new: float,
+            rows=None) -> tuple[float, InstabilityError | None]:
+    """The next stable dt from a step's rates (aligned with the particles as they were
+    integrated, before the outlet removes any; ``rows``: the rows of the rates that are
+    ``p``'s), and, when it collapsed below ``dt_floor``, the error naming the limiting particle."""
+    pick = (lambda a: a) if rows is None else (lambda a: a[rows])
+    args = (pick(rates.ax), pick(rates.ay), pick(rates.signal), p.kind, h, c0, cfl)
+    dt_next = stable_dt(*args)
+    if dt_next >= dt_floor:
+        return dt_next, None
+    where = limiting_particle(*args)[1]
+    return dt_next, InstabilityError(f"time step collapsed to {dt_next:.3g} s (floor {dt_floor:.3g} s)", t_new,
+                                     int(p.pid[where]), float(p.x[where]), float(p.y[where]))
+
+
+def after_step(p: Particles, bounds: Boundaries, floor, dx: float, t_new: float, dt: float,
+               inlet: bool = True) -> tuple[int, float]:
+    """What follows the integration of a step: the inlet's buffer update (``inlet``: this
+    process holds the inlet's zone), the outlet's removals, the periodic wrap and the
+    instability checks (:class:`InstabilityError`); returns the outlet's (count, mass)."""
+    if inlet and bounds.inlet is not None:
+        bounds.inlet.update(p, t_new, dt)
+    count, mass = (0, 0.0) if bounds.outlet is None else bounds.outlet.remove(p)
+    if bounds.period_y is not None:
+        wrap_periodic(p.y, *bounds.period_y)
+    check_state(p, bounds.domain, floor, dx, t_new)
+    return count, mass

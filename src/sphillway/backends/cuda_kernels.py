@@ -285,6 +285,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
         if i < n:
             inv_h = 1.0 / h
             eta2 = 0.01 * h * h
+            dhc = delta * h * c0  # the diffusion's delta h c0
             fluid_i = ints[KIND, i] == FLUID
             buffer_i = ints[KIND, i] == BUFFER
             acts_i = fluid_i or buffer_i  # a buffer particle takes the pair terms as fluid, then discards them
@@ -343,8 +344,8 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
                         h, eta2, c0, alpha, nu0, use_art, use_lam, use_sps, use_xsph)
                     dr += mj * cf
                     if use_diff and fluid_j:
-                        dr += delta * h * c0 * volj * diffusion_terms(f, dx * dx + dy * dy, eta2, rhoi, rhoj, dy, rho0,
-                                                                      b, gravity, hydro)
+                        dr += dhc * volj * diffusion_terms(f, dx * dx + dy * dy, eta2, rhoi, rhoj, dy, rho0, b, gravity,
+                                                           hydro)
                     vmax = max(vmax, mu)
                     fx += mj * px
                     fy += mj * py

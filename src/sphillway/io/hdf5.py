@@ -65,29 +65,23 @@ def snapshot_times(path) -> list[float]:
         return [float(f["snapshots"][name].attrs["t"]) for name in sorted(f["snapshots"])]
 
 
-def iter_snapshots(path, fields=None):
-    """The snapshots as (t, arrays) one at a time, in time order (``fields``: only these
-    arrays): a long series streams from the file, never all frames in memory."""
+def iter_snapshots(path, fields=None, t0: float = -math.inf, t1: float = math.inf, indices=None):
+    """The snapshots as (t, arrays) one at a time, in time order: ``fields`` only these
+    arrays; those with t0 <= t <= t1, or those at ``indices`` of the time-ordered list. A
+    long series streams from the file, never all frames in memory."""
     with h5py.File(path, "r") as f:
-        for name in sorted(f["snapshots"]):
+        names = sorted(f["snapshots"])
+        for name in names if indices is None else [names[k] for k in sorted(set(indices))]:
             g = f["snapshots"][name]
-            yield float(g.attrs["t"]), {k: g[k][()] for k in g if fields is None or k in fields}
+            t = float(g.attrs["t"])
+            if t0 - 1e-9 <= t <= t1 + 1e-9:
+                yield t, {k: g[k][()] for k in g if fields is None or k in fields}
 
 
 def read_snapshots(path, t0: float = -math.inf, t1: float = math.inf,
                    indices=None) -> list[tuple[float, dict[str, np.ndarray]]]:
-    """The snapshots of a file as (t, arrays), in time order: those with t0 <= t <= t1, or
-    the ones at ``indices`` (of the time-ordered list); only those are read."""
-    out = []
-    with h5py.File(path, "r") as f:
-        names = sorted(f["snapshots"])
-        chosen = names if indices is None else [names[k] for k in sorted(set(indices))]
-        for name in chosen:
-            g = f["snapshots"][name]
-            t = float(g.attrs["t"])
-            if t0 - 1e-9 <= t <= t1 + 1e-9:
-                out.append((t, {k: g[k][()] for k in g}))
-    return out
+    """The snapshots of :func:`iter_snapshots` as a list (every array)."""
+    return list(iter_snapshots(path, None, t0, t1, indices))
 
 
 def write_state(path, p, attrs: dict, datasets: dict | None = None) -> Path:

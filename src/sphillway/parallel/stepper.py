@@ -8,12 +8,12 @@ import time
 
 import numpy as np
 
-from ..checks import InstabilityError, check_state, floor_lookup
+from ..backends.cpu import after_step, next_dt
+from ..checks import InstabilityError, floor_lookup
 from ..integrators import PredictorCorrector
 from ..model import Model
-from ..neighbours import SKIN, wrap_periodic
+from ..neighbours import SKIN
 from ..state import Particles
-from ..timestep import limiting_particle, stable_dt
 from .decomposition import halo_for, migrants, needs_rebalance, owner, slab_bounds
 
 
@@ -91,25 +91,14 @@ class RankStepper:
         m.prepare_step(step)
         r = self.integrator.step(m, t, dt)
         mine = np.isin(m.particles.pid, owned_pids)
-        args = (r.ax[mine], r.ay[mine], r.signal[mine], m.particles.kind[mine], m.h, self.eos.c0, self.scheme.cfl)
         own = m.particles.take(np.nonzero(mine)[0])
-        local_dt = stable_dt(*args) if own.n else 1e30
-        error = None
-        if local_dt < dt_floor:  # (the index is into the particles as they were integrated)
-            where = limiting_particle(*args)[1]
-            error = InstabilityError(f"time step collapsed to {local_dt:.3g} s (floor {dt_floor:.3g} s)", t_new,
-                                     int(own.pid[where]), float(own.x[where]), float(own.y[where]))
+        local_dt, error = next_dt(r, own, m.h, self.eos.c0, self.scheme.cfl, dt_floor, t_new, rows=mine)
         b = self.bounds_of
-        if b.inlet is not None and self.rank == 0:  # the whole buffer zone is rank 0's (decomposition)
-            b.inlet.update(own, t_new, dt)
-        removed, mass = (0, 0.0) if b.outlet is None else b.outlet.remove(own)
-        if b.period_y is not None:
-            wrap_periodic(own.y, *b.period_y)
-        if error is None:
-            try:
-                check_state(own, b.domain, self._floor, self.dx, t_new)
-            except InstabilityError as e:
-                error = e
+        removed, mass = 0, 0.0
+        try:  # the whole inlet zone is rank 0's (decomposition)
+            removed, mass = after_step(own, b, self._floor, self.dx, t_new, dt, inlet=self.rank == 0)
+        except InstabilityError as e:
+            error = error or e
         inlet_state = b.inlet.state() if b.inlet is not None and self.rank == 0 else None
         t2 = clock()
         shared = self.comm.allgather((local_dt, own.n, removed, mass, error, inlet_state))
@@ -131,7 +120,8 @@ class RankStepper:
         for idx in leaving.values():
             stay[idx] = False
         self.own = m.particles = Particles.concatenate([own.take(np.nonzero(stay)[0])] + arrived)
-        for name, seconds in zip(timers, (t2 - t1, t1 - t0, t3 - t2, clock() - t4, t4 - t3)):
+        for name, seconds in (("halo", t1 - t0), ("compute", t2 - t1), ("gather", t3 - t2), ("rebalance", t4 - t3),
+                              ("migration", clock() - t4)):
             timers[name] += seconds
         return min(d for d, *_ in shared), sum(s[2] for s in shared), sum(s[3] for s in shared)
 

@@ -43,11 +43,24 @@ assert GAMMA == 7.0  # the coefficients above are those of the exponent 1/7
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def diffusion_pair(f, r2, eta2, rho_a, rho_b, dy, rho0, b, gravity, hydrostatic):
-    """psi_ab . grad_a W_ab (kg/m^3 per m^2 of b's volume, without delta h c0), dy = y_a - y_b.
-    For b: the same function with rho_a, rho_b swapped and -dy."""
+def diffusion_weight(f, r2, eta2):
+    """-2 f r^2 / (r^2 + eta^2): the part of psi_ab . grad_a W_ab that a and b share."""
+    return -2.0 * f * r2 / (r2 + eta2)
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def diffusion_difference(rho_a, rho_b, dy, rho0, b, gravity, hydrostatic):
+    """rho_ba^T (kg/m^3), dy = y_a - y_b; for b: rho_a, rho_b swapped and -dy."""
     drho = rho_b - rho_a
     if hydrostatic:
         x = rho0 * gravity * dy / b
         drho -= rho0 * x * (K1 + x * (K2 + x * (K3 + x * K4)))
-    return -2.0 * f * drho * r2 / (r2 + eta2)
+    return drho
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def diffusion_pair(f, r2, eta2, rho_a, rho_b, dy, rho0, b, gravity, hydrostatic):
+    """psi_ab . grad_a W_ab (kg/m^3 per m^2 of b's volume, without delta h c0), dy = y_a - y_b:
+    the weight times the difference. A loop that adds to both particles of a pair takes the
+    weight once and a difference for each side."""
+    return diffusion_weight(f, r2, eta2) * diffusion_difference(rho_a, rho_b, dy, rho0, b, gravity, hydrostatic)

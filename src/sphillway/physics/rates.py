@@ -23,7 +23,7 @@ from numba import njit, prange
 from ..neighbours import minimum_image
 from ..state import WALL
 from .eos import tait_pressure
-from .diffusion import diffusion_pair
+from .diffusion import diffusion_difference, diffusion_weight
 from .pair import pair_contribution, particle_finish
 
 
@@ -128,11 +128,10 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float
                             use_art, use_lam, use_sps, use_xsph)
                         dr += mj * cf
                         drho[j] += mi * cf
-                        if use_diff and fi * fj != 0.0:
-                            r2 = dx * dx + dy * dy
-                            dr += dhc * vol[j] * diffusion_pair(f, r2, eta2, rhoi, rho[j], dy, rho0, b, gravity, hydro)
-                            drho[j] += dhc * voli * diffusion_pair(f, r2, eta2, rho[j], rhoi, -dy, rho0, b, gravity,
-                                                                   hydro)
+                        if use_diff and fi * fj != 0.0:  # one weight, a difference for each side
+                            dw = dhc * diffusion_weight(f, dx * dx + dy * dy, eta2)
+                            dr += dw * vol[j] * diffusion_difference(rhoi, rho[j], dy, rho0, b, gravity, hydro)
+                            drho[j] += dw * voli * diffusion_difference(rho[j], rhoi, -dy, rho0, b, gravity, hydro)
                         fx += mj * px
                         fy += mj * py
                         ax[j] -= fj * mi * px
