@@ -239,30 +239,32 @@ def _finish_run(sim, out: Path, animate: bool = False) -> int:
     print(f"results and figures in {out.resolve()}")
     if animate:
         from .animation import write_animation
-        for path in write_animation(out, scale=run_scale(out)):
+        from .analysis.run import model_scale
+        for path in write_animation(out, scale=model_scale(sim.case.parameters)):
             print(f"animation: {path.resolve()}")
     from .report import write_report
     print(f"report: {write_report(out).resolve()}")
     return 0
 
 
-def run_scale(out) -> float:
-    """The Froude scale a run was set up at (the spillway preset's ``scale``), else 1."""
-    from .io.run_folder import RunFolder
-    return float(RunFolder.open(out).summary().get("parameters", {}).get("model_scale", 1.0))
-
-
-def _cmd_animate(args) -> int:
-    from .animation import AnimationError, write_animation
+def _scale(args) -> float:
+    """``--scale`` checked before any work, the run folder opened (consistent, with a
+    summary); without ``--scale`` the scale the run was set up at."""
+    from .analysis.run import model_scale
     from .io.run_folder import RunFolder
     from .scaling import FroudeScale
     try:
         if args.scale is not None:
             FroudeScale(args.scale)
     except ValueError as e:
-        raise CaseError(f"--{e}") from None
-    RunFolder.open(args.out).summary()
-    scale = run_scale(args.out) if args.scale is None else args.scale
+        raise CaseError(f"--{e}") from None  # the option's name: --scale
+    summary = RunFolder.open(args.out).summary()
+    return model_scale(summary.get("parameters", {})) if args.scale is None else args.scale
+
+
+def _cmd_animate(args) -> int:
+    from .animation import AnimationError, write_animation
+    scale = _scale(args)
     try:
         paths = write_animation(args.out, args.color, args.fps, gif=not args.no_gif, scale=scale)
     except AnimationError as e:
@@ -275,16 +277,7 @@ def _cmd_animate(args) -> int:
 def _cmd_from_saved_output(args) -> int:
     """``plot`` and ``report``: the run folder (consistent, with a summary) and the scale
     are checked before any work."""
-    from .scaling import FroudeScale
-    from .io.run_folder import RunFolder
-    try:
-        if args.scale is not None:
-            FroudeScale(args.scale)
-    except ValueError as e:
-        raise CaseError(f"--{e}") from None  # the option's name: --scale
-    RunFolder.open(args.out).summary()
-    if args.scale is None:
-        args.scale = run_scale(args.out)
+    args.scale = _scale(args)
     if args.command == "plot":
         from .figures import plot_run
         for path in plot_run(args.out, args.scale):

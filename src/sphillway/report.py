@@ -249,7 +249,7 @@ def write_report(run_dir, scale: float | None = None) -> Path:
     run_dir = Path(run_dir)
     run = RunOutput(run_dir)
     if scale is None:
-        scale = float(run.summary.get("parameters", {}).get("model_scale", 1.0))
+        scale = run.model_scale
     fs = FroudeScale(scale)
     a = analyse(run_dir, scale, run=run)
     figures = plot_run(run_dir, scale, a, run=run)
@@ -286,7 +286,6 @@ def write_report(run_dir, scale: float | None = None) -> Path:
     body += [animation_html(run_dir), "<h2>Figures</h2>"] + [figure_html(Path(p)) for p in figures]
     page = (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
             f"<style>{STYLE}</style><script>{SCRIPT}</script></head><body>" + "\n".join(body) + "</body></html>")
-    own = float(s.get("parameters", {}).get("model_scale", 1.0))
-    path = run_dir / (NAME if fs.ratio in (1.0, own) else f"report_prototype{fs.ratio:g}.html")
+    path = run_dir / (NAME if fs.ratio in (1.0, run.model_scale) else f"report_prototype{fs.ratio:g}.html")
     path.write_text(page, encoding="utf-8")
     return path

@@ -52,8 +52,18 @@ class RunOutput:
         return self.summary["case"]
 
     @property
+    def model_scale(self) -> float:
+        return model_scale(self.parameters)
+
+    @property
     def is_spillway(self) -> bool:
         return "discharge" in self.gauges and "chute" in self.gauges
+
+
+def model_scale(parameters: dict) -> float:
+    """The Froude scale a case was set up at (the ``spillway`` preset's ``scale``), else 1:
+    the scale a run's report, analysis and animation take by default."""
+    return float(parameters.get("model_scale", 1.0))
 
 
 def _clean(obj):
@@ -196,7 +206,6 @@ def analyse(run_dir, scale: float = 1.0, write: bool = True, run: RunOutput | No
         result = {"case": run.case}
     result = _clean(result | {"status": run.summary["status"], "scale": fs.ratio})
     if write:
-        own = float(run.parameters.get("model_scale", 1.0))  # a spillway case set up at a Froude scale
-        name = NAME if fs.ratio in (1.0, own) else f"analysis_prototype{fs.ratio:g}.json"
+        name = NAME if fs.ratio in (1.0, run.model_scale) else f"analysis_prototype{fs.ratio:g}.json"
         (run.dir / name).write_text(json.dumps(result, indent=1))
     return result
