@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .io.hdf5 import iter_snapshots, snapshot_times
+from .io.hdf5 import iter_snapshots, read_snapshots, snapshot_times
 from .state import BUFFER, FLUID
 
 log = logging.getLogger(__name__)
@@ -85,7 +85,7 @@ def write_animation(run_dir, color: str = "speed", fps: float = 10.0, gif: bool 
         raise AnimationError(f"{run_dir}: {len(times)} snapshot(s); an animation needs at least 2 (a longer run, "
                              f"or a shorter snapshot interval: the spillway preset's snapshot_every)")
     lim = colour_limits(path, color)
-    first = next(iter_snapshots(path, ("x", "y")))[1]
+    first = read_snapshots(path, indices=[0])[0][1]
     x0, x1 = float(first["x"].min()), float(first["x"].max())
     y0, y1 = float(first["y"].min()), float(first["y"].max())
     pad = 0.02 * max(x1 - x0, y1 - y0)

@@ -171,40 +171,15 @@ def check_profile(points, name: str = "profile") -> list[tuple[float, float]]:
 
 
 def self_intersection(pts) -> tuple[float, float] | None:
-    """A point where two non-adjacent segments of the polyline meet, or None."""
+    """A point where the polyline runs back along itself, or None. For a profile that
+    never turns back upstream (checked first) that is the only way to cross itself: two
+    segments can share an x only on one vertical line, and the vertical segments there are
+    consecutive, so a crossing is a segment folding back over the one before it."""
     p = np.asarray(pts, float)
-    a, b = p[:-1], p[1:]
-    n = len(a)
-    d = b - a
+    d = p[1:] - p[:-1]
     back = (d[:-1] * d[1:]).sum(axis=1) < 0
     folded = back & (np.abs(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]) <= 1e-12 * (d[:-1] ** 2).sum(axis=1))
-    if folded.any():  # a segment running back along the one before it
-        return tuple(b[int(np.flatnonzero(folded)[0])])
-    for i in range(n - 2):
-        c, d = a[i + 2:], b[i + 2:]
-        if i == 0 and np.allclose(p[0], p[-1]):
-            c, d = c[:-1], d[:-1]  # a closed outline's last segment meets the first at its start
-        r, s = b[i] - a[i], d - c
-        denom = r[0] * s[:, 1] - r[1] * s[:, 0]
-        qp = c - a[i]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = (qp[:, 0] * s[:, 1] - qp[:, 1] * s[:, 0]) / denom
-            u = (qp[:, 0] * r[1] - qp[:, 1] * r[0]) / denom
-        hit = (denom != 0) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
-        if hit.any():
-            k = int(np.flatnonzero(hit)[0])
-            return tuple(a[i] + t[k] * r)
-        # collinear overlapping segments
-        cross = r[0] * qp[:, 1] - r[1] * qp[:, 0]
-        par = (denom == 0) & (np.abs(cross) < 1e-12)
-        if par.any():
-            rr = float(r @ r)
-            for k in np.flatnonzero(par):
-                t0 = float((c[k] - a[i]) @ r) / rr
-                t1 = float((d[k] - a[i]) @ r) / rr
-                if max(t0, t1) >= 0 and min(t0, t1) <= 1:
-                    return tuple(a[i] + max(0.0, min(t0, t1)) * r)
-    return None
+    return tuple(p[int(np.flatnonzero(folded)[0]) + 1]) if folded.any() else None
 
 
 def find_steps(pts, x_from: float, x_to: float, tol: float) -> list[tuple[tuple, tuple, tuple]]:
