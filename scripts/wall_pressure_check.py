@@ -34,10 +34,12 @@ from sphillway.cases.casefile import scheme_from_values
 from sphillway.gauges.sampling import kernel_average
 from sphillway.schedules import TimeInterval
 from sphillway.simulation import Simulation
-from sphillway.state import FLUID
+from sphillway.state import FLUID, WALL
 
 SCHEMES = {"DBC": {}, "DBC + delta": {"delta": 0.1, "shepard_every": 0},
-           "DBC + delta + Shepard": {"delta": 0.1}}
+           "DBC + delta + Shepard": {"delta": 0.1},
+           "mDBC": {"boundary": "mdbc"},
+           "mDBC + delta": {"boundary": "mdbc", "delta": 0.1, "shepard_every": 0}}
 SENSOR_Y = 0.16  # m above the floor, on the downstream wall
 
 
@@ -52,6 +54,7 @@ def tank(values: dict, dx: float) -> dict:
     h = case.scheme.smoothing_length(dx)
     rows = int(round(depth / dx))
     p_sum, y_sum, n_sum = np.zeros(rows), np.zeros(rows), np.zeros(rows)
+    wall_sum, wall_y, wall_n = np.zeros(rows), np.zeros(rows), np.zeros(rows)
     noise = []
     sim = Simulation(case, snapshots=False, progress_seconds=1e9)
 
@@ -66,6 +69,14 @@ def tank(values: dict, dx: float) -> dict:
         np.add.at(p_sum, k, pres[first])
         np.add.at(y_sum, k, p.y[first])
         np.add.at(n_sum, k, 1)
+        # the wall particles' front layer (dx/2 behind each side wall's surface), below the water
+        behind = np.where(p.x < 0.5 * width, -p.x, p.x - width)  # distance behind the side wall surface
+        front = (p.kind == WALL) & (np.abs(behind - 0.5 * dx) < 0.1 * dx) & \
+            (p.y > 0.0) & (p.y < depth)
+        k = np.clip(np.floor(p.y[front] / dx).astype(int), 0, rows - 1)
+        np.add.at(wall_sum, k, pres[front])
+        np.add.at(wall_y, k, p.y[front])
+        np.add.at(wall_n, k, 1)
         smooth, _ = kernel_average(p.x[fluid], p.y[fluid], p, [pres], h, min_fill=0.0)
         noise.append(float(np.sqrt(np.mean((pres[fluid] - smooth[0]) ** 2)) / (rho0 * g * depth)))
 
@@ -76,8 +87,15 @@ def tank(values: dict, dx: float) -> dict:
     expected = rho0 * g * (depth - y_mean)
     deviation = (p_sum[ok] / n_sum[ok] - expected) / expected
     below = y_mean < depth - 3 * dx  # below the top three layers
+    on = wall_n > 0
+    wall_y_mean = wall_y[on] / wall_n[on]
+    wall_expected = rho0 * g * (depth - wall_y_mean)
+    wall_deviation = (wall_sum[on] / wall_n[on] - wall_expected) / wall_expected
+    wall_below = wall_y_mean < depth - 3 * dx
     return {"y_m": y_mean.tolist(), "deviation": deviation.tolist(),
             "max_abs_deviation_below_top3": float(np.max(np.abs(deviation[below]))),
+            "wall_y_m": wall_y_mean.tolist(), "wall_deviation": wall_deviation.tolist(),
+            "wall_max_abs_deviation_below_top3": float(np.max(np.abs(wall_deviation[wall_below]))),
             "noise_over_rho_g_H": float(np.mean(noise)), "samples": len(noise),
             "cpu_us_per_particle_step": summary["cpu_us_per_particle_step"], "steps": summary["steps"]}
 

@@ -157,7 +157,9 @@ class NeighbourList:
     """Cell list + half neighbour list, rebuilt once per step and used by every term.
 
     ``update(particles)`` reorders the particles by cell (in place) and fills ``nbl``
-    (n x width, int32 indices j > i), ``nbc`` (counts) and ``span``.
+    (n x width, int32 indices j > i), ``nbc`` (counts) and ``span``; ``grid`` keeps the cell
+    list (cell starts, ncx, ncy, origin x and y, cell width, row height) for searches around
+    points that are not particles (the mDBC ghosts).
     """
 
     def __init__(self, h: float, skin: float = SKIN, width: int = 24, period_y: tuple[float, float] | None = None):
@@ -178,6 +180,7 @@ class NeighbourList:
             wrap_periodic(p.y, self.y0, self.period)
         order, cell_start, ncx, ncy, xmin, ymin, row_h = cell_order(p.x, p.y, self.radius, self.y0, self.period)
         p.permute(order)
+        self.grid = (cell_start, ncx, ncy, xmin, ymin, self.radius, row_h)
         self.n = p.n
         if self.nbl.shape[0] < p.n:
             self.nbl = np.empty((p.n, self.width), np.int32)

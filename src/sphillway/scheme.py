@@ -3,12 +3,15 @@
 Defaults are the paper's (Gu et al. 2017 §2, SPHysics v2): Wendland kernel with
 h = 1.3 dx, laminar viscosity + SPS turbulence, XSPH eps = 0.5, Shepard filter every
 30 steps, Bonet-Lok kernel correction, predictor-corrector with CFL 0.2. Every optional
-term is an object or ``None``.
+term is an object or ``None``; the wall particles are the paper's dynamic boundary (DBC) or
+the modified one (mDBC, ``boundary = "mdbc"``).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
+from .boundaries.mdbc import BOUNDARIES
 from .inputs import Param
 from .kernels import KERNELS, WENDLAND, Kernel
 from .physics.correction import KernelCorrection
@@ -44,6 +47,7 @@ class Scheme:
     shepard: ShepardFilter | None = field(default_factory=ShepardFilter)
     correction: KernelCorrection | None = field(default_factory=KernelCorrection)
     diffusion: DensityDiffusion | None = None  # delta-SPH (physics.diffusion); off in the paper's scheme
+    boundary: str = "dbc"  # wall particles: "dbc" (the paper's) or "mdbc" (boundaries.mdbc)
 
     def __post_init__(self):
         H_FACTOR.check(self.h_factor)
@@ -56,6 +60,8 @@ class Scheme:
             XSPH_EPS.check(self.xsph.eps)
         if self.diffusion is not None:
             DELTA.check(self.diffusion.delta)
+        if self.boundary not in BOUNDARIES:
+            raise ValueError(f"boundary = {self.boundary!r}: allowed {' or '.join(map(repr, BOUNDARIES))}")
         if self.shepard is not None:
             SHEPARD_EVERY.check(self.shepard.every)
             if self.shepard.every < 1:
@@ -72,6 +78,13 @@ class Scheme:
         front is the same either way (within 1 %). Artificial viscosity: DESIGN §6 (laminar
         + SPS alone leaves 2-4x more pressure noise)."""
         return cls(artificial=ArtificialViscosity(alpha=alpha), correction=None)
+
+    @property
+    def wall_layers(self) -> int | None:
+        """Wall particle layers the cases build (:func:`sphillway.geometry.walls.wall_layers`):
+        None, the paper's staggered double layer, for DBC; for mDBC enough layers at spacing
+        dx to fill the kernel support 2h of the fluid next to the wall, ceil(2 h / dx)."""
+        return None if self.boundary == "dbc" else math.ceil(2.0 * self.h_factor - 1e-9)
 
     def smoothing_length(self, dx: float) -> float:
         """h = h_factor * dx (m); the paper uses h = 1.3 dx."""
@@ -94,7 +107,7 @@ class Scheme:
                 "diffusion": DensityDiffusion}
         kw = {k: (None if d.get(k) is None else c(**d[k])) for k, c in opts.items()}
         return cls(kernel=cls.kernel_named(d["kernel"]), h_factor=d["h_factor"], cfl=d["cfl"],
-                   gravity=d["gravity"], **kw)
+                   gravity=d["gravity"], boundary=d.get("boundary", "dbc"), **kw)
 
     def describe(self) -> dict:
         """The scheme as plain values (for summary.json)."""
@@ -104,5 +117,6 @@ class Scheme:
             "gravity": self.gravity, "laminar": opt(self.laminar), "sps": opt(self.sps),
             "artificial": opt(self.artificial), "xsph": opt(self.xsph),
             "shepard": opt(self.shepard), "correction": opt(self.correction), "diffusion": opt(self.diffusion),
+            "boundary": self.boundary,
             "integrator": "predictor-corrector (Monaghan 1989)",
         }

@@ -47,6 +47,10 @@ class Particles:
     ``sxx, sxy, syy`` hold the SPS stress divided by rho^2 (m^2/s^2 / (kg/m^3)) from the
     previous force evaluation (the SPS term is lagged by one evaluation).
     ``pid`` is the original particle number; arrays are reordered by cell every step.
+    ``ghost_dx, ghost_dy``: for a wall particle, the offset (m) to its ghost point mirrored
+    into the fluid (:func:`sphillway.geometry.walls.ghost_offsets`), where the modified
+    dynamic boundary extrapolates its density (:mod:`sphillway.boundaries.mdbc`); it moves
+    with the particle. 0 for fluid.
     """
 
     x: np.ndarray
@@ -61,10 +65,13 @@ class Particles:
     sxx: np.ndarray
     sxy: np.ndarray
     syy: np.ndarray
+    ghost_dx: np.ndarray
+    ghost_dy: np.ndarray
 
     @classmethod
-    def create(cls, x, y, rho, m, kind, group=None, u=None, v=None) -> "Particles":
-        """Build a particle set; velocities default to rest, groups to fixed (-1)."""
+    def create(cls, x, y, rho, m, kind, group=None, u=None, v=None, ghost=None) -> "Particles":
+        """Build a particle set; velocities default to rest, groups to fixed (-1), ghost
+        offsets (``ghost`` = (dx, dy) arrays) to none."""
         n = len(x)
         f = lambda a, fill: np.full(n, fill, np.float64) if a is None else np.ascontiguousarray(a, np.float64)
         return cls(
@@ -74,6 +81,8 @@ class Particles:
             group=np.full(n, -1, np.int32) if group is None else np.ascontiguousarray(group, np.int32),
             pid=np.arange(n, dtype=np.int64),
             sxx=np.zeros(n), sxy=np.zeros(n), syy=np.zeros(n),
+            ghost_dx=f(None if ghost is None else ghost[0], 0.0),
+            ghost_dy=f(None if ghost is None else ghost[1], 0.0),
         )
 
     @property
@@ -96,7 +105,7 @@ class Particles:
     def arrays(self) -> dict[str, np.ndarray]:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
-    FLOAT_FIELDS = ("x", "y", "u", "v", "rho", "m", "sxx", "sxy", "syy")
+    FLOAT_FIELDS = ("x", "y", "u", "v", "rho", "m", "sxx", "sxy", "syy", "ghost_dx", "ghost_dy")
 
     def permute(self, order: np.ndarray) -> None:
         """Reorder every array by ``order`` (new[i] = old[order[i]])."""

@@ -1,6 +1,6 @@
 """CUDA kernels of one time step: cell sort, Shepard filter, predictor and corrector.
 
-Data layout on the device: a float block ``F`` (9 x capacity, rows :data:`X` ... :data:`SYY`,
+Data layout on the device: a float block ``F`` (11 x capacity, rows :data:`X` ... :data:`GHOST_DY`,
 the same fields as :attr:`Particles.FLOAT_FIELDS`) and an int32 block ``I`` (rows
 :data:`KIND`, :data:`GROUP`, :data:`PID`, :data:`GONE`). Three float blocks hold the state at
 the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F2).
@@ -20,6 +20,11 @@ the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F
   from both sides. The pair terms are the CPU backend's scalar functions compiled for the
   device (:func:`sphillway.backends.cuda_device.device_function`), composed exactly as in
   :mod:`sphillway.physics.rates`.
+* **mDBC** (``boundary = "mdbc"``, :mod:`sphillway.boundaries.mdbc`): before each stage's
+  per-particle terms, :func:`mdbc_kernel` sets every wall particle's density in the stage's
+  state from the fluid around its ghost point (the 3 x 3 cells around the ghost's cell, the
+  same MLS sums and fit as the CPU, :mod:`sphillway.physics.mls`); it writes walls and reads
+  fluid only. The stage then keeps that density for the wall.
 * **Per-particle terms first**: :func:`particle_terms` writes P/rho^2 and 1/rho of every
   particle of the state a stage takes its rates at (one launch a stage), so the pair loop
   reads them instead of evaluating the Tait equation (rho/rho0)^7 for every pair, as the
@@ -44,19 +49,21 @@ from numba import (  # imported once a GPU (or the simulator) was found
 
 from ..checks import bad_code
 from ..integrators import particle_update
+from ..boundaries.mdbc import extrapolated_density
 from ..boundaries.outflow import in_outlet
 from ..physics.eos import tait_pressure
 from ..physics.filters import shepard_terms
 from ..physics.diffusion import diffusion_pair
+from ..physics.mls import MLS_SUMS, mls_add, mls_fit
 from ..physics.pair import pair_continuity, pair_contribution, particle_finish
 from ..physics.rates import term_constants
 from ..state import BUFFER, FLUID, WALL
 from ..timestep import particle_dt
 from .cuda_device import device_function
 
-X, Y, U, V, RHO, M, SXX, SXY, SYY = range(9)
+X, Y, U, V, RHO, M, SXX, SXY, SYY, GHOST_DX, GHOST_DY = range(11)
 KIND, GROUP, PID, GONE = range(4)
-FLOAT_ROWS = 9
+FLOAT_ROWS = 11
 INT_ROWS = 4
 BLOCK = 128  # threads per block of the particle kernels
 SCAN_BLOCK = 256  # threads per block (and elements per block) of the scan
@@ -222,6 +229,48 @@ def shepard_kernel(kernel):
     return shepard
 
 
+@lru_cache(maxsize=None)
+def mdbc_kernel(kernel):
+    """mDBC wall densities (:mod:`sphillway.boundaries.mdbc`) in the block ``F``, in place:
+    a wall particle's ghost point x_b + (ghost_dx, ghost_dy), the MLS sums over the fluid
+    (and inlet buffer) within 2h of it in the 3 x 3 cells around the ghost's cell, the fit
+    extrapolated back (rho0 with no fluid there)."""
+    w_of = device_function(kernel.value)
+    add = device_function(mls_add)
+    fit = device_function(mls_fit)
+    extrapolate = device_function(extrapolated_density)
+
+    @cuda.jit
+    def mdbc(n, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, h, rho0):
+        i = cuda.grid(1)
+        if i < n and ints[KIND, i] == WALL:
+            inv_h = 1.0 / h
+            reach2 = 4.0 * h * h
+            gx = F[X, i] + F[GHOST_DX, i]
+            gy = F[Y, i] + F[GHOST_DY, i]
+            sums = cuda.local.array(MLS_SUMS, float64)
+            for k in range(MLS_SUMS):
+                sums[k] = 0.0
+            cx, cy = cell_of(gx, gy, gx0, gy0, inv_cell, ncx, ncy)
+            for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+                row = yy * ncx
+                for j in range(start[row + max(cx - 1, 0)], start[row + min(cx + 1, ncx - 1) + 1]):
+                    if ints[KIND, j] == WALL:
+                        continue
+                    ex = F[X, j] - gx
+                    ey = F[Y, j] - gy
+                    d2 = ex * ex + ey * ey
+                    if d2 < reach2:
+                        add(sums, ex, ey, w_of(math.sqrt(d2) * inv_h, h), F[M, j], F[RHO, j], inv_h)
+            if sums[0] > 0.0:
+                rho_g, grad_x, grad_y = fit(sums, h)
+                F[RHO, i] = extrapolate(rho_g, grad_x, grad_y, F[GHOST_DX, i], F[GHOST_DY, i], rho0)
+            else:
+                F[RHO, i] = rho0
+
+    return mdbc
+
+
 PRHO2, INV_RHO = range(2)  # rows of the per-particle terms block (2 x capacity)
 
 
@@ -244,7 +293,8 @@ def particle_terms_kernel():
 
 
 @lru_cache(maxsize=None)
-def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, corrector: bool):
+def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, corrector: bool,
+                 mdbc: bool = False):
     """One predictor-corrector stage for one choice of kernel and optional terms (compiled
     in or out, as :func:`sphillway.physics.rates.make_rates` does).
 
@@ -254,7 +304,8 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
     1/rho (:func:`particle_terms_kernel`); the stage writes
     ``out = base + c * rates``, the new SPS stress and, in the corrector, the status.
     Moving walls are displaced by c times their midpoint velocity and take the velocity of
-    the stage's end time (``motion``, 4 x groups)."""
+    the stage's end time (``motion``, 4 x groups); with ``mdbc`` a wall keeps the density
+    :func:`mdbc_kernel` gave it in ``cur``."""
     w_of = device_function(kernel.value)
     f_of = device_function(kernel.grad_factor)
     pair_terms = device_function(pair_contribution)
@@ -372,7 +423,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
                                           ui if corrector else base[U, i], vi if corrector else base[V, i],
                                           fx, fy, dr, xs_u, xs_v, motion[MID_U, gm], motion[MID_V, gm],
                                           motion[END_U if corrector else MID_U, gm],
-                                          motion[END_V if corrector else MID_V, gm], rho0)
+                                          motion[END_V if corrector else MID_V, gm], rho0, rhoi, mdbc)
             out[X, i] = nx
             out[Y, i] = ny
             out[U, i] = nu
@@ -382,6 +433,8 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
             out[SXX, i] = t1
             out[SXY, i] = t2
             out[SYY, i] = t3
+            out[GHOST_DX, i] = base[GHOST_DX, i]
+            out[GHOST_DY, i] = base[GHOST_DY, i]
             if corrector:
                 lim = dt_limit(fx, fy, vmax, fluid_i, h, c0)
                 limit[i] = lim

@@ -2,7 +2,8 @@
 
 Per step, all on the device (kernels in :mod:`sphillway.backends.cuda_kernels`): the cell
 sort (7 small kernels: keys, a 3-kernel scan, place, per-cell order, gather), the Shepard
-filter on its steps, the predictor and the corrector (one kernel each: interactions,
+filter on its steps, with mDBC the wall densities before each stage, the predictor and the
+corrector (one kernel each: interactions,
 update, and in the corrector dt, outflow marking and the instability checks). The host
 then reads a 4-number status (dt, particles removed and their mass, first bad particle)
 and, when there are moving walls, sends their velocities (one 4 x groups array). Nothing
@@ -79,8 +80,10 @@ class CudaStepper:
         terms = (scheme.kernel, scheme.laminar, scheme.sps, scheme.artificial, scheme.xsph, scheme.correction,
                  scheme.diffusion)
         self._particle_terms = K.particle_terms_kernel()
-        self._predictor = K.stage_kernel(*terms, False)
-        self._corrector = K.stage_kernel(*terms, True)
+        mdbc = scheme.boundary == "mdbc"
+        self._mdbc = K.mdbc_kernel(scheme.kernel) if mdbc else None
+        self._predictor = K.stage_kernel(*terms, False, mdbc)
+        self._corrector = K.stage_kernel(*terms, True, mdbc)
         dev = self.cuda.to_device
         box = boundaries.domain
         self._box = (box.xmin, box.xmax, box.ymin, box.ymax)
@@ -184,9 +187,9 @@ class CudaStepper:
         common = (self.I, self._start, *g.args(), r2max)
         physics = (self.h, self.dx, eos.c0, eos.rho0, eos.b, scheme.gravity, self._motion,
                    self._status, self._limit, self._box, self._outlet, *self._floor_dev)
-        self._particle_terms[nb, K.BLOCK](n, self.F0, eos.rho0, eos.b, self._terms)
+        self._rates_state(self.F0)
         self._predictor[nb, K.BLOCK](n, self.F0, self.F0, self._terms, self.F1, *common, 0.5 * dt, *physics)
-        self._particle_terms[nb, K.BLOCK](n, self.F1, eos.rho0, eos.b, self._terms)
+        self._rates_state(self.F1)
         self._corrector[nb, K.BLOCK](n, self.F0, self.F1, self._terms, self.F2, *common, dt, *physics)
         status = self._status.copy_to_host()
         dt_next = scheme.cfl * status[K.DT]
@@ -204,6 +207,14 @@ class CudaStepper:
             inlet.update(p, t_new, dt)
             self.particles = p
         return dt_next, removed, mass
+
+    def _rates_state(self, F) -> None:
+        """Ready the state ``F`` a stage takes its rates at: the mDBC wall densities, then the
+        per-particle terms."""
+        nb, eos = K.blocks(self.n), self.eos
+        if self._mdbc is not None:
+            self._mdbc[nb, K.BLOCK](self.n, F, self.I, self._start, *self.grid.args(), self.h, eos.rho0)
+        self._particle_terms[nb, K.BLOCK](self.n, F, eos.rho0, eos.b, self._terms)
 
     def _where(self, i: int) -> tuple[int, float, float]:
         return int(self.I[K.PID, i]), float(self.F2[K.X, i]), float(self.F2[K.Y, i])

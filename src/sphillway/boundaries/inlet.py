@@ -50,13 +50,13 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from ..physics.mls import MLS_SUMS, mls_add, mls_fit
 from ..state import BUFFER, FLUID, Particles
 
 log = logging.getLogger(__name__)
 
 DENSITY_MODES = ("hydrostatic", "mls")
 PROFILES = ("fluid", "uniform")
-MLS_MIN_DET = 1e-3  # first-order MLS below this determinant (offsets in units of h) falls back to Shepard
 BACKFLOW_MARGIN = 0.5  # fluid more than this many dx upstream of the line is deleted
 PROBE_DISTANCE = 4.0  # the level is probed this many h downstream of the line
 BED_GAP = 0.5  # the buffer's lowest row sits this many dx above the bed: the fluid lattice continued (1.0, nearer the DBC stand-off of the flowing fluid, measured no better on the channel at dx 0.01)
@@ -181,50 +181,24 @@ def make_inlet_kernels(kernel):
 
     @njit(cache=False)
     def mls_density(bx, by, x_line, x, y, m, rho, h, fallback):
-        """First-order MLS density at the mirror of each buffer point, extrapolated back."""
+        """First-order MLS density (:mod:`sphillway.physics.mls`) at the mirror of each buffer
+        point through the inlet line, extrapolated back to the point."""
         out = fallback.copy()
         reach2 = 4.0 * h * h
+        sums = np.empty(MLS_SUMS)
         for b in range(bx.shape[0]):
             gx = 2.0 * x_line - bx[b]
             gy = by[b]
-            a00 = a01 = a02 = a11 = a12 = a22 = 0.0
-            r0 = r1 = r2 = 0.0
-            num = 0.0
+            sums[:] = 0.0
             for j in range(x.shape[0]):
                 ex = x[j] - gx
                 ey = y[j] - gy
                 d2 = ex * ex + ey * ey
-                if d2 >= reach2:
-                    continue
-                w = w_of(math.sqrt(d2) / h, h)
-                vw = m[j] / rho[j] * w
-                px = ex / h
-                py = ey / h
-                a00 += vw
-                a01 += vw * px
-                a02 += vw * py
-                a11 += vw * px * px
-                a12 += vw * px * py
-                a22 += vw * py * py
-                r0 += vw * rho[j]
-                r1 += vw * rho[j] * px
-                r2 += vw * rho[j] * py
-                num += m[j] * w
-            if a00 <= 0.0:
-                continue
-            # normalise by the zeroth moment so the determinant is a shape measure
-            c01, c02, c11, c12, c22 = a01 / a00, a02 / a00, a11 / a00, a12 / a00, a22 / a00
-            det = c11 * c22 - c12 * c12 - c01 * (c01 * c22 - c12 * c02) + c02 * (c01 * c12 - c11 * c02)
-            if abs(det) < MLS_MIN_DET:
-                out[b] = num / a00
-                continue
-            s0, s1, s2 = r0 / a00, r1 / a00, r2 / a00
-            # Cramer's rule on [[1, c01, c02], [c01, c11, c12], [c02, c12, c22]] (a, gx', gy') = s
-            da = s0 * (c11 * c22 - c12 * c12) - c01 * (s1 * c22 - c12 * s2) + c02 * (s1 * c12 - c11 * s2)
-            dgx = 1.0 * (s1 * c22 - c12 * s2) - s0 * (c01 * c22 - c12 * c02) + c02 * (c01 * s2 - s1 * c02)
-            rho_g = da / det
-            grad_x = dgx / det / h
-            out[b] = rho_g + grad_x * (bx[b] - gx)
+                if d2 < reach2:
+                    mls_add(sums, ex, ey, w_of(math.sqrt(d2) / h, h), m[j], rho[j], 1.0 / h)
+            if sums[0] > 0.0:
+                rho_g, grad_x, _ = mls_fit(sums, h)
+                out[b] = rho_g + grad_x * (bx[b] - gx)
         return out
 
     return level, profile, mls_density

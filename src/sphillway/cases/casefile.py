@@ -27,6 +27,7 @@ from ..backends import BACKENDS
 from ..kernels import KERNELS
 from ..physics.correction import KernelCorrection
 from ..physics.diffusion import DensityDiffusion
+from ..boundaries.mdbc import BOUNDARIES
 from ..physics.filters import ShepardFilter
 from ..physics.sps import SPSTurbulence
 from ..physics.viscosity import ArtificialViscosity, LaminarViscosity
@@ -54,6 +55,8 @@ def scheme_parameters(base: Scheme) -> list[Param]:
         Param("delta_hydrostatic", base.diffusion.hydrostatic if base.diffusion is not None else True, "-",
               "density diffusion: subtract the hydrostatic part (Fourtakas et al. 2019) or not (Molteni & "
               "Colagrossi 2009)"),
+        Param("boundary", base.boundary, "-", "wall particles: dbc (dynamic boundary, the paper's) or mdbc "
+              "(density extrapolated from the fluid at a ghost point, English et al. 2022)", choices=BOUNDARIES),
     ]
 
 
@@ -78,6 +81,7 @@ def scheme_from_values(values: dict, base: Scheme) -> Scheme:
         shepard=ShepardFilter(int(v["shepard_every"])) if v["shepard_every"] > 0 else None,
         correction=KernelCorrection() if v["kernel_correction"] else None,
         diffusion=DensityDiffusion(float(v["delta"]), bool(v["delta_hydrostatic"])) if v["delta"] > 0 else None,
+        boundary=str(v["boundary"]),
     )
 
 

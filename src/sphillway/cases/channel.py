@@ -25,7 +25,7 @@ import numpy as np
 
 from ..boundaries import Outlet
 from ..gauges import DischargeGauge, FreeSurfaceGauge
-from ..geometry import fill_above, hydrostatic_density, wall_layers
+from ..geometry import fill_above, hydrostatic_density, wall_ghosts, wall_layers
 from ..physics.eos import TaitEOS
 from ..scheme import Scheme
 from ..state import FLUID, WALL, Particles
@@ -73,14 +73,15 @@ def build(dx: float = 0.01, t_end: float = 4.0, q: float = 0.06, length: float =
     # the fastest water: falling from the inlet level to the outlet, 2 dx below the brink
     v_max = math.sqrt(2.0 * G * (depth + slope * length + 2 * dx))
     eos = TaitEOS(c0=c0) if c0 else TaitEOS.for_speed(v_max)
-    wx, wy = wall_layers(profile, dx)
+    wx, wy = wall_layers(profile, dx, layers=scheme.wall_layers)
     fx, fy = fill_above(profile[:3], 0.0, length, depth, dx, base=0.0)
     keep = fy < depth - slope * fx  # the initial water parallel to the bed
     fx, fy = fx[keep], fy[keep]
     frho = hydrostatic_density(fy, depth - slope * fx, eos, scheme.gravity)
     kind = np.concatenate([np.full(fx.size, FLUID), np.full(wx.size, WALL)])
     rho = np.concatenate([frho, np.full(wx.size, eos.rho0)])
-    particles = Particles.create(np.concatenate([fx, wx]), np.concatenate([fy, wy]), rho, rho * dx * dx, kind)
+    x, y = np.concatenate([fx, wx]), np.concatenate([fy, wy])
+    particles = Particles.create(x, y, rho, rho * dx * dx, kind, ghost=wall_ghosts(x, y, kind == WALL, [profile]))
     inlet = setup.make(0.0, depth + max(depth, 0.2), dx, scheme, eos)
     particles.append(inlet.start(depth, particles.n))
     x_reach = (4.0 * h, length - 5.0 * hc)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..geometry import wall_ghosts
 from ..physics.eos import TaitEOS
 from ..physics.viscosity import LaminarViscosity
 from ..reference import poiseuille_start_up
@@ -71,17 +72,22 @@ def build(dx: float = WIDTH / 20, t_end: float = 1.5, scheme: Scheme | None = No
                         f"{c0_viscous:.3g} m/s")
     ys = (np.arange(n_along) + 0.5) * dx
     fx, fy = np.meshgrid((np.arange(n_across) + 0.5) * dx, ys)
-    walls = [(-0.5 * dx, ys), (-dx, ys - 0.5 * dx), (WIDTH + 0.5 * dx, ys), (WIDTH + dx, ys - 0.5 * dx)]
+    if scheme.wall_layers is None:  # the staggered double layer of DBC, or mDBC's layers on the lattice
+        walls = [(-0.5 * dx, ys), (-dx, ys - 0.5 * dx), (WIDTH + 0.5 * dx, ys), (WIDTH + dx, ys - 0.5 * dx)]
+    else:
+        walls = [(x, ys) for k in range(scheme.wall_layers) for x in (-(k + 0.5) * dx, WIDTH + (k + 0.5) * dx)]
     wx = np.concatenate([np.full(n_along, x) for x, _ in walls])
     wy = np.concatenate([y % PERIOD for _, y in walls])
     x, y = np.concatenate([fx.ravel(), wx]), np.concatenate([fy.ravel(), wy])
     kind = np.concatenate([np.full(fx.size, FLUID), np.full(wx.size, WALL)])
     rho = np.full(x.size, eos.rho0)
+    plates = [[(0.0, PERIOD + dx), (0.0, -dx)], [(WIDTH, -dx), (WIDTH, PERIOD + dx)]]  # the fluid on their left
+    ghost = wall_ghosts(x, y, kind == WALL, plates)
     parameters = {"width_m": WIDTH, "period_m": PERIOD, "nu_m2_per_s": NU, "g_m_per_s2": G,
                   "u_max_m_per_s": U_MAX}
     return Case(name="poiseuille",
                 description="plane Poiseuille flow from rest between plates 0.05 m apart, periodic along them "
                             "(Morris et al. 1997)",
-                particles=Particles.create(x, y, rho, rho * dx * dx, kind), dx=dx, eos=eos, scheme=scheme,
+                particles=Particles.create(x, y, rho, rho * dx * dx, kind, ghost=ghost), dx=dx, eos=eos, scheme=scheme,
                 domain=Box(-2 * dx, WIDTH + 2 * dx, -1.0, 1.0), t_end=t_end, snapshot_interval=0.25,
                 series_interval=0.05, series=velocity_error, period_y=(0.0, PERIOD), parameters=parameters)

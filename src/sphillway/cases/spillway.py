@@ -36,7 +36,7 @@ from ..boundaries import LinearMotion, Outlet
 from ..boundaries.inlet import Hydrograph, Inlet, InletError
 from ..gauges import (Chute, ChuteSectionsGauge, DischargeGauge, FreeSurfaceGauge, StepPressureGauge,
                       VelocityProfileGauge)
-from ..geometry import fill_above, hydrostatic_density, wall_layers
+from ..geometry import fill_above, hydrostatic_density, wall_ghosts, wall_layers
 from ..physics.eos import TaitEOS
 from ..scheme import Scheme
 from ..state import FLUID, WALL, Particles
@@ -179,7 +179,7 @@ def spillway_case(sp: Spillway, *, name: str, description: str, q: float, head: 
     v_max = math.sqrt(2.0 * scheme.gravity * (head + drop))  # free fall from the reservoir level
     eos = TaitEOS(c0=c0) if c0 else TaitEOS.for_speed(v_max)
     h = scheme.smoothing_length(dx)
-    wx, wy = wall_layers(sp.profile, dx)
+    wx, wy = wall_layers(sp.profile, dx, layers=scheme.wall_layers)
     # the inlet's water on the lattice of its buffer rows (bed + (k + 1/2) dx)
     fx, fy = fill_above(sp.profile, sp.x_upstream, sp.x_weir, level, dx, None if inlet is None else floor_y)
     frho = hydrostatic_density(fy, level, eos, scheme.gravity)
@@ -187,15 +187,22 @@ def spillway_case(sp: Spillway, *, name: str, description: str, q: float, head: 
         top = level + 0.15
         # the paddle's foot reaches below the floor surface, overlapping the floor's wall layers
         # (wall particles do not interact), so no fluid can be squeezed under it (DESIGN §6)
-        px, py = wall_layers([(sp.x_upstream, top), (sp.x_upstream, floor_y - dx)], dx)
+        paddle = [(sp.x_upstream, top), (sp.x_upstream, floor_y - dx)]
+        px, py = wall_layers(paddle, dx, layers=scheme.wall_layers)
     else:
-        px, py = np.zeros(0), np.zeros(0)
+        paddle, px, py = None, np.zeros(0), np.zeros(0)
     x = np.concatenate([fx, wx, px])
     y = np.concatenate([fy, wy, py])
     rho = np.concatenate([frho, np.full(wx.size + px.size, eos.rho0)])
     kind = np.concatenate([np.full(fx.size, FLUID), np.full(wx.size + px.size, WALL)])
     group = np.concatenate([np.full(fx.size + wx.size, -1), np.zeros(px.size, int)])
-    particles = Particles.create(x, y, rho, rho * dx * dx, kind, group=group)
+    # ghosts: the fixed walls' through the profile, the paddle's through its own face (its
+    # foot lies below the floor's surface)
+    ghost = wall_ghosts(x, y, (kind == WALL) & (group < 0), [sp.profile])
+    if paddle:
+        on_paddle = group >= 0
+        ghost[0][on_paddle], ghost[1][on_paddle] = wall_ghosts(px, py, np.ones(px.size, bool), [paddle])
+    particles = Particles.create(x, y, rho, rho * dx * dx, kind, group=group, ghost=ghost)
     xs = [px_ for px_, _ in sp.profile]
     edges = [pt for pt in sp.profile if sp.x_weir < pt[0] < sp.x_outlet and pt[1] < sp.crest_y]
     mid = edges[len(edges) // 2] if edges else (sp.x_weir, sp.crest_y)

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry import fill_rectangle, hydrostatic_density, wall_layers
+from ..geometry import fill_rectangle, hydrostatic_density, wall_ghosts, wall_layers
 from ..physics.eos import TaitEOS
 from ..scheme import Scheme
 from ..state import FLUID, WALL, Particles
@@ -26,17 +26,18 @@ class Tank:
         """Particle count of :meth:`particles`, before building them (memory check)."""
         return self.water_width * self.water_height / dx ** 2 + 2.0 * (self.width + 2 * self.wall_height) / dx
 
-    def particles(self, dx: float, eos: TaitEOS, gravity: float) -> Particles:
-        """Walls as a staggered double layer; water at hydrostatic density, m = rho dx^2."""
-        wx, wy = wall_layers([(0.0, self.wall_height), (0.0, 0.0), (self.width, 0.0),
-                              (self.width, self.wall_height)], dx)
+    def particles(self, dx: float, eos: TaitEOS, gravity: float, layers: int | None = None) -> Particles:
+        """Walls as a staggered double layer (or ``layers`` at spacing dx, for mDBC); water at
+        hydrostatic density, m = rho dx^2."""
+        surface = [(0.0, self.wall_height), (0.0, 0.0), (self.width, 0.0), (self.width, self.wall_height)]
+        wx, wy = wall_layers(surface, dx, layers=layers)
         fx, fy = fill_rectangle(0.0, 0.0, self.water_width, self.water_height, dx)
         frho = hydrostatic_density(fy, self.water_height, eos, gravity)
         x = np.concatenate([fx, wx])
         y = np.concatenate([fy, wy])
         rho = np.concatenate([frho, np.full(wx.size, eos.rho0)])
         kind = np.concatenate([np.full(fx.size, FLUID), np.full(wx.size, WALL)])
-        return Particles.create(x, y, rho, rho * dx * dx, kind)
+        return Particles.create(x, y, rho, rho * dx * dx, kind, ghost=wall_ghosts(x, y, kind == WALL, [surface]))
 
 
 def tank_case(tank: Tank, *, dx: float, t_end: float, scheme: Scheme, c0: float | None,
@@ -49,5 +50,5 @@ def tank_case(tank: Tank, *, dx: float, t_end: float, scheme: Scheme, c0: float 
     check_t_end(t_end)
     check_memory(tank.particle_estimate(dx), dx)
     eos = TaitEOS(c0=c0) if c0 else TaitEOS.for_speed(max_speed)
-    return Case(particles=tank.particles(dx, eos, scheme.gravity), dx=dx, eos=eos, scheme=scheme,
+    return Case(particles=tank.particles(dx, eos, scheme.gravity, scheme.wall_layers), dx=dx, eos=eos, scheme=scheme,
                 domain=Box(-dx, tank.width + dx, -dx), t_end=t_end, **fields)

@@ -106,7 +106,20 @@ def _thin(points: np.ndarray, keep_first: int, min_dist: float) -> np.ndarray:
     return points[kept]
 
 
-def wall_layers(points, dx: float, surface: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def _on_runs(pts: np.ndarray, dx: float) -> np.ndarray:
+    """Points at arc lengths 0, dx, 2 dx, ... along each smooth run of ``pts`` from its
+    start (a corner: on a straight face the fluid's lattice goes on), and the polyline's end
+    where it lies more than dx/2 beyond the last one."""
+    out = []
+    for run in _runs(pts):
+        length = float(np.sum(np.hypot(*np.diff(run, axis=0).T)))
+        out.append(_along(run, np.arange(int(length / dx + 1e-9) + 1) * dx)[0])
+    if np.hypot(*(out[-1][-1] - pts[-1])) > 0.5 * dx:
+        out.append(pts[-1][None, :])
+    return np.concatenate(out)
+
+
+def wall_layers(points, dx: float, surface: bool = True, layers: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Return x, y of the wall particles for the polyline ``points`` [(x0, y0), ...].
 
     With ``surface`` (the default) the polyline is the wall surface the fluid touches: the
@@ -114,11 +127,25 @@ def wall_layers(points, dx: float, surface: bool = True) -> tuple[np.ndarray, np
     from the first wall particle, as on the fluid lattice. Particles are spaced by arc
     length along each smooth run (curves such as an ogee crest), so short segments do not
     crowd them.
+
+    ``layers`` None: the paper's staggered double layer (module docstring). ``layers`` = L:
+    L layers at dx/2, 3 dx/2, ... behind the surface, each at spacing dx along its own
+    offset line (the fluid's lattice continued into the wall where the faces are straight;
+    its corners mitred, so a nook's corner square is filled ring by ring): what mDBC needs,
+    wall particles over the whole kernel support of the fluid next to the wall (English et
+    al. 2022: L >= 2h / dx).
     """
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[0] < 2:
         raise ValueError("wall polyline needs at least two points")
     pts = _simplify(pts, 0.5 * dx)
+    if layers is not None:
+        if layers < 1:
+            raise ValueError(f"layers = {layers}: allowed >= 1")
+        base = 0.5 * dx if surface else 0.0
+        allp = _thin(np.concatenate([_on_runs(offset_polyline(pts, base + k * dx), dx) for k in range(layers)]),
+                     0, 0.45 * dx)
+        return allp[:, 0].copy(), allp[:, 1].copy()
     if surface:
         pts = offset_polyline(pts, 0.5 * dx)
     runs = _runs(pts)
@@ -143,3 +170,46 @@ def wall_layers(points, dx: float, surface: bool = True) -> tuple[np.ndarray, np
     fx = np.concatenate(front)
     allp = _thin(np.concatenate([fx, np.concatenate(back)]), 0, 0.45 * dx)
     return allp[:, 0].copy(), allp[:, 1].copy()
+
+
+def ghost_offsets(x, y, surfaces, chunk: int = 4096) -> tuple[np.ndarray, np.ndarray]:
+    """The offset from each wall particle (x, y) to its ghost point, the particle mirrored
+    through the nearest point s of the wall ``surfaces`` (polylines the fluid touches, as
+    given to :func:`wall_layers`): x_g - x_b = 2 (s - x_b) (mDBC, English et al. 2022,
+    Comput. Part. Mech. 9:1-15).
+
+    Along a face s is the foot of the normal, so the ghost lies as far into the fluid as the
+    particle lies behind the face; behind a convex corner (a step's edge) the nearest point is
+    the corner itself and the ghost is mirrored through it, along the bisector; in a concave
+    nook (tread meets riser) each particle takes its nearer face, whose mirror stays in the
+    fluid's wedge. Ties go to the surface and segment listed first."""
+    px = np.asarray(x, float)
+    py = np.asarray(y, float)
+    segs = [np.asarray(s, float) for s in surfaces]
+    a = np.concatenate([s[:-1] for s in segs])
+    ab = np.concatenate([np.diff(s, axis=0) for s in segs])
+    ab2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    ox = np.empty(px.size)
+    oy = np.empty(px.size)
+    for lo in range(0, px.size, chunk):
+        hi = min(lo + chunk, px.size)
+        rx = px[lo:hi, None] - a[None, :, 0]
+        ry = py[lo:hi, None] - a[None, :, 1]
+        t = np.clip((rx * ab[None, :, 0] + ry * ab[None, :, 1]) / ab2[None, :], 0.0, 1.0)
+        sx = a[None, :, 0] + t * ab[None, :, 0]
+        sy = a[None, :, 1] + t * ab[None, :, 1]
+        k = np.argmin((sx - px[lo:hi, None]) ** 2 + (sy - py[lo:hi, None]) ** 2, axis=1)
+        rows = np.arange(hi - lo)
+        ox[lo:hi] = 2.0 * (sx[rows, k] - px[lo:hi])
+        oy[lo:hi] = 2.0 * (sy[rows, k] - py[lo:hi])
+    return ox, oy
+
+
+def wall_ghosts(x, y, is_wall, surfaces) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`ghost_offsets` of the particles where ``is_wall``, zeros elsewhere: the
+    ``ghost`` argument of :meth:`sphillway.state.Particles.create`."""
+    is_wall = np.asarray(is_wall, bool)
+    gdx, gdy = np.zeros(is_wall.size), np.zeros(is_wall.size)
+    if is_wall.any():
+        gdx[is_wall], gdy[is_wall] = ghost_offsets(np.asarray(x)[is_wall], np.asarray(y)[is_wall], surfaces)
+    return gdx, gdy

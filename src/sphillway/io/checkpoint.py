@@ -34,7 +34,9 @@ def read_checkpoint(out_dir: Path) -> tuple[Particles, dict]:
     if not path.exists():
         raise FileNotFoundError(f"no {NAME} in {out_dir}: nothing to resume")
     with h5py.File(path, "r") as f:
-        arrays = {k.name: f[k.name][()] for k in fields(Particles)}
+        arrays = {k.name: f[k.name][()] for k in fields(Particles) if k.name in f}
+        for k in ("ghost_dx", "ghost_dy"):  # checkpoints before mDBC have no ghost offsets
+            arrays.setdefault(k, np.zeros(arrays["x"].size))
         state = json.loads(f.attrs["state"])
         state["dts"] = list(f["dts"][()])
     return Particles(**arrays), state
