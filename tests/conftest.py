@@ -1,3 +1,4 @@
+import numba
 import numpy as np
 import pytest
 
@@ -18,3 +19,12 @@ def fluid_patch():
                              u=rng.normal(0, 1, x.size), v=rng.normal(0, 1, x.size))
         return p
     return make
+
+
+@pytest.fixture
+def one_thread():
+    """One numba thread for the test (bitwise comparisons between runs)."""
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(before)

@@ -22,7 +22,7 @@ from sphillway.backend_comparison import compare_backends
 from sphillway.boundaries import LinearMotion, Outlet
 from sphillway.cases.case import Box, Case
 from sphillway.checks import InstabilityError
-from sphillway.geometry import fill_rectangle, wall_layers
+from sphillway.geometry import fill_rectangle, wall_ghosts, wall_layers
 from sphillway.kernels import CUBIC
 from sphillway.physics.eos import TaitEOS
 from sphillway.physics.filters import ShepardFilter
@@ -38,7 +38,8 @@ WIDTH, HEIGHT = 0.4, 0.25
 
 
 def tiny_case(scheme: Scheme) -> Case:
-    wx, wy = wall_layers([(0.0, HEIGHT), (0.0, 0.0), (WIDTH, 0.0), (WIDTH, HEIGHT)], DX)
+    surface = [(0.0, HEIGHT), (0.0, 0.0), (WIDTH, 0.0), (WIDTH, HEIGHT)]
+    wx, wy = wall_layers(surface, DX, layers=scheme.wall_layers)
     fx, fy = fill_rectangle(0.0, 0.0, 0.3, 0.15, DX)
     rng = np.random.default_rng(7)
     eos = TaitEOS(c0=12.0)
@@ -50,7 +51,8 @@ def tiny_case(scheme: Scheme) -> Case:
     u = np.concatenate([0.5 * np.sin(8.0 * fy) + 0.05 * rng.normal(size=fx.size), np.zeros(wx.size)])
     v = np.concatenate([0.2 * np.cos(9.0 * fx) + 0.05 * rng.normal(size=fx.size), np.zeros(wx.size)])
     dens = np.concatenate([rho, np.full(wx.size, eos.rho0)])
-    p = Particles.create(x, y, dens, dens * DX * DX, kind, group=group, u=u, v=v)
+    p = Particles.create(x, y, dens, dens * DX * DX, kind, group=group, u=u, v=v,
+                         ghost=wall_ghosts(x, y, kind == WALL, [surface]))
     return Case(name="tiny-tank", description="simulator check", particles=p, dx=DX, eos=eos,
                 scheme=scheme, domain=Box(-DX, WIDTH + DX, -DX), t_end=1.0, snapshot_interval=1.0,
                 series_interval=1.0, motions=[LinearMotion(u=0.4, ramp=0.001)],
@@ -64,6 +66,8 @@ SCHEMES = {
     "validated_cubic": Scheme.standard(0.02).with_(kernel=CUBIC, shepard=ShepardFilter(2)),
     # density diffusion (delta-SPH, hydrostatic part subtracted) instead of the Shepard filter
     "delta_sph": Scheme.standard(0.02).with_(shepard=None, diffusion=DensityDiffusion(0.1)),
+    # mDBC walls (the moving one too) with density diffusion and the Shepard filter
+    "mdbc": Scheme.standard(0.02).with_(boundary="mdbc", shepard=ShepardFilter(2), diffusion=DensityDiffusion(0.1)),
 }
 
 
@@ -171,6 +175,12 @@ def main() -> int:
     out = {"schemes": {}}
     for name, scheme in SCHEMES.items():
         out["schemes"][name] = compare_backends(lambda s=scheme: tiny_case(s), steps=5)
+    sim = Simulation(tiny_case(SCHEMES["mdbc"]), snapshots=False, backend="cuda", progress_seconds=1e9)
+    sim.run(stop_step=5)
+    p = sim.particles
+    walls = (p.kind == WALL) & (p.y < 0.0) & (p.x > 0.05) & (p.x < 0.25)  # under the water
+    bottom = (p.kind == FLUID) & (p.y < DX) & (p.x > 0.05) & (p.x < 0.25)  # the fluid's lowest row
+    out["mdbc_floor_over_bottom_row"] = float(np.mean(p.rho[walls]) / np.mean(p.rho[bottom]))
     out["inlet"] = compare_backends(tiny_channel, steps=12)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)

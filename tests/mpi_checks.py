@@ -1,10 +1,10 @@
 """Two MPI ranks against one process: run with ``mpirun -n 2 python tests/mpi_checks.py``
 (tests/test_mpi.py does); rank 0 prints one JSON object.
 
-``python tests/mpi_checks.py [dam-break|spillway|inlet|periodic]``: the dam break at dx =
+``python tests/mpi_checks.py [dam-break|spillway|inlet|periodic|mdbc]``: the dam break at dx =
 0.05 m, the push-paddle Meireles-Matos spillway at dx = 0.025 m (a moving wall group crossing
-slabs), the inlet-fed one (the buffer on rank 0, its state shared) or the Poiseuille channel
-(periodic in y, cut along x), a few hundred steps (``MPI_CHECK_STEPS`` to change), by :class:`sphillway.parallel.stepper.RankStepper`
+slabs), the inlet-fed one (the buffer on rank 0, its state shared), the Poiseuille channel
+(periodic in y, cut along x) or the push-paddle spillway with mDBC walls and delta-SPH, a few hundred steps (``MPI_CHECK_STEPS`` to change), by :class:`sphillway.parallel.stepper.RankStepper`
 on the ranks, then by the CPU stepper in one process with the same dt rule; the states,
 matched by particle id, are compared as backend_comparison does.
 """
@@ -21,13 +21,18 @@ from mpi4py import MPI
 from sphillway.backends.cpu import CpuStepper
 from sphillway.cases import build_preset
 from sphillway.parallel.stepper import RankStepper
+from sphillway.physics.diffusion import DensityDiffusion
+from sphillway.scheme import Scheme
 
 # case: (preset, options, steps); the inlet-fed spillway's first buffer columns cross the
 # inlet line after about 1,000 steps
 CASES = {"dam-break": ("dam-break", dict(dx=0.05, t_end=10.0), 300),
          "spillway": ("meireles-matos", dict(dx=0.025, t_end=10.0), 300),  # the paddle, the outlet, the floor check
          "inlet": ("meireles-matos", dict(dx=0.025, t_end=10.0, inflow="inlet"), 1500),
-         "periodic": ("poiseuille", dict(t_end=10.0), 300)}
+         "periodic": ("poiseuille", dict(t_end=10.0), 300),
+         # mDBC walls (the paddle's too) with density diffusion: the halo carries the ghosts' reach
+         "mdbc": ("meireles-matos", dict(dx=0.025, t_end=10.0, scheme=Scheme.standard(0.02).with_(
+             boundary="mdbc", diffusion=DensityDiffusion(0.1))), 300)}
 
 
 def drive(stepper, case, steps: int):

@@ -35,7 +35,7 @@ def simulated():
     return json.loads(done.stdout)
 
 
-@pytest.mark.parametrize("scheme", ["all_terms", "validated_cubic", "delta_sph"])
+@pytest.mark.parametrize("scheme", ["all_terms", "validated_cubic", "delta_sph", "mdbc"])
 def test_cuda_kernels_match_cpu_backend(simulated, scheme):
     r = simulated["schemes"][scheme]
     assert (r["cuda_device"] != SIMULATOR) if ON_HARDWARE else (r["cuda_device"] == SIMULATOR)
@@ -48,6 +48,13 @@ def test_cuda_kernels_match_cpu_backend(simulated, scheme):
     assert r["density_over_rho0"] < 1e-12
     assert r["max_speed_m_per_s"] > 0.3  # the flow moved (the paddle and the initial shear)
     assert r["agree"]  # compare-backends' own verdict
+
+
+def test_cuda_mdbc_walls_take_the_fluid_density(simulated):
+    """With mDBC the floor under the water is denser than the water's lowest row (the
+    density rising with depth continued into the wall; a DBC wall stays near rho0, below
+    that row): the extrapolation ran on the device."""
+    assert simulated["mdbc_floor_over_bottom_row"] > 1.0
 
 
 def test_cuda_inlet_matches_cpu_backend(simulated):

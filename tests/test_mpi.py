@@ -23,14 +23,16 @@ MPIRUN = shutil.which("mpirun", path=str(Path(sys.executable).parent)) or shutil
 
 @pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
 @pytest.mark.parametrize("case, moving", [("dam-break", 1.0), ("spillway", 0.5), ("inlet", 0.5),
-                                          ("periodic", 0.02)])
+                                          ("periodic", 0.02), ("mdbc", 0.5)])
 def test_two_ranks_step_as_one_process_does(case, moving):
     """The dam break, the push-paddle spillway (its paddle a wall group moving through
     the slabs), the inlet-fed spillway (the buffer on rank 0: its particles, numbering and
     state as in one process) and the Poiseuille channel (periodic in y): 2 ranks against one
     process after 300 steps (the inlet 1,500, to feed its first columns). Measured
     2026-12-16: spillway (dx 0.025 m) 1.1e-13 dx, 8.7e-14 of the largest speed, 1.8e-15
-    rho0; inlet 4.6e-13 dx, 3.2e-13, 9.3e-15 with 8 particles fed; Poiseuille 1.4e-14 dx."""
+    rho0; inlet 4.6e-13 dx, 3.2e-13, 9.3e-15 with 8 particles fed; Poiseuille 1.4e-14 dx.
+    The spillway with mDBC walls (their densities from the fluid at ghosts up to 7 dx away:
+    the halo widened by two ghost reaches) and delta-SPH."""
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     done = subprocess.run([MPIRUN, "-n", "2", sys.executable, str(HERE / "mpi_checks.py"), case], env=env,
                           capture_output=True, text=True, timeout=600)

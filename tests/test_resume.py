@@ -7,7 +7,6 @@ import sys
 import time
 
 import h5py
-import numba
 import numpy as np
 import pytest
 
@@ -22,14 +21,6 @@ def _final(sim):
     p = sim.model.particles
     order = np.argsort(p.pid)
     return {k: a[order] for k, a in p.arrays().items()}
-
-
-@pytest.fixture
-def one_thread():
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(before)
 
 
 def test_paused_and_resumed_run_is_bitwise_identical(tmp_path, one_thread):

@@ -23,15 +23,16 @@ from .state import BUFFER, FLUID
 
 @njit(cache=True, fastmath=True, inline="always")
 def particle_update(kind, moving, c, x_n, y_n, u_n, v_n, rho_n, pu, pv, ax, ay, drho, xu, xv,
-                    wall_u, wall_v, end_u, end_v, rho_ref, rho_now, extrapolated):
+                    wall_u, wall_v, end_u, end_v, rho_ref, u_now, v_now, rho_now, extrapolated):
     """One particle's phi = phi^n + c * rate (the module docstring; ``x_n ... rho_n``: the state
     at the start of the step, ``rho_ref``: the reference density rho0), shared by both backends:
     fluid moves with (pu, pv) + the XSPH correction (xu, xv); an inlet buffer particle with
     its own velocity, keeping velocity and density; a wall updates its density (clamped,
     :func:`~sphillway.boundaries.dynamic.wall_density`) and, if ``moving``, is displaced by
     c (wall_u, wall_v) (its motion's velocity at the stage midpoint) and takes the velocity
-    (end_u, end_v) of the stage's end; with ``extrapolated`` (mDBC) a wall keeps ``rho_now``,
-    the density it was given for this stage's force evaluation. Returns (x, y, u, v, rho)."""
+    (end_u, end_v) of the stage's end; with ``extrapolated`` (mDBC) a wall keeps ``rho_now``
+    (and a fixed one ``u_now, v_now``), what it was given for this stage's force evaluation.
+    Returns (x, y, u, v, rho)."""
     if kind == FLUID:
         return x_n + c * (pu + xu), y_n + c * (pv + xv), u_n + c * ax, v_n + c * ay, rho_n + c * drho
     if kind == BUFFER:
@@ -39,6 +40,8 @@ def particle_update(kind, moving, c, x_n, y_n, u_n, v_n, rho_n, pu, pv, ax, ay, 
     rho = rho_now if extrapolated else wall_density(rho_n + c * drho, rho_ref)
     if moving:
         return x_n + c * wall_u, y_n + c * wall_v, end_u, end_v, rho
+    if extrapolated:
+        return x_n, y_n, u_now, v_now, rho
     return x_n, y_n, u_n, v_n, rho
 
 
@@ -46,12 +49,13 @@ def particle_update(kind, moving, c, x_n, y_n, u_n, v_n, rho_n, pu, pv, ax, ay, 
 def advance(x_n, y_n, u_n, v_n, rho_n, pu, pv, ax, ay, drho, xu, xv, kind, group,
             wall_u, wall_v, end_u, end_v, c, rho_ref, extrapolated, x, y, u, v, rho):
     """:func:`particle_update` over all particles (group >= 0: a moving wall's motion), into
-    the current state ``x ... rho`` (whose wall densities are the extrapolated ones with mDBC)."""
+    the current state ``x ... rho`` (whose walls hold what mDBC gave them)."""
     for i in prange(x_n.shape[0]):
         g = max(group[i], 0)
         x[i], y[i], u[i], v[i], rho[i] = particle_update(
             kind[i], group[i] >= 0, c, x_n[i], y_n[i], u_n[i], v_n[i], rho_n[i], pu[i], pv[i], ax[i], ay[i],
-            drho[i], xu[i], xv[i], wall_u[g], wall_v[g], end_u[g], end_v[g], rho_ref, rho[i], extrapolated)
+            drho[i], xu[i], xv[i], wall_u[g], wall_v[g], end_u[g], end_v[g], rho_ref, u[i], v[i], rho[i],
+            extrapolated)
 
 
 @njit(parallel=True, cache=True)

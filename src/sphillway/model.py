@@ -50,7 +50,7 @@ class Model:
         self._rates_pass = make_rates(scheme.kernel, scheme.laminar, scheme.sps,
                                       scheme.artificial, scheme.xsph, scheme.correction, period, scheme.diffusion)
         self._shepard = make_shepard(scheme.kernel, period) if scheme.shepard is not None else None
-        self._wall_densities = make_mdbc(scheme.kernel, period) if scheme.boundary == "mdbc" else None
+        self._wall_state = make_mdbc(scheme.kernel, period) if scheme.boundary == "mdbc" else None
         self._scratch_n = -1
 
     def _scratch(self):
@@ -74,13 +74,13 @@ class Model:
 
     def rates(self, t: float) -> Rates:
         """One interaction pass at the current positions; updates the lagged SPS stress.
-        With mDBC the wall densities are first extrapolated from the fluid at their ghosts
-        (:mod:`sphillway.boundaries.mdbc`)."""
+        With mDBC the wall densities and velocities are first set from the fluid at their
+        ghosts (:mod:`sphillway.boundaries.mdbc`)."""
         p = self.particles
         r = self._scratch()
-        if self._wall_densities is not None:
-            self._wall_densities(p.x, p.y, p.m, p.rho, p.kind, p.ghost_dx, p.ghost_dy, *self.neighbours.grid,
-                                 self.h, self.eos.rho0)
+        if self._wall_state is not None:
+            self._wall_state(p.x, p.y, p.u, p.v, p.m, p.rho, p.kind, p.group, p.ghost_dx, p.ghost_dy,
+                             *self.wall_velocities(t), *self.neighbours.grid, self.h, self.eos.rho0)
         self._rates_pass(p.x, p.y, p.u, p.v, p.rho, p.m, p.kind, p.sxx, p.sxy, p.syy,
                          *self.neighbours.lists, self._bounds, self.h, self.dx, self.eos.c0,
                          self.eos.rho0, self.eos.b, self.scheme.gravity, self._work,

@@ -49,7 +49,7 @@ from numba import (  # imported once a GPU (or the simulator) was found
 
 from ..checks import bad_code
 from ..integrators import particle_update
-from ..boundaries.mdbc import extrapolated_density
+from ..boundaries.mdbc import extrapolated_density, no_penetration_velocity
 from ..boundaries.outflow import in_outlet
 from ..physics.eos import tait_pressure
 from ..physics.filters import shepard_terms
@@ -70,8 +70,8 @@ SCAN_BLOCK = 256  # threads per block (and elements per block) of the scan
 # status array: [0] min dt / CFL, [1] particles removed, [2] their mass, [3] first bad index
 DT, REMOVED, REMOVED_MASS, BAD = range(4)
 STATUS_SIZE = 4
-# motion array (4 x groups): velocities at the step's midpoint and at its end
-MID_U, MID_V, END_U, END_V = range(4)
+# motion array (6 x groups): velocities at the step's midpoint, at its end and at its start
+MID_U, MID_V, END_U, END_V, START_U, START_V = range(6)
 
 
 def blocks(n: int, size: int = BLOCK) -> int:
@@ -231,17 +231,20 @@ def shepard_kernel(kernel):
 
 @lru_cache(maxsize=None)
 def mdbc_kernel(kernel):
-    """mDBC wall densities (:mod:`sphillway.boundaries.mdbc`) in the block ``F``, in place:
-    a wall particle's ghost point x_b + (ghost_dx, ghost_dy), the MLS sums over the fluid
-    (and inlet buffer) within 2h of it in the 3 x 3 cells around the ghost's cell, the fit
-    extrapolated back (rho0 with no fluid there)."""
+    """mDBC wall densities and velocities (:mod:`sphillway.boundaries.mdbc`) in the block
+    ``F``, in place: a wall particle's ghost point x_b + (ghost_dx, ghost_dy), the MLS sums
+    and the Shepard velocity over the fluid (and inlet buffer) within 2h of it in the 3 x 3
+    cells around the ghost's cell, the fit extrapolated back (rho0 with no fluid there), the
+    normal velocity mirrored; the walls' motion velocities at the stage's time in rows
+    ``row_u, row_v`` of ``motion``."""
     w_of = device_function(kernel.value)
     add = device_function(mls_add)
     fit = device_function(mls_fit)
     extrapolate = device_function(extrapolated_density)
+    mirror = device_function(no_penetration_velocity)
 
     @cuda.jit
-    def mdbc(n, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, h, rho0):
+    def mdbc(n, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, h, rho0, motion, row_u, row_v):
         i = cuda.grid(1)
         if i < n and ints[KIND, i] == WALL:
             inv_h = 1.0 / h
@@ -251,6 +254,8 @@ def mdbc_kernel(kernel):
             sums = cuda.local.array(MLS_SUMS, float64)
             for k in range(MLS_SUMS):
                 sums[k] = 0.0
+            su = 0.0
+            sv = 0.0
             cx, cy = cell_of(gx, gy, gx0, gy0, inv_cell, ncx, ncy)
             for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
                 row = yy * ncx
@@ -261,12 +266,22 @@ def mdbc_kernel(kernel):
                     ey = F[Y, j] - gy
                     d2 = ex * ex + ey * ey
                     if d2 < reach2:
-                        add(sums, ex, ey, w_of(math.sqrt(d2) * inv_h, h), F[M, j], F[RHO, j], inv_h)
+                        w = w_of(math.sqrt(d2) * inv_h, h)
+                        add(sums, ex, ey, w, F[M, j], F[RHO, j], inv_h)
+                        vw = F[M, j] / F[RHO, j] * w
+                        su += vw * F[U, j]
+                        sv += vw * F[V, j]
+            g = ints[GROUP, i]
+            u_w = motion[row_u, g] if g >= 0 else 0.0
+            v_w = motion[row_v, g] if g >= 0 else 0.0
             if sums[0] > 0.0:
                 rho_g, grad_x, grad_y = fit(sums, h)
                 F[RHO, i] = extrapolate(rho_g, grad_x, grad_y, F[GHOST_DX, i], F[GHOST_DY, i], rho0)
+                F[U, i], F[V, i] = mirror(u_w, v_w, su / sums[0], sv / sums[0], F[GHOST_DX, i], F[GHOST_DY, i])
             else:
                 F[RHO, i] = rho0
+                F[U, i] = u_w
+                F[V, i] = v_w
 
     return mdbc
 
@@ -304,7 +319,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
     1/rho (:func:`particle_terms_kernel`); the stage writes
     ``out = base + c * rates``, the new SPS stress and, in the corrector, the status.
     Moving walls are displaced by c times their midpoint velocity and take the velocity of
-    the stage's end time (``motion``, 4 x groups); with ``mdbc`` a wall keeps the density
+    the stage's end time (``motion``, 6 x groups); with ``mdbc`` a wall keeps the density
     :func:`mdbc_kernel` gave it in ``cur``."""
     w_of = device_function(kernel.value)
     f_of = device_function(kernel.grad_factor)
@@ -423,7 +438,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
                                           ui if corrector else base[U, i], vi if corrector else base[V, i],
                                           fx, fy, dr, xs_u, xs_v, motion[MID_U, gm], motion[MID_V, gm],
                                           motion[END_U if corrector else MID_U, gm],
-                                          motion[END_V if corrector else MID_V, gm], rho0, rhoi, mdbc)
+                                          motion[END_V if corrector else MID_V, gm], rho0, ui, vi, rhoi, mdbc)
             out[X, i] = nx
             out[Y, i] = ny
             out[U, i] = nu

@@ -107,15 +107,19 @@ def _thin(points: np.ndarray, keep_first: int, min_dist: float) -> np.ndarray:
 
 
 def _on_runs(pts: np.ndarray, dx: float) -> np.ndarray:
-    """Points at arc lengths 0, dx, 2 dx, ... along each smooth run of ``pts`` from its
-    start (a corner: on a straight face the fluid's lattice goes on), and the polyline's end
-    where it lies more than dx/2 beyond the last one."""
+    """Points at arc lengths 0, dx, 2 dx, ... along each smooth run of ``pts``, counted from a
+    corner (on a straight face the fluid's lattice goes on): from its start, except the first
+    of several runs, counted back from its end; the polyline's ends where they lie more than
+    dx/2 beyond the nearest point."""
     out = []
-    for run in _runs(pts):
+    runs = _runs(pts)
+    for r, run in enumerate(runs):
         length = float(np.sum(np.hypot(*np.diff(run, axis=0).T)))
-        out.append(_along(run, np.arange(int(length / dx + 1e-9) + 1) * dx)[0])
-    if np.hypot(*(out[-1][-1] - pts[-1])) > 0.5 * dx:
-        out.append(pts[-1][None, :])
+        s = np.arange(int(length / dx + 1e-9) + 1) * dx
+        out.append(_along(run, length - s[::-1] if r == 0 and len(runs) > 1 else s)[0])
+    for end, near in ((pts[0], out[0][0]), (pts[-1], out[-1][-1])):
+        if np.hypot(*(end - near)) > 0.5 * dx:
+            out.append(end[None, :])
     return np.concatenate(out)
 
 
