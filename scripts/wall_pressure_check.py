@@ -6,6 +6,7 @@ docs/validation/wall_pressure.md.
     NUMBA_NUM_THREADS=1 .venv/bin/python scripts/wall_pressure_check.py [--dx 0.02]
         [--out docs/validation]
     NUMBA_NUM_THREADS=1 .venv/bin/python scripts/wall_pressure_check.py --cost   # the cost alone
+    .venv/bin/python scripts/wall_pressure_check.py --spillway RUN_DIR ...     # runs side by side
 
 * Hydrostatic tank (1 m wide, 0.5 m deep, 3 s): the pressure of the first fluid column next
   to each side wall, averaged over t = 1-3 s (every 0.05 s), against rho0 g (H - y) at
@@ -18,6 +19,10 @@ docs/validation/wall_pressure.md.
   Koshizuka & Oka (1996) as docs/validation reports it (normalised average error, deviation).
 * The cost: CPU-us per particle-step of each scheme's tank run (one process, one after the
   other, so the ratios are comparable).
+* ``--spillway``: finished spillway runs (their analysis.json, ``sphillway report``) side by
+  side: q, head, the depth at the critical section, the cavities (fill, eddies, the gap of
+  the stream's lowest particles over the treads), the dissipation at the end of the chute,
+  the mean step-face pressures by probe offset, the cost.
 """
 from __future__ import annotations
 
@@ -32,6 +37,7 @@ from sphillway.analysis.hydraulics import normalised_average_error
 from sphillway.cases import PRESET_SCHEME, build_preset
 from sphillway.cases.casefile import scheme_from_values
 from sphillway.gauges.sampling import kernel_average
+from sphillway.kernels import WENDLAND
 from sphillway.schedules import TimeInterval
 from sphillway.simulation import Simulation
 from sphillway.state import FLUID, WALL
@@ -148,6 +154,40 @@ def cost(dx: float, repeat: int = 2) -> dict:
     return best
 
 
+def _face_means(by_offset: dict, steps=(4, 8)) -> str:
+    """'h, v / h, v' mean pressures (Pa) of the horizontal and vertical faces of ``steps``."""
+    parts = []
+    for step in steps:
+        faces = {f["face"]: f for f in by_offset if f["step"] == step}
+        vals = []
+        for face in ("horizontal", "vertical"):
+            p = [v for v in faces.get(face, {}).get("p_mean_pa", []) if v is not None]
+            vals.append(f"{np.mean(p):.0f}" if p else "dry")
+        parts.append(", ".join(vals))
+    return " / ".join(parts)
+
+
+def spillway_table(runs: list[Path]) -> list[str]:
+    """Markdown rows comparing finished spillway runs (their analysis.json and summary.json)."""
+    data = [(json.loads((r / "analysis.json").read_text()), json.loads((r / "summary.json").read_text()))
+            for r in runs]
+    rows = [("run", lambda a, s: f"`{a['case']}` {s['scheme'].get('boundary', 'dbc')}"
+             f"{' + delta' if s['scheme'].get('diffusion') else ''}"),
+            ("q at mid-crest (mass estimate), steady window (m²/s)", lambda a, s: f"{a['discharge']['q_mass_m2_per_s']:.5f}"),
+            ("upstream total head H0 (m)", lambda a, s: f"{a['energy']['upstream_head_m']:.4f}"),
+            ("depth at the critical section / h_c", lambda a, s: f"{a['crest']['d_critical_over_h_c']:.3f}"),
+            ("cavity fill fraction, mean of the steps", lambda a, s: f"{a['cavities']['mean_fill_fraction']:.3f}"),
+            ("cavities with a resolved eddy", lambda a, s: f"{a['cavities']['cavities_with_eddy']} of {len(a['cavities']['steps'])}"),
+            ("lowest fluid over the treads' middle half (dx)", lambda a, s: f"{a['cavities']['mean_tread_gap_dx']:.2f}"),
+            ("dissipation at the end of the chute", lambda a, s: f"{100 * a['energy']['efficiency_chute_end']:.1f} %")]
+    for off in data[0][0]["step_pressures_by_offset"]["offsets_dx"]:
+        rows.append((f"mean step-face pressure, steps 4 / 8, horizontal, vertical, probes {off:g} dx off (Pa)",
+                     lambda a, s, off=off: _face_means(a["step_pressures_by_offset"]["by_offset_m"][
+                         f"{off * a['dx_m']:.6g}"])))
+    rows.append(("CPU-us per particle-step", lambda a, s: f"{s.get('cpu_us_per_particle_step', float('nan')):.3f}"))
+    return [f"| {name} | " + " | ".join(fn(a, s) for a, s in data) + " |" for name, fn in rows]
+
+
 def figures(results: dict, out: Path) -> list[Path]:
     import matplotlib
     matplotlib.use("Agg")
@@ -155,9 +195,14 @@ def figures(results: dict, out: Path) -> list[Path]:
     paths = []
     fig, ax = plt.subplots(figsize=(6, 4.5), constrained_layout=True)
     for name, r in results.items():
-        ax.plot(100 * np.array(r["tank"]["deviation"]), r["tank"]["y_m"], "o-", ms=3, label=name)
+        line, = ax.plot(100 * np.array(r["tank"]["deviation"]), r["tank"]["y_m"], "o-", ms=3, label=name)
+        if r["scheme"].get("boundary") == "mdbc":
+            ax.plot(100 * np.array(r["tank"]["wall_deviation"]), r["tank"]["wall_y_m"], "--", color=line.get_color(),
+                    label=f"{name}: the wall particles' front layer")
     ax.axvspan(-2, 2, color="0.9", label="+-2 % (issue 17)")
-    ax.set_xlabel("first fluid column: p / rho0 g (H - y) - 1 (%)")
+    ax.axvline(100 * (1 / WENDLAND.lattice_gradient_factor(1.3) - 1), color="k", lw=0.8, ls=":",
+               label="1 / kappa - 1: the SPH gradient's lattice factor")
+    ax.set_xlabel("first fluid column (wall layer): p / rho0 g (H - y) - 1 (%)")
     ax.set_ylabel("y (m)")
     ax.set_title("Hydrostatic tank, t = 1-3 s, next to the side walls")
     ax.legend(fontsize=8)
@@ -182,7 +227,11 @@ def main() -> int:
     ap.add_argument("--dx", type=float, default=0.02)
     ap.add_argument("--out", type=Path, default=Path("docs/validation"))
     ap.add_argument("--cost", action="store_true", help="only the cost of each scheme (tank, 1 s, best of 2)")
+    ap.add_argument("--spillway", type=Path, nargs="+", help="finished spillway run folders to compare")
     args = ap.parse_args()
+    if args.spillway:
+        print("\n".join(spillway_table(args.spillway)))
+        return 0
     if args.cost:
         costs = cost(args.dx)
         for name, us in costs.items():

@@ -50,3 +50,17 @@ def test_lattice_partition_of_unity(name):
     gx = sum(k.grad_factor(ri / h, h) * xi for ri, xi in zip(r, xx.ravel())) * dx * dx
     assert w == pytest.approx(1.0, abs=0.02)
     assert abs(gx) < 1e-9
+
+
+@pytest.mark.parametrize("name", sorted(KERNELS))
+def test_lattice_gradient_factor_tends_to_one_with_wider_support(name):
+    """kappa (Kernel.lattice_gradient_factor) against the sum written out on a lattice of
+    dx = 0.01 m, independent of dx, and within 1 % of the continuum's 1 at h = 2 dx."""
+    k = KERNELS[name]
+    dx, h = 0.01, 1.3 * 0.01
+    idx = np.arange(-4, 5)
+    xx, yy = (a.ravel() * dx for a in np.meshgrid(idx, idx))
+    direct = -sum(k.grad_factor(np.hypot(x, y) / h, h) * x * x for x, y in zip(xx, yy) if x or y) * dx * dx
+    assert k.lattice_gradient_factor(1.3) == pytest.approx(direct, rel=1e-12)
+    assert abs(k.lattice_gradient_factor(2.0) - 1.0) < 0.01
+    assert abs(k.lattice_gradient_factor(1.3) - 1.0) < 0.03  # Wendland 0.974, cubic 1.011

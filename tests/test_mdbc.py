@@ -85,17 +85,6 @@ def test_the_wall_takes_a_linear_density_exactly_and_clamps_at_rho0():
     assert np.all(light.particles.rho[light.particles.kind == WALL] == 1000.0)
 
 
-def _lattice_gradient_factor(h_factor: float = 1.3) -> float:
-    """kappa = -sum_b V_b f_ab x_ab^2 over a square lattice: the SPH gradient of a linear
-    field is kappa times the true one (1 with a complete, exact kernel)."""
-    k = np.arange(-4, 5)
-    gx, gy = [a.ravel() * DX for a in np.meshgrid(k, k)]
-    keep = (gx != 0) | (gy != 0)
-    h = h_factor * DX
-    f = np.array([WENDLAND.grad_factor(r / h, h) for r in np.hypot(gx[keep], gy[keep])])
-    return float(-np.sum(DX * DX * f * gx[keep] ** 2))
-
-
 def test_the_still_tanks_floor_carries_the_discrete_hydrostatic_pressure():
     """dx 0.05 m (10 rows), 2 s, averaged over 1-2 s: the floor's front layer with mDBC +
     delta carries p = rho0 g (H - y) / kappa, the pressure the SPH gradient (kappa = 0.974
@@ -118,7 +107,7 @@ def test_the_still_tanks_floor_carries_the_discrete_hydrostatic_pressure():
         sim.add_callback(TimeInterval(0.05), sample)
         sim.run()
         ratios[name] = float(np.mean(samples))
-    kappa = _lattice_gradient_factor()
+    kappa = WENDLAND.lattice_gradient_factor(1.3)
     assert 0.97 < kappa < 0.98
     assert abs(ratios["mdbc"] * kappa - 1.0) < 0.02, ratios
     assert ratios["dbc"] < 0.9, ratios

@@ -176,3 +176,25 @@ def test_a_sweep_varies_the_inflow_and_the_inlet_keys(tmp_path):
     assert set(cases) == {"000_inflow-paddle", "001_inflow-inlet", "002_inflow-inlet-approach-length-0.8"}
     assert cases["000_inflow-paddle"].inlet is None and cases["001_inflow-inlet"].inlet is not None
     assert cases["002_inflow-inlet-approach-length-0.8"].inlet.x_line == pytest.approx(7.0 - 0.8)
+
+
+def test_a_sweep_varies_scheme_keys_on_a_preset_or_a_case_file(tmp_path):
+    """[scheme] keys in [vary]: DBC against mDBC + delta, each variant's scheme in its spec
+    (what a worker rebuilds); on a case-file base the varied key wins over the file's."""
+    from sphillway.cases import rebuild
+    spec = tmp_path / "walls.toml"
+    spec.write_text(TINY.replace("hc = [0.0635, 0.0716]", 'boundary = ["dbc", "mdbc"]')
+                    .replace("c0 = 1.0   # far too soft: water is squeezed through the floor, the run stops as unstable",
+                             'boundary = "mdbc"\ndelta = 0.1'))
+    cases = {v.name: rebuild(v.spec) for v in SweepSpec.load(spec).variants()}
+    assert [c.scheme.boundary for c in cases.values()] == ["dbc", "mdbc", "mdbc"]
+    assert cases["002_boundary-mdbc-delta-0.1"].scheme.diffusion.delta == 0.1
+    assert cases["000_boundary-dbc"].scheme.wall_layers is None and cases["001_boundary-mdbc"].scheme.wall_layers == 3
+    base = tmp_path / "mm.toml"
+    base.write_text('[case]\npreset = "meireles-matos"\ndx = 0.025\nt_end = 0.1\n[scheme]\nboundary = "mdbc"\n')
+    spec.write_text(f'[sweep]\nbase = "{base}"\n[vary]\nboundary = ["dbc"]\ndelta = [0.0, 0.1]\n')
+    cases = [rebuild(v.spec) for v in SweepSpec.load(spec).variants()]
+    assert [(c.scheme.boundary, c.scheme.diffusion is not None) for c in cases] == [("dbc", False), ("dbc", True)]
+    spec.write_text(TINY.replace("hc = [0.0635, 0.0716]", 'boundary = ["dbc", "ghost"]'))
+    with pytest.raises(CaseError, match="boundary.*dbc.*mdbc"):
+        SweepSpec.load(spec).variants()

@@ -7,9 +7,9 @@ Predictor-corrector (Monaghan 1989; SPHysics), two force evaluations a step:
     phi^{n+1}   = 2 phi^{n+1/2} - phi^n = phi^n + dt F(phi^{n+1/2})
 
 for phi = (r, u, rho); positions move with the XSPH-corrected velocity. Wall particles
-update only their density (clamped to >= rho0; with mDBC they keep the density extrapolated
-before the force evaluation, :mod:`sphillway.boundaries.mdbc`) and, if they have a
-prescribed motion, their position with that motion's velocity at the stage time. Inlet buffer particles discard
+update only their density (clamped to >= rho0; with mDBC from the value extrapolated at the
+step's start, :mod:`sphillway.boundaries.mdbc`) and, if they have a prescribed motion, their
+position with that motion's velocity at the stage time. Inlet buffer particles discard
 their rates: they keep the velocity and density the inlet gave them and move with it.
 """
 from __future__ import annotations
@@ -18,44 +18,39 @@ import numpy as np
 from numba import njit, prange
 
 from .boundaries.dynamic import wall_density
+from .boundaries.mdbc import advance_dbc_density
 from .state import BUFFER, FLUID
 
 
 @njit(cache=True, fastmath=True, inline="always")
 def particle_update(kind, moving, c, x_n, y_n, u_n, v_n, rho_n, pu, pv, ax, ay, drho, xu, xv,
-                    wall_u, wall_v, end_u, end_v, rho_ref, u_now, v_now, rho_now, extrapolated):
+                    wall_u, wall_v, end_u, end_v, rho_ref):
     """One particle's phi = phi^n + c * rate (the module docstring; ``x_n ... rho_n``: the state
     at the start of the step, ``rho_ref``: the reference density rho0), shared by both backends:
     fluid moves with (pu, pv) + the XSPH correction (xu, xv); an inlet buffer particle with
     its own velocity, keeping velocity and density; a wall updates its density (clamped,
     :func:`~sphillway.boundaries.dynamic.wall_density`) and, if ``moving``, is displaced by
     c (wall_u, wall_v) (its motion's velocity at the stage midpoint) and takes the velocity
-    (end_u, end_v) of the stage's end; with ``extrapolated`` (mDBC) a wall keeps ``rho_now``
-    (and a fixed one ``u_now, v_now``), what it was given for this stage's force evaluation.
-    Returns (x, y, u, v, rho)."""
+    (end_u, end_v) of the stage's end. Returns (x, y, u, v, rho)."""
     if kind == FLUID:
         return x_n + c * (pu + xu), y_n + c * (pv + xv), u_n + c * ax, v_n + c * ay, rho_n + c * drho
     if kind == BUFFER:
         return x_n + c * u_n, y_n + c * v_n, u_n, v_n, rho_n
-    rho = rho_now if extrapolated else wall_density(rho_n + c * drho, rho_ref)
+    rho = wall_density(rho_n + c * drho, rho_ref)
     if moving:
         return x_n + c * wall_u, y_n + c * wall_v, end_u, end_v, rho
-    if extrapolated:
-        return x_n, y_n, u_now, v_now, rho
     return x_n, y_n, u_n, v_n, rho
 
 
 @njit(parallel=True, fastmath=True, cache=True)
 def advance(x_n, y_n, u_n, v_n, rho_n, pu, pv, ax, ay, drho, xu, xv, kind, group,
-            wall_u, wall_v, end_u, end_v, c, rho_ref, extrapolated, x, y, u, v, rho):
-    """:func:`particle_update` over all particles (group >= 0: a moving wall's motion), into
-    the current state ``x ... rho`` (whose walls hold what mDBC gave them)."""
+            wall_u, wall_v, end_u, end_v, c, rho_ref, x, y, u, v, rho):
+    """:func:`particle_update` over all particles (group >= 0: a moving wall's motion)."""
     for i in prange(x_n.shape[0]):
         g = max(group[i], 0)
         x[i], y[i], u[i], v[i], rho[i] = particle_update(
             kind[i], group[i] >= 0, c, x_n[i], y_n[i], u_n[i], v_n[i], rho_n[i], pu[i], pv[i], ax[i], ay[i],
-            drho[i], xu[i], xv[i], wall_u[g], wall_v[g], end_u[g], end_v[g], rho_ref, u[i], v[i], rho[i],
-            extrapolated)
+            drho[i], xu[i], xv[i], wall_u[g], wall_v[g], end_u[g], end_v[g], rho_ref)
 
 
 @njit(parallel=True, cache=True)
@@ -87,15 +82,16 @@ class PredictorCorrector:
             self._saved = [np.empty(n) for _ in range(5)]
         x_n, y_n, u_n, v_n, rho_n = self._saved
         save_state(p.x, p.y, p.u, p.v, p.rho, x_n, y_n, u_n, v_n, rho_n)
-        mdbc = model.scheme.boundary == "mdbc"
         r = model.rates(t)
         wu, wv = model.wall_velocities(t + 0.5 * dt)
         advance(x_n, y_n, u_n, v_n, rho_n, u_n, v_n, r.ax, r.ay, r.drho, r.xu, r.xv, p.kind, p.group,
-                wu, wv, wu, wv, 0.5 * dt, model.eos.rho0, mdbc, p.x, p.y, p.u, p.v, p.rho)
+                wu, wv, wu, wv, 0.5 * dt, model.eos.rho0, p.x, p.y, p.u, p.v, p.rho)
         r = model.rates(t + 0.5 * dt)
         wu1, wv1 = model.wall_velocities(t + dt)
         advance(x_n, y_n, u_n, v_n, rho_n, p.u, p.v, r.ax, r.ay, r.drho, r.xu, r.xv, p.kind, p.group,
-                wu, wv, wu1, wv1, dt, model.eos.rho0, mdbc, p.x, p.y, p.u, p.v, p.rho)
+                wu, wv, wu1, wv1, dt, model.eos.rho0, p.x, p.y, p.u, p.v, p.rho)
+        if model.scheme.boundary == "mdbc":
+            advance_dbc_density(p.kind, p.dbc_rho, r.drho, dt, model.eos.rho0)
         return r
 
     def last_good(self, model):

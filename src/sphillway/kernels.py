@@ -81,6 +81,16 @@ class Kernel:
     def __repr__(self) -> str:
         return f"Kernel({self.name!r}, support={SUPPORT}h)"
 
+    def lattice_gradient_factor(self, h_factor: float) -> float:
+        """kappa = -sum_b V_b F_ab x_ab^2 over a square lattice at h = h_factor dx: the SPH
+        gradient sum_b V_b (p_b - p_a) grad_a W_ab of a linear field is kappa times the true
+        gradient (1 for an exact kernel sum). A still column held by the SPH pressure gradient
+        therefore stands at p = rho0 g (H - y) / kappa: Wendland at h = 1.3 dx gives kappa =
+        0.974, 2.7 % above the continuum hydrostatic pressure (the still tank's reference)."""
+        k = range(-int(SUPPORT * h_factor) - 1, int(SUPPORT * h_factor) + 2)
+        return -sum(self.grad_factor(math.hypot(i, j) / h_factor, h_factor) * i * i
+                    for i in k for j in k if (i, j) != (0, 0))
+
 
 WENDLAND = Kernel("wendland", wendland_value, wendland_grad_factor)
 CUBIC = Kernel("cubic", cubic_value, cubic_grad_factor)

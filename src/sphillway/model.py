@@ -48,9 +48,10 @@ class Model:
         self.neighbours = NeighbourList(self.h, period_y=period_y)
         period = period_y[1] if period_y is not None else 0.0
         self._rates_pass = make_rates(scheme.kernel, scheme.laminar, scheme.sps,
-                                      scheme.artificial, scheme.xsph, scheme.correction, period, scheme.diffusion)
+                                      scheme.artificial, scheme.xsph, scheme.correction, period, scheme.diffusion,
+                                      scheme.boundary == "mdbc")
         self._shepard = make_shepard(scheme.kernel, period) if scheme.shepard is not None else None
-        self._wall_state = make_mdbc(scheme.kernel, period) if scheme.boundary == "mdbc" else None
+        self._wall_densities = make_mdbc(scheme.kernel, period) if scheme.boundary == "mdbc" else None
         self._scratch_n = -1
 
     def _scratch(self):
@@ -63,7 +64,8 @@ class Model:
 
     def prepare_step(self, step: int) -> None:
         """Rebuild the cell and neighbour lists (reordering particles), then apply the
-        Shepard filter if this step is one of its steps."""
+        Shepard filter if this step is one of its steps, then (mDBC) set the wall densities
+        from the fluid at their ghost points (:mod:`sphillway.boundaries.mdbc`)."""
         self.neighbours.update(self.particles)
         self._bounds = chunk_bounds(self.particles.n, self.neighbours.span, numba.get_num_threads())
         self._scratch()
@@ -71,16 +73,15 @@ class Model:
             p = self.particles
             self._shepard(p.x, p.y, p.rho, p.m, p.kind, *self.neighbours.lists, self.h,
                           self._work[0], self._work[1])
+        if self._wall_densities is not None:
+            p = self.particles
+            self._wall_densities(p.x, p.y, p.m, p.rho, p.kind, p.ghost_dx, p.ghost_dy, p.dbc_rho,
+                                 *self.neighbours.grid, self.h)
 
     def rates(self, t: float) -> Rates:
-        """One interaction pass at the current positions; updates the lagged SPS stress.
-        With mDBC the wall densities and velocities are first set from the fluid at their
-        ghosts (:mod:`sphillway.boundaries.mdbc`)."""
+        """One interaction pass at the current positions; updates the lagged SPS stress."""
         p = self.particles
         r = self._scratch()
-        if self._wall_state is not None:
-            self._wall_state(p.x, p.y, p.u, p.v, p.m, p.rho, p.kind, p.group, p.ghost_dx, p.ghost_dy,
-                             *self.wall_velocities(t), *self.neighbours.grid, self.h, self.eos.rho0)
         self._rates_pass(p.x, p.y, p.u, p.v, p.rho, p.m, p.kind, p.sxx, p.sxy, p.syy,
                          *self.neighbours.lists, self._bounds, self.h, self.dx, self.eos.c0,
                          self.eos.rho0, self.eos.b, self.scheme.gravity, self._work,

@@ -50,7 +50,8 @@ class Particles:
     ``ghost_dx, ghost_dy``: for a wall particle, the offset (m) to its ghost point mirrored
     into the fluid (:func:`sphillway.geometry.walls.ghost_offsets`), where the modified
     dynamic boundary extrapolates its density (:mod:`sphillway.boundaries.mdbc`); it moves
-    with the particle. 0 for fluid.
+    with the particle. 0 for fluid. ``dbc_rho``: with mDBC, the density a wall particle has as
+    a dynamic boundary particle (its continuity, clamped), the floor of its mDBC density.
     """
 
     x: np.ndarray
@@ -67,6 +68,7 @@ class Particles:
     syy: np.ndarray
     ghost_dx: np.ndarray
     ghost_dy: np.ndarray
+    dbc_rho: np.ndarray
 
     @classmethod
     def create(cls, x, y, rho, m, kind, group=None, u=None, v=None, ghost=None) -> "Particles":
@@ -83,6 +85,7 @@ class Particles:
             sxx=np.zeros(n), sxy=np.zeros(n), syy=np.zeros(n),
             ghost_dx=f(None if ghost is None else ghost[0], 0.0),
             ghost_dy=f(None if ghost is None else ghost[1], 0.0),
+            dbc_rho=f(rho, 0.0).copy(),
         )
 
     @property
@@ -105,7 +108,7 @@ class Particles:
     def arrays(self) -> dict[str, np.ndarray]:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
-    FLOAT_FIELDS = ("x", "y", "u", "v", "rho", "m", "sxx", "sxy", "syy", "ghost_dx", "ghost_dy")
+    FLOAT_FIELDS = ("x", "y", "u", "v", "rho", "m", "sxx", "sxy", "syy", "ghost_dx", "ghost_dy", "dbc_rho")
 
     def permute(self, order: np.ndarray) -> None:
         """Reorder every array by ``order`` (new[i] = old[order[i]])."""

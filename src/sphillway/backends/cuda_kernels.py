@@ -1,6 +1,6 @@
 """CUDA kernels of one time step: cell sort, Shepard filter, predictor and corrector.
 
-Data layout on the device: a float block ``F`` (11 x capacity, rows :data:`X` ... :data:`GHOST_DY`,
+Data layout on the device: a float block ``F`` (12 x capacity, rows :data:`X` ... :data:`DBC_RHO`,
 the same fields as :attr:`Particles.FLOAT_FIELDS`) and an int32 block ``I`` (rows
 :data:`KIND`, :data:`GROUP`, :data:`PID`, :data:`GONE`). Three float blocks hold the state at
 the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F2).
@@ -20,11 +20,12 @@ the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F
   from both sides. The pair terms are the CPU backend's scalar functions compiled for the
   device (:func:`sphillway.backends.cuda_device.device_function`), composed exactly as in
   :mod:`sphillway.physics.rates`.
-* **mDBC** (``boundary = "mdbc"``, :mod:`sphillway.boundaries.mdbc`): before each stage's
-  per-particle terms, :func:`mdbc_kernel` sets every wall particle's density in the stage's
-  state from the fluid around its ghost point (the 3 x 3 cells around the ghost's cell, the
-  same MLS sums and fit as the CPU, :mod:`sphillway.physics.mls`); it writes walls and reads
-  fluid only. The stage then keeps that density for the wall.
+* **mDBC** (``boundary = "mdbc"``, :mod:`sphillway.boundaries.mdbc`): after the cell sort
+  (and the Shepard filter), :func:`mdbc_kernel` sets every wall particle's density in the
+  step's start state from the fluid around its ghost point (the 3 x 3 cells around the
+  ghost's cell, the same MLS sums and fit as the CPU, :mod:`sphillway.physics.mls`); it
+  writes walls and reads fluid only, never below the wall's DBC density (a row of its own,
+  advanced by the corrector). The stages then advance it as DBC does.
 * **Per-particle terms first**: :func:`particle_terms` writes P/rho^2 and 1/rho of every
   particle of the state a stage takes its rates at (one launch a stage), so the pair loop
   reads them instead of evaluating the Tait equation (rho/rho0)^7 for every pair, as the
@@ -49,7 +50,7 @@ from numba import (  # imported once a GPU (or the simulator) was found
 
 from ..checks import bad_code
 from ..integrators import particle_update
-from ..boundaries.mdbc import extrapolated_density, no_penetration_velocity
+from ..boundaries.mdbc import extrapolated_density
 from ..boundaries.outflow import in_outlet
 from ..physics.eos import tait_pressure
 from ..physics.filters import shepard_terms
@@ -61,17 +62,17 @@ from ..state import BUFFER, FLUID, WALL
 from ..timestep import particle_dt
 from .cuda_device import device_function
 
-X, Y, U, V, RHO, M, SXX, SXY, SYY, GHOST_DX, GHOST_DY = range(11)
+X, Y, U, V, RHO, M, SXX, SXY, SYY, GHOST_DX, GHOST_DY, DBC_RHO = range(12)
 KIND, GROUP, PID, GONE = range(4)
-FLOAT_ROWS = 11
+FLOAT_ROWS = 12
 INT_ROWS = 4
 BLOCK = 128  # threads per block of the particle kernels
 SCAN_BLOCK = 256  # threads per block (and elements per block) of the scan
 # status array: [0] min dt / CFL, [1] particles removed, [2] their mass, [3] first bad index
 DT, REMOVED, REMOVED_MASS, BAD = range(4)
 STATUS_SIZE = 4
-# motion array (6 x groups): velocities at the step's midpoint, at its end and at its start
-MID_U, MID_V, END_U, END_V, START_U, START_V = range(6)
+# motion array (4 x groups): velocities at the step's midpoint and at its end
+MID_U, MID_V, END_U, END_V = range(4)
 
 
 def blocks(n: int, size: int = BLOCK) -> int:
@@ -231,20 +232,17 @@ def shepard_kernel(kernel):
 
 @lru_cache(maxsize=None)
 def mdbc_kernel(kernel):
-    """mDBC wall densities and velocities (:mod:`sphillway.boundaries.mdbc`) in the block
-    ``F``, in place: a wall particle's ghost point x_b + (ghost_dx, ghost_dy), the MLS sums
-    and the Shepard velocity over the fluid (and inlet buffer) within 2h of it in the 3 x 3
-    cells around the ghost's cell, the fit extrapolated back (rho0 with no fluid there), the
-    normal velocity mirrored; the walls' motion velocities at the stage's time in rows
-    ``row_u, row_v`` of ``motion``."""
+    """mDBC wall densities (:mod:`sphillway.boundaries.mdbc`) in the block ``F``, in place:
+    a wall particle's ghost point x_b + (ghost_dx, ghost_dy), the MLS sums over the fluid
+    (and inlet buffer) within 2h of it in the 3 x 3 cells around the ghost's cell, the fit
+    extrapolated back, at least the wall's DBC density (that alone with no fluid there)."""
     w_of = device_function(kernel.value)
     add = device_function(mls_add)
     fit = device_function(mls_fit)
     extrapolate = device_function(extrapolated_density)
-    mirror = device_function(no_penetration_velocity)
 
     @cuda.jit
-    def mdbc(n, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, h, rho0, motion, row_u, row_v):
+    def mdbc(n, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, h):
         i = cuda.grid(1)
         if i < n and ints[KIND, i] == WALL:
             inv_h = 1.0 / h
@@ -254,8 +252,6 @@ def mdbc_kernel(kernel):
             sums = cuda.local.array(MLS_SUMS, float64)
             for k in range(MLS_SUMS):
                 sums[k] = 0.0
-            su = 0.0
-            sv = 0.0
             cx, cy = cell_of(gx, gy, gx0, gy0, inv_cell, ncx, ncy)
             for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
                 row = yy * ncx
@@ -266,22 +262,12 @@ def mdbc_kernel(kernel):
                     ey = F[Y, j] - gy
                     d2 = ex * ex + ey * ey
                     if d2 < reach2:
-                        w = w_of(math.sqrt(d2) * inv_h, h)
-                        add(sums, ex, ey, w, F[M, j], F[RHO, j], inv_h)
-                        vw = F[M, j] / F[RHO, j] * w
-                        su += vw * F[U, j]
-                        sv += vw * F[V, j]
-            g = ints[GROUP, i]
-            u_w = motion[row_u, g] if g >= 0 else 0.0
-            v_w = motion[row_v, g] if g >= 0 else 0.0
+                        add(sums, ex, ey, w_of(math.sqrt(d2) * inv_h, h), F[M, j], F[RHO, j], inv_h)
             if sums[0] > 0.0:
                 rho_g, grad_x, grad_y = fit(sums, h)
-                F[RHO, i] = extrapolate(rho_g, grad_x, grad_y, F[GHOST_DX, i], F[GHOST_DY, i], rho0)
-                F[U, i], F[V, i] = mirror(u_w, v_w, su / sums[0], sv / sums[0], F[GHOST_DX, i], F[GHOST_DY, i])
+                F[RHO, i] = extrapolate(rho_g, grad_x, grad_y, F[GHOST_DX, i], F[GHOST_DY, i], F[DBC_RHO, i])
             else:
-                F[RHO, i] = rho0
-                F[U, i] = u_w
-                F[V, i] = v_w
+                F[RHO, i] = F[DBC_RHO, i]
 
     return mdbc
 
@@ -319,8 +305,9 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
     1/rho (:func:`particle_terms_kernel`); the stage writes
     ``out = base + c * rates``, the new SPS stress and, in the corrector, the status.
     Moving walls are displaced by c times their midpoint velocity and take the velocity of
-    the stage's end time (``motion``, 6 x groups); with ``mdbc`` a wall keeps the density
-    :func:`mdbc_kernel` gave it in ``cur``."""
+    the stage's end time (``motion``, 4 x groups); with ``mdbc`` the density diffusion
+    takes fluid-wall pairs too (:mod:`sphillway.physics.diffusion`) and the corrector
+    advances the walls' DBC densities."""
     w_of = device_function(kernel.value)
     f_of = device_function(kernel.grad_factor)
     pair_terms = device_function(pair_contribution)
@@ -409,7 +396,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
                         sxi + cur[SXX, j], sxyi + cur[SXY, j], syi + cur[SYY, j], not fluid_j, fluid_j,
                         h, eta2, c0, alpha, nu0, use_art, use_lam, use_sps, use_xsph)
                     dr += mj * cf
-                    if use_diff and fluid_j:
+                    if use_diff and (mdbc or fluid_j):  # with mDBC the walls' densities are the fluid's
                         dr += dhc * volj * diffusion_terms(f, dx * dx + dy * dy, eta2, rhoi, rhoj, dy, rho0, b, gravity,
                                                            hydro)
                     vmax = max(vmax, mu)
@@ -438,7 +425,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
                                           ui if corrector else base[U, i], vi if corrector else base[V, i],
                                           fx, fy, dr, xs_u, xs_v, motion[MID_U, gm], motion[MID_V, gm],
                                           motion[END_U if corrector else MID_U, gm],
-                                          motion[END_V if corrector else MID_V, gm], rho0, ui, vi, rhoi, mdbc)
+                                          motion[END_V if corrector else MID_V, gm], rho0)
             out[X, i] = nx
             out[Y, i] = ny
             out[U, i] = nu
@@ -450,6 +437,10 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
             out[SYY, i] = t3
             out[GHOST_DX, i] = base[GHOST_DX, i]
             out[GHOST_DY, i] = base[GHOST_DY, i]
+            dbc = base[DBC_RHO, i]
+            if mdbc and corrector and kind == WALL:  # the wall's DBC density over the step (boundaries.mdbc)
+                dbc = max(dbc + c * dr, rho0)
+            out[DBC_RHO, i] = dbc
             if corrector:
                 lim = dt_limit(fx, fy, vmax, fluid_i, h, c0)
                 limit[i] = lim

@@ -2,11 +2,10 @@
 
 Per step, all on the device (kernels in :mod:`sphillway.backends.cuda_kernels`): the cell
 sort (7 small kernels: keys, a 3-kernel scan, place, per-cell order, gather), the Shepard
-filter on its steps, with mDBC the wall densities before each stage, the predictor and the
-corrector (one kernel each: interactions,
+filter on its steps, with mDBC the wall densities, the predictor and the corrector (one kernel each: interactions,
 update, and in the corrector dt, outflow marking and the instability checks). The host
 then reads a 4-number status (dt, particles removed and their mass, first bad particle)
-and, when there are moving walls, sends their velocities (one 6 x groups array). Nothing
+and, when there are moving walls, sends their velocities (one 4 x groups array). Nothing
 else crosses the bus unless an output, a gauge or a checkpoint asks for :attr:`particles`.
 
 Outflow: fluid the corrector finds in the outlet is flagged and dropped by the next cell
@@ -92,7 +91,7 @@ class CudaStepper:
         self._floor = xs, ys, (x0, inv_bin, lowest) = floor_lookup(boundaries, dx)
         self._floor_dev = (dev(np.ascontiguousarray(xs)), dev(np.ascontiguousarray(ys)), x0, inv_bin,
                            dev(np.ascontiguousarray(lowest)), ESCAPE_DEPTH * dx)
-        self._motion_host = np.zeros((6, max(1, len(boundaries.motions))))
+        self._motion_host = np.zeros((4, max(1, len(boundaries.motions))))
         self._motion = dev(self._motion_host)
         self._status = dev(np.zeros(K.STATUS_SIZE))
         m = self.grid.ncells + 1  # the grid's cells and the cell of removed particles
@@ -169,7 +168,6 @@ class CudaStepper:
             return
         self._motion_host[0], self._motion_host[1] = group_velocities(motions, t + 0.5 * dt)
         self._motion_host[2], self._motion_host[3] = group_velocities(motions, t + dt)
-        self._motion_host[4], self._motion_host[5] = group_velocities(motions, t)
         self._motion.copy_to_device(self._motion_host)
 
     def step(self, step: int, t: float, dt: float, t_new: float, dt_floor: float) -> tuple[float, int, float]:
@@ -188,9 +186,11 @@ class CudaStepper:
         common = (self.I, self._start, *g.args(), r2max)
         physics = (self.h, self.dx, eos.c0, eos.rho0, eos.b, scheme.gravity, self._motion,
                    self._status, self._limit, self._box, self._outlet, *self._floor_dev)
-        self._rates_state(self.F0, K.START_U, K.START_V)
+        if self._mdbc is not None:
+            self._mdbc[nb, K.BLOCK](n, self.F0, self.I, self._start, *g.args(), self.h)
+        self._particle_terms[nb, K.BLOCK](n, self.F0, eos.rho0, eos.b, self._terms)
         self._predictor[nb, K.BLOCK](n, self.F0, self.F0, self._terms, self.F1, *common, 0.5 * dt, *physics)
-        self._rates_state(self.F1, K.MID_U, K.MID_V)
+        self._particle_terms[nb, K.BLOCK](n, self.F1, eos.rho0, eos.b, self._terms)
         self._corrector[nb, K.BLOCK](n, self.F0, self.F1, self._terms, self.F2, *common, dt, *physics)
         status = self._status.copy_to_host()
         dt_next = scheme.cfl * status[K.DT]
@@ -208,16 +208,6 @@ class CudaStepper:
             inlet.update(p, t_new, dt)
             self.particles = p
         return dt_next, removed, mass
-
-    def _rates_state(self, F, row_u: int, row_v: int) -> None:
-        """Ready the state ``F`` a stage takes its rates at: the mDBC wall densities and
-        velocities (the walls' motion at the stage's time in rows ``row_u, row_v`` of the
-        motion array), then the per-particle terms."""
-        nb, eos = K.blocks(self.n), self.eos
-        if self._mdbc is not None:
-            self._mdbc[nb, K.BLOCK](self.n, F, self.I, self._start, *self.grid.args(), self.h, eos.rho0,
-                                    self._motion, row_u, row_v)
-        self._particle_terms[nb, K.BLOCK](self.n, F, eos.rho0, eos.b, self._terms)
 
     def _where(self, i: int) -> tuple[int, float, float]:
         return int(self.I[K.PID, i]), float(self.F2[K.X, i]), float(self.F2[K.Y, i])

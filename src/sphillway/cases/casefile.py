@@ -60,6 +60,8 @@ def scheme_parameters(base: Scheme) -> list[Param]:
     ]
 
 
+SCHEME_KEYS = tuple(p.name for p in scheme_parameters(Scheme()))  # the [scheme] keys (a sweep may vary them)
+
 RUN_PARAMETERS = [
     Param("backend", "cpu", "-", "where the time step runs: cpu (numba threads) or cuda (one NVIDIA GPU; "
           "pip install 'sphillway[cuda]')", choices=tuple(BACKENDS)),
@@ -137,8 +139,9 @@ def write_example(name: str, folder) -> list[Path]:
     return list(files)
 
 
-def load_case_file(path, **overrides) -> Case:
-    """Build the case a TOML case file describes; ``overrides`` (dx, t_end) win."""
+def load_case_file(path, scheme_overrides: dict | None = None, **overrides) -> Case:
+    """Build the case a TOML case file describes; ``overrides`` ([case] keys: dx, t_end) and
+    ``scheme_overrides`` ([scheme] keys) win."""
     path = Path(path)
     try:
         data = tomllib.loads(path.read_text())
@@ -165,7 +168,7 @@ def load_case_file(path, **overrides) -> Case:
     for key in ("hydrograph", "profile"):  # a relative path is relative to the case file, kept absolute for resume
         if case_values.get(key):
             case_values[key] = str((path.parent / case_values[key]).resolve())
-    scheme = scheme_from_values(data.get("scheme", {}), PRESET_SCHEME[name]())
+    scheme = scheme_from_values(dict(data.get("scheme", {})) | (scheme_overrides or {}), PRESET_SCHEME[name]())
     case_values.update({k: v for k, v in overrides.items() if v is not None})
     case = build_preset(name, scheme=scheme, **case_values)
     case.backend = backend

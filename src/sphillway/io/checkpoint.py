@@ -37,6 +37,7 @@ def read_checkpoint(out_dir: Path) -> tuple[Particles, dict]:
         arrays = {k.name: f[k.name][()] for k in fields(Particles) if k.name in f}
         for k in ("ghost_dx", "ghost_dy"):  # checkpoints before mDBC have no ghost offsets
             arrays.setdefault(k, np.zeros(arrays["x"].size))
+        arrays.setdefault("dbc_rho", arrays["rho"].copy())
         state = json.loads(f.attrs["state"])
         state["dts"] = list(f["dts"][()])
     return Particles(**arrays), state

@@ -16,6 +16,7 @@
 
     [vary]                          # a grid: every combination of these lists
     preset = ["dahua-31", "dahua-45", "dahua-62"]
+    # boundary = ["dbc", "mdbc"]    # [scheme] keys vary too (delta, boundary, alpha, ...)
 
     # or an explicit list instead of (or besides) the grid:
     # [[variants]]
@@ -32,8 +33,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..cases import CaseError, PRESETS, build_preset
-from ..cases.casefile import load_case_file
+from ..cases import PRESET_SCHEME, CaseError, PRESETS, build_preset
+from ..cases.casefile import SCHEME_KEYS, load_case_file, scheme_from_values
 from ..cases.params import CHECKPOINT_EVERY, STEADY_TOLERANCE, STEADY_WINDOW, Param, check_params, unknown_key
 from ..io.run_folder import case_digest
 
@@ -127,17 +128,18 @@ class SweepSpec:
         for i, options in enumerate(self.combinations()):
             label = "_".join(f"{k}-{v}" for k, v in options.items()) or "base"
             name = f"{i:03d}_" + re.sub(r"[^A-Za-z0-9.+-]+", "-", label)
-            values = self.base_options | options
+            values = dict(self.base_options | options)
+            scheme_values = {k: values.pop(k) for k in list(values) if k in SCHEME_KEYS}
             try:
-                if "preset" in values:
-                    if base_file is not None:
+                if base_file is not None:
+                    if "preset" in values:
                         raise CaseError("preset can be varied only when the base is a preset")
-                    values = dict(values)
-                    case = build_preset(values.pop("preset"), **values)
-                elif base_file is not None:
-                    case = load_case_file(base_file, **values)
+                    case = load_case_file(base_file, scheme_values, **values)
                 else:
-                    case = build_preset(self.base, **values)
+                    preset = values.pop("preset", self.base)
+                    scheme = scheme_from_values(scheme_values, PRESET_SCHEME[preset]()) if scheme_values and \
+                        preset in PRESET_SCHEME else None
+                    case = build_preset(preset, scheme=scheme, **values)
             except (CaseError, ValueError) as e:
                 raise CaseError(f"variant {name} ({label}): {e}") from None
             out.append(Variant(name, options, case.spec))
