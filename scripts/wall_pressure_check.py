@@ -4,7 +4,7 @@ runs it) and DBC + delta-SPH + the Shepard filter. Writes the table and the figu
 docs/validation/wall_pressure.md.
 
     NUMBA_NUM_THREADS=1 .venv/bin/python scripts/wall_pressure_check.py [--dx 0.02]
-        [--out docs/validation]
+        [--out docs/validation] [--schemes "mDBC + delta" ...]
     NUMBA_NUM_THREADS=1 .venv/bin/python scripts/wall_pressure_check.py --cost   # the cost alone
     .venv/bin/python scripts/wall_pressure_check.py --spillway RUN_DIR ...     # runs side by side
 
@@ -228,6 +228,8 @@ def main() -> int:
     ap.add_argument("--out", type=Path, default=Path("docs/validation"))
     ap.add_argument("--cost", action="store_true", help="only the cost of each scheme (tank, 1 s, best of 2)")
     ap.add_argument("--spillway", type=Path, nargs="+", help="finished spillway run folders to compare")
+    ap.add_argument("--schemes", nargs="+", choices=list(SCHEMES),
+                    help="run only these schemes, replacing their entries in OUT/wall_pressure.json")
     args = ap.parse_args()
     if args.spillway:
         print("\n".join(spillway_table(args.spillway)))
@@ -237,8 +239,11 @@ def main() -> int:
         for name, us in costs.items():
             print(f"{name:22s} {us:.3f} CPU-us per particle-step ({us / costs['DBC']:.2f} x DBC)")
         return 0
-    results = {}
+    path = args.out / "wall_pressure.json"
+    results = json.loads(path.read_text()) if args.schemes and path.exists() else {}
     for name, values in SCHEMES.items():
+        if args.schemes and name not in args.schemes:
+            continue
         results[name] = {"scheme": values, "tank": tank(values, args.dx), "dam_break": dam_break(values, args.dx)}
         r = results[name]
         print(f"{name:22s} tank: first column within {100 * r['tank']['max_abs_deviation_below_top3']:.2f} % "
@@ -250,7 +255,7 @@ def main() -> int:
               f"{min(r['dam_break']['front']['deviation_pct']):+.1f} to {max(r['dam_break']['front']['deviation_pct']):+.1f} %",
               flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "wall_pressure.json").write_text(json.dumps(results))
+    path.write_text(json.dumps({k: results[k] for k in SCHEMES if k in results}))
     for path in figures(results, args.out):
         print(path)
     return 0

@@ -1,7 +1,7 @@
 """mDBC walls (issue 17): the ghost points against the geometry (a face, a step's edge, a
-nook), the layers on the lattice, the MLS extrapolation exact for a linear density, the
-still tank's floor carrying the column's weight, the scheme key, and a resumed mDBC run
-continuing bitwise."""
+nook), the layers on the lattice, the MLS extrapolation exact for a linear density, the DBC
+floor pushing back water that arrives without pressure, the still tank's floor carrying the
+column's weight, the scheme key, and a resumed mDBC run continuing bitwise."""
 import numpy as np
 import pytest
 
@@ -69,10 +69,9 @@ def _tank(rho_of):
     return model
 
 
-def test_the_wall_takes_a_linear_density_exactly_and_clamps_at_rho0():
+def test_the_wall_takes_a_linear_density_exactly_and_never_goes_below_its_dbc_density():
     linear = lambda x, y: 1003.0 - 4.0 * y + 1.5 * x  # kg/m^3, rising with depth
-    model = _tank(linear)
-    model.rates(0.0)
+    model = _tank(linear)  # prepare_step set the walls
     p = model.particles
     under = (p.kind == WALL) & (p.y < 0.0) & (p.x > 0.1) & (p.x < 0.9)  # ghosts with the full support
     assert np.max(np.abs(p.rho[under] - linear(p.x[under], p.y[under]))) < 1e-9 * 1000.0
@@ -81,8 +80,31 @@ def test_the_wall_takes_a_linear_density_exactly_and_clamps_at_rho0():
     above = (p.kind == WALL) & (p.y > 0.4 + 2.6 * 1.3 * DX)  # no fluid within 2h of their ghosts
     assert above.any() and np.all(p.rho[above] == 1000.0)
     light = _tank(lambda x, y: 995.0 + 0.0 * x)  # lighter than rho0: a wall never pulls
-    light.rates(0.0)
     assert np.all(light.particles.rho[light.particles.kind == WALL] == 1000.0)
+
+
+def test_water_falling_on_a_wall_at_rho0_raises_its_dbc_floor_so_the_wall_pushes_back():
+    """A block at rho0 (no pressure of its own) moving down at 1 m/s onto the floor: the
+    extrapolation alone leaves the floor at rho0 and no force; the floor's DBC density rises
+    by its continuity (a fraction of rho0 |u| dt / dx a step) and the walls take it, so the lowest
+    water is pushed back up (boundaries.mdbc: the measured need)."""
+    from sphillway.integrators import PredictorCorrector
+    model = _tank(lambda x, y: 1000.0 + 0.0 * x)
+    p = model.particles
+    p.v[p.kind == FLUID] = -1.0
+    stepper, dt = PredictorCorrector(), 5e-5
+    for step in range(1, 6):
+        model.prepare_step(step)
+        stepper.step(model, 0.0, dt)
+    model.prepare_step(6)
+    p = model.particles
+    floor = (p.kind == WALL) & (np.abs(p.y + 0.5 * DX) < 1e-9) & (p.x > 0.1) & (p.x < 0.9)
+    # measured 5.7 kg/m^3 after 5 steps: 0.45 rho0 |u| t / dx
+    assert np.all(p.dbc_rho[floor] > 1000.0 + 0.25 * 1000.0 * 1.0 * 5 * dt / DX)
+    assert np.all(p.rho[floor] >= p.dbc_rho[floor])
+    r = model.rates(0.0)
+    lowest = (p.kind == FLUID) & (p.y < DX) & (p.x > 0.1) & (p.x < 0.9)
+    assert np.all(r.ay[lowest] > 0.0)  # pushed up, against gravity
 
 
 def test_the_still_tanks_floor_carries_the_discrete_hydrostatic_pressure():

@@ -48,8 +48,7 @@ class Model:
         self.neighbours = NeighbourList(self.h, period_y=period_y)
         period = period_y[1] if period_y is not None else 0.0
         self._rates_pass = make_rates(scheme.kernel, scheme.laminar, scheme.sps,
-                                      scheme.artificial, scheme.xsph, scheme.correction, period, scheme.diffusion,
-                                      scheme.boundary == "mdbc")
+                                      scheme.artificial, scheme.xsph, scheme.correction, period, scheme.diffusion)
         self._shepard = make_shepard(scheme.kernel, period) if scheme.shepard is not None else None
         self._wall_densities = make_mdbc(scheme.kernel, period) if scheme.boundary == "mdbc" else None
         self._scratch_n = -1

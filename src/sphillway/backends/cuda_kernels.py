@@ -305,9 +305,8 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
     1/rho (:func:`particle_terms_kernel`); the stage writes
     ``out = base + c * rates``, the new SPS stress and, in the corrector, the status.
     Moving walls are displaced by c times their midpoint velocity and take the velocity of
-    the stage's end time (``motion``, 4 x groups); with ``mdbc`` the density diffusion
-    takes fluid-wall pairs too (:mod:`sphillway.physics.diffusion`) and the corrector
-    advances the walls' DBC densities."""
+    the stage's end time (``motion``, 4 x groups); with ``mdbc`` the corrector advances the
+    walls' DBC densities (:mod:`sphillway.boundaries.mdbc`)."""
     w_of = device_function(kernel.value)
     f_of = device_function(kernel.grad_factor)
     pair_terms = device_function(pair_contribution)
@@ -396,7 +395,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
                         sxi + cur[SXX, j], sxyi + cur[SXY, j], syi + cur[SYY, j], not fluid_j, fluid_j,
                         h, eta2, c0, alpha, nu0, use_art, use_lam, use_sps, use_xsph)
                     dr += mj * cf
-                    if use_diff and (mdbc or fluid_j):  # with mDBC the walls' densities are the fluid's
+                    if use_diff and fluid_j:
                         dr += dhc * volj * diffusion_terms(f, dx * dx + dy * dy, eta2, rhoi, rhoj, dy, rho0, b, gravity,
                                                            hydro)
                     vmax = max(vmax, mu)

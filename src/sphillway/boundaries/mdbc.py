@@ -5,27 +5,33 @@ Lind, Chiapponi & Gomez-Gesteira 2022, Comput. Part. Mech. 9:1-15), the scheme k
 With DBC (:mod:`.dynamic`, the paper's walls) a wall particle's density comes from the
 continuity equation and is clamped at rho0, so the first fluid layers next to a wall feel a
 pressure that is not the fluid's. With mDBC the same wall particles (same velocity: fixed or their motion's) take, at the start
-of every step, the density the fluid has at their ghost point x_g = x_b + (ghost_dx,
-ghost_dy), the particle mirrored through the wall surface into the fluid
-(:func:`sphillway.geometry.walls.ghost_offsets`):
+of every step (after the Shepard filter), the density the fluid has at their ghost point
+x_g = x_b + (ghost_dx, ghost_dy), the particle mirrored through the wall surface into the
+fluid (:func:`sphillway.geometry.walls.ghost_offsets`):
 
-    rho_b = rho_g + grad rho_g . (x_b - x_g),
+    rho_b = max(rho_b^DBC, rho_g + grad rho_g . (x_b - x_g)),
 
 rho_g and its gradient the first-order MLS fit (:mod:`sphillway.physics.mls`) over the fluid
 and inlet buffer particles within 2h of the ghost, the Shepard average where the fit is
-singular (the ghost near a free surface), rho0 where no fluid is within 2h. Within the step
-the wall particles then go on as dynamic boundary particles: their density advances by
-their own continuity rate through the predictor and the corrector, clamped to >= rho0
-(:func:`sphillway.integrators.particle_update`), as DualSPHysics applies mDBC in the
-predictor only. The extrapolation gives the wall the fluid's pressure (under a still column
-rho0 g (H - y_b), the hydrostatic pressure continued through the wall); the continuity
-increment, dt sum_a m_a u_ba . grad W (about rho0 |u| dt / dx: 7 kg/m^3 for fluid arriving
-at 1 m/s at dx 0.01 m), is what stops fluid that reaches the wall in a thin, low-pressure
-sheet. Measured need: with the extrapolation before each force evaluation and no continuity
-(the first version), the inlet-fed Meireles-Matos case at dx 0.01 m stopped at t = 1.5-4.3 s
-in every variant (with or without delta-SPH and the Shepard filter): the first water falling
-from the crest onto step 1, at about rho0, met tread particles clamped at rho0 (no pressure
-on either side, so no force) and passed into the tread's layers.
+singular (the ghost near a free surface), rho_b^DBC alone where no fluid is within 2h. Within
+the step the wall densities advance by their continuity rate through the predictor and the
+corrector, clamped to >= rho0, as dynamic boundary particles do
+(:func:`sphillway.integrators.particle_update`; DualSPHysics too applies mDBC in the
+predictor only). Under a still column the walls carry rho0 g (H - y_b), the hydrostatic
+pressure continued through the wall.
+
+rho_b^DBC (``Particles.dbc_rho``) is the density the particle would have as a plain dynamic
+boundary particle: advanced by its continuity rate every step (:func:`advance_dbc_density`),
+clamped to >= rho0, never reset. Fluid that presses on a wall raises it, as it raises a DBC
+wall's, so the wall pushes back however little pressure the fluid itself carries; under a
+still column it stays near rho0, below the extrapolation, and the wall carries the fluid's
+pressure. Measured need, the inlet-fed Meireles-Matos case at dx 0.01 m: with the
+extrapolation alone (before each force evaluation, or once a step with the continuity
+through the step), every variant (with or without delta-SPH and the Shepard filter) stopped
+at t = 1.5-4.3 s with fluid inside the steps' wall layers: the first water falling from the
+crest onto step 1 at about rho0 met tread particles at rho0 (no pressure on either side, no
+force) and passed in; in the cavities' nooks slow water sank in the same way. With the DBC
+floor the same case runs its 12 s.
 
 The ghost's neighbours are found in the step's cell list (cells of side >= 2h; the ghost's
 cell and the eight around it, a ghost outside the grid clamped into its edge cells: no

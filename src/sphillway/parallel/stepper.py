@@ -34,8 +34,9 @@ class RankStepper:
         radii = 3.0 if scheme.shepard is not None else 2.0
         self.halo_width = radii * 2.0 * self.h * (1.0 + SKIN)
         if scheme.boundary == "mdbc":
-            # a halo wall's density comes from the fluid within 2h of its ghost, at each of
-            # the two stages: two more reaches of (the longest ghost offset + 2h)
+            # a halo wall's density at the step's start comes from the (filtered) fluid within
+            # 2h of its ghost: one more reach of (the longest ghost offset + 2h) is enough; two
+            # keep a margin for the paddle's ghosts moving with it
             ghost = float(np.hypot(particles.ghost_dx, particles.ghost_dy).max(initial=0.0))
             self.halo_width += 2.0 * (ghost + 2.0 * self.h)
         self._first_beyond = None if boundaries.inlet is None else boundaries.inlet.reach

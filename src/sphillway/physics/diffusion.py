@@ -12,12 +12,12 @@ rho_ba^H = rho0 [(1 + rho0 g (y_a - y_b) / B)^(1/gamma) - 1] the difference a st
 has between the two heights (Fourtakas et al.): the plain term diffuses that too and pulls
 the pressure off hydrostatic near walls and the free surface.
 
-Between fluid (and inlet buffer) particles only with DBC walls: dynamic boundary particles
-neither give nor take (as in DualSPHysics with DBC). With mDBC walls (``boundary = "mdbc"``,
-:mod:`sphillway.boundaries.mdbc`), whose densities are the fluid's extrapolated, the fluid
-takes the term from its wall neighbours too (the walls' own rate stays their continuity), so
-the sum covers the whole kernel support next to a wall, as DualSPHysics' "Fourtakas full"
-variant does. The term acts at every step, like a continuous Shepard
+Between fluid (and inlet buffer) particles only: wall particles neither give nor take (as in
+DualSPHysics with DBC), with mDBC walls too. Measured (still tank, dx 0.02 m, mDBC + delta):
+with the fluid-wall pairs included, the walls' density (the extrapolation, or their DBC floor
+where that is higher, :mod:`sphillway.boundaries.mdbc`) diffused into the lowest fluid row
+and held it 8.5 % above rho0 g (H - y).
+The term acts at every step, like a continuous Shepard
 filter: DualSPHysics runs no Shepard filter with it; here the two are separate keys
 (``shepard_every = 0`` to drop the filter, as the validation does for "DBC + delta").
 """

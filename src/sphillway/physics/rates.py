@@ -41,12 +41,9 @@ def term_constants(laminar, sps, artificial, xsph, correction, diffusion=None) -
 
 
 @lru_cache(maxsize=None)
-def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float = 0.0, diffusion=None,
-               mdbc: bool = False):
+def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float = 0.0, diffusion=None):
     """Compile the interaction pass for one choice of kernel and optional terms; ``period``
-    > 0: the domain is periodic in y with that length (minimum-image separations); ``mdbc``:
-    the walls carry the fluid's density, and the density diffusion takes fluid-wall pairs
-    too (:mod:`sphillway.physics.diffusion`)."""
+    > 0: the domain is periodic in y with that length (minimum-image separations)."""
     w_of = kernel.value
     f_of = kernel.grad_factor
     (use_lam, use_sps, use_art, use_xsph, use_corr, use_diff,
@@ -131,12 +128,10 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float
                             use_art, use_lam, use_sps, use_xsph)
                         dr += mj * cf
                         drho[j] += mi * cf
-                        if use_diff and (mdbc or fi * fj != 0.0):  # one weight, a difference for each side
-                            # (only a fluid side takes it: a wall's rate stays its continuity)
+                        if use_diff and fi * fj != 0.0:  # one weight, a difference for each side
                             dw = dhc * diffusion_weight(f, dx * dx + dy * dy, eta2)
-                            dr += fi * dw * vol[j] * diffusion_difference(rhoi, rho[j], dy, rho0, b, gravity, hydro)
-                            drho[j] += fj * dw * voli * diffusion_difference(rho[j], rhoi, -dy, rho0, b, gravity,
-                                                                             hydro)
+                            dr += dw * vol[j] * diffusion_difference(rhoi, rho[j], dy, rho0, b, gravity, hydro)
+                            drho[j] += dw * voli * diffusion_difference(rho[j], rhoi, -dy, rho0, b, gravity, hydro)
                         fx += mj * px
                         fy += mj * py
                         ax[j] -= fj * mi * px
