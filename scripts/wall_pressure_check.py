@@ -202,6 +202,7 @@ def figures(results: dict, out: Path) -> list[Path]:
     ax.axvspan(-2, 2, color="0.9", label="+-2 % (issue 17)")
     ax.axvline(100 * (1 / WENDLAND.lattice_gradient_factor(1.3) - 1), color="k", lw=0.8, ls=":",
                label="1 / kappa - 1: the SPH gradient's lattice factor")
+    ax.set_xlim(-12, 15)  # the top three layers (off the goal) run off the plot
     ax.set_xlabel("first fluid column (wall layer): p / rho0 g (H - y) - 1 (%)")
     ax.set_ylabel("y (m)")
     ax.set_title("Hydrostatic tank, t = 1-3 s, next to the side walls")
