@@ -89,6 +89,8 @@ def main() -> int:
         stepper._sort = tuple(CompileInsteadOfLaunch(k, n) for k, n in zip(stepper._sort, names))
         if stepper._shepard is not None:  # (a scheme with density diffusion runs no filter)
             stepper._shepard = CompileInsteadOfLaunch(stepper._shepard, "shepard")
+        if stepper._mdbc is not None:  # (mDBC walls only)
+            stepper._mdbc = CompileInsteadOfLaunch(stepper._mdbc, "mdbc")
         stepper._particle_terms = CompileInsteadOfLaunch(stepper._particle_terms, "particle_terms")
         stepper._predictor = CompileInsteadOfLaunch(stepper._predictor, f"predictor[{label}]")
         stepper._corrector = CompileInsteadOfLaunch(stepper._corrector, f"corrector[{label}]")

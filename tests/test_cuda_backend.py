@@ -162,7 +162,7 @@ def test_every_kernel_compiles_for_the_gpu():
     assert done.returncode == 0, done.stderr[-3000:]
     compiled = json.loads(done.stdout)
     expected = {"cell_keys", "scan_blocks", "scan_totals", "add_offsets", "place", "sort_cells",
-                "gather", "shepard", "particle_terms"} | {f"{stage}[{scheme}]" for stage in ("predictor", "corrector")
-                                       for scheme in ("all_terms", "validated_cubic", "delta_sph")}
+                "gather", "shepard", "particle_terms", "mdbc"} | {f"{stage}[{scheme}]" for stage in ("predictor", "corrector")
+                                       for scheme in ("all_terms", "validated_cubic", "delta_sph", "mdbc")}
     assert set(compiled) == expected
     assert all(lines > 50 for lines in compiled.values())
