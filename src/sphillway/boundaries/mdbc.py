@@ -26,12 +26,12 @@ clamped to >= rho0, never reset. Fluid that presses on a wall raises it, as it r
 wall's, so the wall pushes back however little pressure the fluid itself carries; under a
 still column it stays near rho0, below the extrapolation, and the wall carries the fluid's
 pressure. Measured need, the inlet-fed Meireles-Matos case at dx 0.01 m: with the
-extrapolation alone (before each force evaluation, or once a step with the continuity
-through the step), every variant (with or without delta-SPH and the Shepard filter) stopped
-at t = 1.5-4.3 s with fluid inside the steps' wall layers: the first water falling from the
-crest onto step 1 at about rho0 met tread particles at rho0 (no pressure on either side, no
-force) and passed in; in the cavities' nooks slow water sank in the same way. With the DBC
-floor the same case runs its 12 s.
+extrapolation alone, before each force evaluation, five variants (with or without delta-SPH
+and the Shepard filter) stopped at t = 1.5-4.3 s with fluid inside the steps' or the floor's
+wall layers, and once a step with delta-SPH at 3.1 s (with the Shepard filter alone it ran
+the 7 s tried): the first water falling from the crest onto step 1 at about rho0 met tread
+particles at rho0 (no pressure on either side, no force) and passed in; in the nooks slow
+water sank in the same way. With the DBC floor, mDBC + delta-SPH runs the case's 12 s.
 
 The ghost's neighbours are found in the step's cell list (cells of side >= 2h; the ghost's
 cell and the eight around it, a ghost outside the grid clamped into its edge cells: no
