@@ -50,6 +50,7 @@ from numba import (  # imported once a GPU (or the simulator) was found
 
 from ..checks import bad_code
 from ..integrators import particle_update
+from ..boundaries.dynamic import wall_density
 from ..boundaries.mdbc import extrapolated_density
 from ..boundaries.outflow import in_outlet
 from ..physics.eos import tait_pressure
@@ -314,6 +315,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
     diffusion_terms = device_function(diffusion_pair)
     finish = device_function(particle_finish)
     update = device_function(particle_update)
+    clamped = device_function(wall_density)
     dt_limit = device_function(particle_dt)
     leaves = device_function(in_outlet)
     bad = device_function(bad_code)
@@ -438,7 +440,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
             out[GHOST_DY, i] = base[GHOST_DY, i]
             dbc = base[DBC_RHO, i]
             if mdbc and corrector and kind == WALL:  # the wall's DBC density over the step (boundaries.mdbc)
-                dbc = max(dbc + c * dr, rho0)
+                dbc = clamped(dbc + c * dr, rho0)
             out[DBC_RHO, i] = dbc
             if corrector:
                 lim = dt_limit(fx, fy, vmax, fluid_i, h, c0)

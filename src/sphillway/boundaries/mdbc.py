@@ -48,6 +48,7 @@ from numba import njit, prange
 from ..neighbours import minimum_image
 from ..physics.mls import MLS_SUMS, mls_add, mls_fit
 from ..state import WALL
+from .dynamic import wall_density
 
 BOUNDARIES = ("dbc", "mdbc")
 
@@ -62,11 +63,11 @@ def extrapolated_density(rho_g, grad_x, grad_y, ghost_dx, ghost_dy, floor):
 @njit(parallel=True, cache=True)
 def advance_dbc_density(kind, dbc_rho, drho, dt, rho0):
     """The walls' DBC densities over a step, dbc_rho += dt drho (the corrector's continuity
-    rate, as the predictor-corrector advances any density), clamped to >= rho0."""
+    rate, as the predictor-corrector advances any density), clamped as a DBC wall's
+    (:func:`~sphillway.boundaries.dynamic.wall_density`)."""
     for i in prange(kind.shape[0]):
         if kind[i] == WALL:
-            rho = dbc_rho[i] + dt * drho[i]
-            dbc_rho[i] = rho if rho > rho0 else rho0
+            dbc_rho[i] = wall_density(dbc_rho[i] + dt * drho[i], rho0)
 
 
 @lru_cache(maxsize=None)

@@ -36,7 +36,7 @@ from ..boundaries import LinearMotion, Outlet
 from ..boundaries.inlet import Hydrograph, Inlet, InletError
 from ..gauges import (Chute, ChuteSectionsGauge, DischargeGauge, FreeSurfaceGauge, StepPressureGauge,
                       VelocityProfileGauge)
-from ..geometry import fill_above, hydrostatic_density, wall_ghosts, wall_layers
+from ..geometry import fill_above, ghost_offsets, hydrostatic_density, wall_layers
 from ..physics.eos import TaitEOS
 from ..scheme import Scheme
 from ..state import FLUID, WALL, Particles
@@ -198,10 +198,9 @@ def spillway_case(sp: Spillway, *, name: str, description: str, q: float, head: 
     group = np.concatenate([np.full(fx.size + wx.size, -1), np.zeros(px.size, int)])
     # ghosts: the fixed walls' through the profile, the paddle's through its own face (its
     # foot lies below the floor's surface)
-    ghost = wall_ghosts(x, y, (kind == WALL) & (group < 0), [sp.profile])
-    if paddle:
-        on_paddle = group >= 0
-        ghost[0][on_paddle], ghost[1][on_paddle] = wall_ghosts(px, py, np.ones(px.size, bool), [paddle])
+    walls = ghost_offsets(wx, wy, [sp.profile])
+    blade = ghost_offsets(px, py, [paddle]) if paddle else (np.zeros(0), np.zeros(0))
+    ghost = tuple(np.concatenate([np.zeros(fx.size), w, b]) for w, b in zip(walls, blade))
     particles = Particles.create(x, y, rho, rho * dx * dx, kind, group=group, ghost=ghost)
     xs = [px_ for px_, _ in sp.profile]
     edges = [pt for pt in sp.profile if sp.x_weir < pt[0] < sp.x_outlet and pt[1] < sp.crest_y]
