@@ -46,13 +46,15 @@ def _dam_break(dx: float, alpha: float | None = None) -> tuple[str, list[str]]:
     return name, ["dam-break", "--dx", str(dx), "--t-end", "0.62"] + ([] if alpha is None else ["--alpha", str(alpha)])
 
 
-#: the runs of each lane, in order (cheap ones first, so that every item has a first number soon)
+#: the runs of each lane, in order (cheap ones first, so that every item has a first number soon;
+#: the third Dahua geometry at dx = 0.01 m goes before the long dx = 0.004 m run, so that the
+#: convergence series of item 4 is complete first)
 LANES = {
     "A": [_mm(0.07935, 0.01), _mm(0.0635, 0.01), _mm(0.0716, 0.01), _dam_break(0.01), _dam_break(0.01, alpha=0.0), _mm(0.0716, 0.005),
           _mm(0.07935, 0.005), _mm(0.0635, 0.005), _mm(0.0716, 0.0067), _mm(0.07935, 0.0067),
-          _mm(0.0635, 0.0067), _mm(0.0716, 0.004)],
+          _mm(0.0635, 0.0067), _dahua(62, 0.01), _mm(0.0716, 0.004)],
     "B": [_dahua(45, 0.02), _dahua(31, 0.02), _dahua(62, 0.02), _dahua(45, 0.015), _dahua(31, 0.015),
-          _dahua(62, 0.015), _dam_break(0.005), _dahua(45, 0.01), _dahua(31, 0.01), _dahua(62, 0.01)],
+          _dahua(62, 0.015), _dam_break(0.005), _dahua(45, 0.01), _dahua(31, 0.01)],
 }
 
 

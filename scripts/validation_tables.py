@@ -86,39 +86,59 @@ def table1() -> tuple[str, dict]:
     return head + "\n" + "\n".join(rows), runs
 
 
+#: runs of the finest Meireles-Matos dx with other walls (issue 17): (h_c, dx, folder, walls)
+WALL_VARIANTS = ((0.0716, 0.005, "mm_hc0.0716_dx0.005_mdbc_delta", "mDBC + delta"),)
+
+
 def cavities_and_pressures(runs: dict) -> str:
-    """At the finest dx of each h_c: cavity fill, eddies, pressure pattern by probe offset."""
-    out = ["| h_c (m) | dx (m) | cavity fill (mean) | cavities with an eddy | offset | horizontal peak at "
-           "(fraction) | vertical upper part mean (Pa) | negative there |", "|---|---|---|---|---|---|---|---|"]
+    """At the finest dx of each h_c: cavity fill, eddies, pressure pattern by probe offset,
+    with the DBC walls of the campaign and (where run) mDBC + delta-SPH."""
+    out = ["| h_c (m) | dx (m) | walls | cavity fill (mean) | cavities with an eddy | offset | horizontal peak at "
+           "(fraction) | vertical upper part mean (Pa) | negative there |", "|---|---|---|---|---|---|---|---|---|"]
+    found = []
     for hc in TABLE1_HC:
         done = [dx for dx in MM_DX if (hc, dx) in runs]
-        if not done:
-            continue
-        dx = min(done)
-        _, a = runs[(hc, dx)]
+        if done:
+            found.append((hc, min(done), "DBC", runs[(hc, min(done))][1]))
+    for hc, dx, name, walls in WALL_VARIANTS:
+        status, _ = _status(OUT / name)
+        found.append((hc, dx, f"{walls} ({status})" if status != "finished" else walls,
+                      analyse(OUT / name) if status == "finished" else {}))
+    for hc, dx, walls, a in found:
         c = a.get("cavities", {})
         for offset, rows in a.get("step_pressures_by_offset", {}).get("by_offset_m", {}).items():
             for r_h, r_v in zip(rows[0::2], rows[1::2]):
-                out.append(f"| {hc} | {dx} | {_f(c.get('mean_fill_fraction'), '.2f')} | "
+                out.append(f"| {hc} | {dx} | {walls} | {_f(c.get('mean_fill_fraction'), '.2f')} | "
                            f"{c.get('cavities_with_eddy')} of {len(c.get('steps', []))} | "
                            f"{float(offset) / dx:g} dx, step {r_h['step']} | {_f(r_h.get('peak_fraction'), '.1f')} | "
                            f"{_f(r_v.get('upper_mean_pa'), '.0f')} | {r_v.get('negative_in_upper_part')} |")
+        if not a:
+            out.append(f"| {hc} | {dx} | {walls} | | | | | | |")
     return "\n".join(out)
 
 
 def dahua() -> tuple[str, dict]:
+    """The dissipation by geometry and dx, with the chute's friction factor and cavity fill;
+    the runs started with still water in the cavities (``cavity_water = "still"``, folder
+    suffix ``_still``) as rows of their own, outside the dry-start convergence series."""
     rows, series = [], {}
-    head = ("| steps | dx (m) | dissipation, end of chute | exp. (paper) | SPH (paper) | particles across flow | run |"
-            "\n|---|---|---|---|---|---|---|")
+    head = ("| steps | dx (m) | cavities at the start | dissipation, end of chute | exp. (paper) | SPH (paper) | "
+            "friction factor f | cavity fill | particles across flow | run |\n|---|---|---|---|---|---|---|---|---|---|")
     for steps in DAHUA_STEPS:
         ref = reference.GU_DAHUA_DISSIPATION_PCT[steps]
-        for dx, status, summary, a in _each_run((dx, f"dahua{steps}_dx{dx:g}") for dx in DAHUA_DX):
+        names = [((dx, start), f"dahua{steps}_dx{dx:g}{suffix}") for start, suffix in (("dry", ""), ("still", "_still"))
+                 for dx in DAHUA_DX]
+        for (dx, start), status, summary, a in _each_run(names):
             if a is None:
-                rows.append(f"| {steps} | {dx} | {status} | {ref['exp']} % | {ref['sph']} % | | |")
+                if start == "dry":
+                    rows.append(f"| {steps} | {dx} | {start} | {status} | {ref['exp']} % | {ref['sph']} % | | | | |")
                 continue
             eff = 100 * a["energy"]["efficiency_chute_end"]
-            series.setdefault(steps, []).append((dx, eff))
-            rows.append(f"| {steps} | {dx} | {eff:.1f} % | {ref['exp']} % | {ref['sph']} % | "
+            if start == "dry":
+                series.setdefault(steps, []).append((dx, eff))
+            rows.append(f"| {steps} | {dx} | {start} | {eff:.1f} % | {ref['exp']} % | {ref['sph']} % | "
+                        f"{_f(a['energy'].get('friction', {}).get('f'), '.3f')} | "
+                        f"{_f(a.get('cavities', {}).get('mean_fill_fraction'), '.2f')} | "
                         f"{_f(a['resolution']['particles_across_flow_end_of_chute'], '.1f')} | {_cost(summary)} |")
     conv = ["", "| steps | observed order p | Richardson value | GCI (fine) | behaviour |", "|---|---|---|---|---|"]
     for steps, pts in series.items():

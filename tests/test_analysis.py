@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sphillway.analysis.design import StepGeometry, design_relations, residual_energy_chanson
-from sphillway.analysis.energy import energy_along_chute
+from sphillway.analysis.energy import chute_friction, energy_along_chute
 from sphillway.analysis.hydraulics import (critical_depth, dissipation_efficiency, normalised_average_error,
                                            specific_energy, upstream_head)
 from sphillway.analysis.pressure import step_pressures
@@ -125,6 +125,23 @@ def test_chanson_residual_energy_is_the_energy_of_darcy_weisbach_uniform_flow():
     f = 0.2
     d = (f * s.q ** 2 / (8 * G * math.sin(s.theta))) ** (1 / 3)
     assert residual_energy_chanson(s, f)[0].value == pytest.approx(d * math.cos(s.theta) + s.q ** 2 / (2 * G * d * d))
+
+
+def test_chute_friction_of_uniform_and_gradually_varied_flow():
+    """Uniform Darcy-Weisbach flow with f = 0.2: d^3 = f q^2 / (8 g sin(theta)), the head
+    falls at the bed slope, and chute_friction gives back f; a flow whose head falls at a
+    quarter of the bed slope at the same speed has a quarter of it."""
+    q, theta, f = 0.181, math.atan(1 / 1.5), 0.2
+    d = (f * q ** 2 / (8 * G * math.sin(theta))) ** (1 / 3)
+    s = np.arange(20) * 0.149
+    u = np.full(20, q / d)
+    head = 4.0 - math.sin(theta) * s
+    out = chute_friction(head, s, u, q, theta)
+    assert out["f"] == pytest.approx(f, rel=1e-9) and out["depth_m"] == pytest.approx(d)
+    assert out["friction_slope"] == pytest.approx(out["bed_slope"]) and out["edges"] == [10, 19]
+    slow = chute_friction(4.0 - 0.25 * math.sin(theta) * s, s, u, q, theta)
+    assert slow["f"] == pytest.approx(f / 4, rel=1e-9)
+    assert math.isnan(chute_friction(head[:4], s[:4], u[:4], q, theta)["f"])  # too few edges
 
 
 def test_cavity_fill_and_eddy_on_a_synthetic_cavity():

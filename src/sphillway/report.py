@@ -83,6 +83,11 @@ def _key_results(a: dict) -> str:
             ["critical depth d_c, d_c/h", f"{_fmt(a['critical_depth_m'])} m, {_fmt(a['d_c_over_h'], 3)}"],
             ["dissipation efficiency, end of chute / toe", f"{_pct(e['efficiency_chute_end'])} / {_pct(e['efficiency_toe'])}"],
             ["velocity at the end of the chute", f"{_fmt((e['velocity_m_per_s'] or [None])[-2], 3)} m/s"]]
+    fr = e.get("friction")
+    if fr and fr.get("f") is not None:
+        rows.append(["Darcy friction factor, lower half of the chute (skimming flow: 0.1-0.3)",
+                     f"{_fmt(fr['f'], 3)} (friction slope {_fmt(fr['friction_slope'], 3)}, bed slope "
+                     f"{_fmt(fr['bed_slope'], 3)})"])
     c = a.get("cavities")
     if c and c.get("snapshots"):
         rows.append(["step cavities: mean fill fraction / with a recirculating eddy",

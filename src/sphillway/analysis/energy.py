@@ -10,6 +10,14 @@ U = q / d_k. The upstream head is
 H_0 = (reservoir level - datum) + (q / reservoir depth)^2 / (2 g), and the efficiency
 eta_k = (H_0 - E_k) / H_0.
 
+The friction the chute exerts on the flow is read from the same sections: over the lower
+half of the chute (step edges N/2 .. N-1) the friction slope S_f = -dH/ds is the
+least-squares slope of the total head E_k against the distance along the pseudo-bottom,
+and f = 8 g d S_f / U^2 with U the mean velocity there and d = q / U (continuity): the
+Darcy friction factor that skimming flow has at 0.1-0.3 (Chanson, Yasuda & Ohtsu 2002).
+A chute whose flow has a far smaller f than that dissipates too little, whatever the
+resolution of the sections.
+
 Two stations are reported: the end of the chute (the last step edge above the toe, k =
 N - 1: the flow that leaves the steps, what Chanson's residual-energy relation describes)
 and the toe (k = N, level with the stilling-basin floor: its section cuts the pool and the
@@ -21,7 +29,7 @@ import math
 
 import numpy as np
 
-from .hydraulics import dissipation_efficiency, specific_energy, upstream_head
+from .hydraulics import darcy_friction_factor, dissipation_efficiency, specific_energy, upstream_head
 from .steady import window_mean
 
 
@@ -53,4 +61,23 @@ def energy_along_chute(chute: dict, reservoir: dict, t0: float, t1: float, q: fl
         "efficiency_chute_end": float(eta[n - 1]), "efficiency_chute_end_continuity": float(eta_q[n - 1]),
         "efficiency_toe": float(eta[n]), "efficiency_toe_continuity": float(eta_q[n]),
         "efficiency_max_on_chute": float(np.nanmax(eta[:n])) if np.isfinite(eta[:n]).any() else math.nan,
+        "friction": chute_friction(energy[:n], np.asarray(geo["distance_along"])[:n], u[:n], q, theta),
     }
+
+
+def chute_friction(head, distance, velocity, q: float, theta: float) -> dict:
+    """The Darcy friction factor of the flow over the lower half of the chute: ``head`` E_k
+    (m), ``distance`` s_k along the pseudo-bottom (m) and ``velocity`` U_k (m/s) at the step
+    edges k = 0 .. N-1 above the toe (see the module docstring). For comparison, S_f equals
+    the bed slope sin(theta) once the flow is uniform."""
+    head, distance, velocity = (np.asarray(a, float) for a in (head, distance, velocity))
+    lower = np.arange(head.size) >= head.size // 2
+    ok = lower & np.isfinite(head) & np.isfinite(velocity)
+    out = {"edges": [int(head.size // 2), int(head.size - 1)], "bed_slope": math.sin(theta)}
+    if ok.sum() < 3:
+        return out | {"friction_slope": math.nan, "velocity_m_per_s": math.nan, "depth_m": math.nan, "f": math.nan}
+    slope = -float(np.polyfit(distance[ok], head[ok], 1)[0])
+    u = float(np.mean(velocity[ok]))
+    d = q / u
+    return out | {"friction_slope": slope, "velocity_m_per_s": u, "depth_m": d,
+                  "f": float(darcy_friction_factor(slope, d, u))}

@@ -9,6 +9,9 @@ Definitions (docs/analysis.md):
 * upstream total head H_0 = (reservoir level - datum) + U_0^2 / (2 g), U_0 = q / depth of
   the reservoir;
 * energy dissipation efficiency eta = (H_0 - E) / H_0 (Gu et al. 2017 Fig. 12);
+* Darcy friction factor of the chute flow f = 8 g R_h S_f / U^2, with S_f = -dH/ds the
+  friction slope (the fall of the total head along the pseudo-bottom) and R_h = d for a
+  wide (two-dimensional) channel (Chanson 2002: skimming flow f = 0.1-0.3, typically 0.2);
 * normalised average error between computed s_i and reference e_i:
   eps = (1/N) sum |s_i - e_i| / max_i |e_i|. Gu et al. (2017) quote such errors without
   defining them; normalising by the largest reference value keeps the measure finite for
@@ -42,6 +45,11 @@ def upstream_head(level: float, datum: float, q: float, reservoir_depth: float, 
 def dissipation_efficiency(h0: float, energy):
     """eta = (H_0 - E) / H_0 (-)."""
     return (h0 - np.asarray(energy)) / h0
+
+
+def darcy_friction_factor(friction_slope, depth, velocity, g: float = G):
+    """f = 8 g R_h S_f / U^2 (-), R_h = d for a wide channel (Darcy-Weisbach)."""
+    return 8.0 * g * np.asarray(depth) * np.asarray(friction_slope) / np.asarray(velocity) ** 2
 
 
 def normalised_average_error(computed, reference) -> float:
