@@ -118,25 +118,19 @@ def cavities_and_pressures(runs: dict) -> str:
 
 
 def dahua() -> tuple[str, dict]:
-    """The dissipation by geometry and dx, with the chute's friction factor and cavity fill;
-    the runs started with still water in the cavities (``cavity_water = "still"``, folder
-    suffix ``_still``) as rows of their own, outside the dry-start convergence series."""
+    """The dissipation by geometry and dx, with the chute's friction factor and cavity fill."""
     rows, series = [], {}
-    head = ("| steps | dx (m) | cavities at the start | dissipation, end of chute | exp. (paper) | SPH (paper) | "
-            "friction factor f | cavity fill | particles across flow | run |\n|---|---|---|---|---|---|---|---|---|---|")
+    head = ("| steps | dx (m) | dissipation, end of chute | exp. (paper) | SPH (paper) | friction factor f | "
+            "cavity fill | particles across flow | run |\n|---|---|---|---|---|---|---|---|---|")
     for steps in DAHUA_STEPS:
         ref = reference.GU_DAHUA_DISSIPATION_PCT[steps]
-        names = [((dx, start), f"dahua{steps}_dx{dx:g}{suffix}") for start, suffix in (("dry", ""), ("still", "_still"))
-                 for dx in DAHUA_DX]
-        for (dx, start), status, summary, a in _each_run(names):
+        for dx, status, summary, a in _each_run((dx, f"dahua{steps}_dx{dx:g}") for dx in DAHUA_DX):
             if a is None:
-                if start == "dry":
-                    rows.append(f"| {steps} | {dx} | {start} | {status} | {ref['exp']} % | {ref['sph']} % | | | | |")
+                rows.append(f"| {steps} | {dx} | {status} | {ref['exp']} % | {ref['sph']} % | | | | |")
                 continue
             eff = 100 * a["energy"]["efficiency_chute_end"]
-            if start == "dry":
-                series.setdefault(steps, []).append((dx, eff))
-            rows.append(f"| {steps} | {dx} | {start} | {eff:.1f} % | {ref['exp']} % | {ref['sph']} % | "
+            series.setdefault(steps, []).append((dx, eff))
+            rows.append(f"| {steps} | {dx} | {eff:.1f} % | {ref['exp']} % | {ref['sph']} % | "
                         f"{_f(a['energy'].get('friction', {}).get('f'), '.3f')} | "
                         f"{_f(a.get('cavities', {}).get('mean_fill_fraction'), '.2f')} | "
                         f"{_f(a['resolution']['particles_across_flow_end_of_chute'], '.1f')} | {_cost(summary)} |")

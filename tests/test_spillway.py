@@ -167,30 +167,6 @@ def test_dahua_geometry(steps, riser):
     assert case.parameters["x_paddle_m"] + 20 * case.parameters["paddle_speed_m_per_s"] < 7.9
 
 
-def test_cavities_start_filled_with_still_water_on_request():
-    """cavity_water = "still": every cavity triangle under the pseudo-bottom holds lattice
-    water (its area / dx^2 less the rows a wall keeps dx/2 off), none within dx/2 of a wall
-    or above the pseudo-bottom, at the hydrostatic pressure of its depth below it."""
-    dx = 0.01
-    dry = build_preset("meireles-matos", dx=dx, inflow="inlet")
-    wet = build_preset("meireles-matos", dx=dx, inflow="inlet", cavity_water="still")
-    p, chute = wet.particles, wet.gauges[[g.name for g in wet.gauges].index("chute")].chute
-    added = (p.kind == FLUID).sum() - (dry.particles.kind == FLUID).sum()
-    cells = chute.steps * (chute.riser * chute.tread / 2) / dx ** 2  # 250: the triangles' area in cells
-    assert 0.7 * cells < added < cells
-    water = (p.kind == FLUID) & (p.x > chute.edges[0][0]) & (p.x < chute.toe[0])
-    x, y = p.x[water], p.y[water]
-    surface = chute.point_at(x)[1]
-    assert water.sum() == added and np.all(y < surface)
-    from sphillway.geometry.profiles import distance_to_polyline
-    assert distance_to_polyline(x, y, wet.floor).min() >= 0.5 * dx - 1e-9
-    pressure = wet.eos.pressure(p.rho[water])
-    assert np.allclose(pressure, 1000.0 * 9.81 * (surface - y), rtol=1e-6)
-    assert wet.parameters["cavity_water"] == "still" and dry.parameters["cavity_water"] == "dry"
-    with pytest.raises(CaseError, match="cavity_water = 'wet': allowed 'dry' or 'still'"):
-        build_preset("dahua-45", dx=0.03, cavity_water="wet")
-
-
 def test_cli_spillway_run_writes_discharge_and_figures(tmp_path, capsys):
     import json
 

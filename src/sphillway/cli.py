@@ -73,9 +73,6 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--inflow", choices=["paddle", "inlet"],
                      help="spillways: the paper's push-paddle (default) or an inlet buffer upstream of the crest")
     run.add_argument("--hydrograph", help="inlet: CSV of time (s), q (m^2/s) to feed instead of a constant q")
-    run.add_argument("--cavity-water", choices=["dry", "still"],
-                     help="spillways: the step cavities at the start, dry or filled with still water up to the "
-                          "pseudo-bottom (docs/analysis.md)")
     run.add_argument("--kernel", choices=list(KERNELS), help="smoothing kernel (default wendland)")
     run.add_argument("--alpha", type=float, help="artificial viscosity alpha (0 to 1); default: the preset's")
     run.add_argument("--out", type=_folder, default=None, help="output folder, new or empty (default runs/CASE)")
@@ -192,8 +189,7 @@ def _scheme(args):
 def _cmd_run(args) -> int:
     from .cases import build_preset
     from .simulation import Simulation
-    extra = {k: getattr(args, k) for k in ("hc", "q", "inflow", "hydrograph", "cavity_water")
-             if getattr(args, k) is not None}
+    extra = {k: getattr(args, k) for k in ("hc", "q", "inflow", "hydrograph") if getattr(args, k) is not None}
     if args.hydrograph:  # absolute, so that resume finds it from anywhere
         extra["hydrograph"] = str(Path(args.hydrograph).resolve())
     if args.case.endswith(".toml") or Path(args.case).is_file():

@@ -35,7 +35,7 @@ from ..gauges import Chute
 from ..geometry import join, stepped_chute, wes_ogee
 from ..scheme import Scheme
 from .case import Case, CaseError, check_resolution
-from .params import Param, cavity_param, check_inflow, check_params, common, inflow_params
+from .params import Param, check_inflow, check_params, common, inflow_params
 from .spillway import Spillway, approach_inlet, approach_profile, buffer_start, spillway_case
 
 STEPS = {62: (0.090, 0.060), 45: (0.124, 0.0828), 31: (0.180, 0.120)}
@@ -52,7 +52,7 @@ PARAMETERS = common(dx=0.03, t_end=20.0) + [
     Param("prefill_head", DESIGN_HEAD, "m", "initial water level above the crest (the paper's head: 0.22)", 0.02, 0.6),
     Param("paddle_ramp", 0.5, "s", "time for the paddle to reach U_p = q / (P + H)", 0.0, 5.0),
     Param("tank_length", 2.0, "m", "length of the stilling tank floor at the chute toe", 0.5, 10.0),
-] + inflow_params(approach_length=1.0, approach_depth=0.3, depth_hi=2.0) + [cavity_param()]
+] + inflow_params(approach_length=1.0, approach_depth=0.3, depth_hi=2.0)
 
 CUSTOM_PARAMETERS = PARAMETERS + [
     Param("steps", 45, "-", "number of steps over the 3.72 m drop (a whole number)", 5, 200, integer=True),
@@ -88,7 +88,7 @@ def _build(name: str, steps: int, tread: float, riser: float, slope: float, dx: 
            scheme: Scheme | None, c0: float | None, inflow: str = "paddle", approach_length: float = 1.0,
            approach_depth: float = 0.3, inlet_ramp: float = 0.5, hydrograph: str = "", inlet_columns: int = 4,
            inlet_density: str = "hydrostatic", level_tau: float = 0.05,
-           inlet_profile: str = "fluid", cavity_water: str = "dry") -> Case:
+           inlet_profile: str = "fluid") -> Case:
     check_resolution(dx, riser, "step height", min_particles=2)
     check_inflow(inflow, hydrograph)
     inlet = None if inflow != "inlet" else approach_inlet(
@@ -98,7 +98,7 @@ def _build(name: str, steps: int, tread: float, riser: float, slope: float, dx: 
           geometry(steps, tread, riser, slope, weir_height, tank_length, inlet.x_line, approach_depth,
                    inlet.columns, dx))
     return spillway_case(
-        sp, name=name, inlet=inlet, cavity_water=cavity_water,
+        sp, name=name, inlet=inlet,
         description=f"Dahua 1:10 model, {steps} steps {tread * 100:.3g} x {riser * 100:.3g} cm, WES ogee, "
                     f"q = {q} m^2/s",
         q=q, head=prefill_head, dx=dx, t_end=t_end, scheme=scheme or Scheme.standard(alpha=ALPHA),

@@ -23,7 +23,7 @@ from ..gauges import Chute
 from ..geometry import broad_crested_weir, join, stepped_chute
 from ..scheme import Scheme
 from .case import Case, CaseError, check_resolution
-from .params import Param, cavity_param, check_inflow, check_params, common, inflow_params
+from .params import Param, check_inflow, check_params, common, inflow_params
 from .spillway import Spillway, approach_inlet, approach_profile, buffer_start, spillway_case, weir_head
 
 X_PADDLE = 3.5
@@ -46,7 +46,7 @@ PARAMETERS = common(dx=0.02, t_end=12.0) + [
     Param("weir_cd", 0.7, "-", "discharge coefficient used to choose the prefill head", 0.3, 1.2),
     Param("prefill_head", None, "m", "initial water level above the crest; default from weir_cd", 0.01, 0.5),
     Param("paddle_ramp", 0.5, "s", "time for the paddle to reach its speed U_p = q / (P + H)", 0.0, 5.0),
-] + inflow_params(approach_length=0.5, approach_depth=0.15, depth_hi=1.5) + [cavity_param()]
+] + inflow_params(approach_length=0.5, approach_depth=0.15, depth_hi=1.5)
 
 
 def geometry(weir_height: float, x_inlet: float | None = None, approach_depth: float = 0.0,
@@ -73,7 +73,7 @@ def build(dx: float = 0.02, t_end: float = 12.0, hc: float | None = None, q: flo
           paddle_ramp: float = 0.5, inflow: str = "paddle", approach_length: float = 0.5,
           approach_depth: float = 0.15, inlet_ramp: float = 0.5, hydrograph: str = "",
           inlet_columns: int = 4, inlet_density: str = "hydrostatic", level_tau: float = 0.05,
-          inlet_profile: str = "fluid", cavity_water: str = "dry",
+          inlet_profile: str = "fluid",
           scheme: Scheme | None = None, c0: float | None = None) -> Case:
     """hc: critical depth (m, default 0.0716) or q: unit discharge (m^2/s); weir_height P
     (m); weir_cd: discharge coefficient for the prefill head; prefill_head (m); paddle_ramp (s);
@@ -84,8 +84,7 @@ def build(dx: float = 0.02, t_end: float = 12.0, hc: float | None = None, q: flo
                               "approach_length": approach_length, "approach_depth": approach_depth,
                               "inlet_ramp": inlet_ramp, "hydrograph": hydrograph,
                               "inlet_columns": inlet_columns, "inlet_density": inlet_density,
-                              "level_tau": level_tau, "inlet_profile": inlet_profile,
-                              "cavity_water": cavity_water}, "meireles-matos")
+                              "level_tau": level_tau, "inlet_profile": inlet_profile}, "meireles-matos")
     if hc is not None and q is not None:
         raise CaseError("give either hc (critical depth, m) or q (unit discharge, m^2/s), not both "
                         "(a case file from `sphillway new` sets hc: remove it to use q)")
@@ -103,5 +102,5 @@ def build(dx: float = 0.02, t_end: float = 12.0, hc: float | None = None, q: flo
         sp, name="meireles-matos",
         description=f"stepped spillway, 10 steps 0.05 x 0.10 m, h_c = {hc:.4g} m, q = {q:.4g} m^2/s",
         q=q, head=head, dx=dx, t_end=t_end, scheme=scheme or Scheme.standard(alpha=ALPHA), c0=c0,
-        paddle_ramp=paddle_ramp, snapshot_interval=0.5, inlet=inlet, cavity_water=cavity_water,
+        paddle_ramp=paddle_ramp, snapshot_interval=0.5, inlet=inlet,
         parameters={"hc_m": hc, "weir_height_m": weir_height, "weir_cd_for_prefill": weir_cd})

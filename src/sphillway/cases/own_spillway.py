@@ -45,7 +45,7 @@ from ..geometry.drawing import ProfileError, find_steps, read_profile, uniform_r
 from ..gauges import Chute
 from ..scheme import Scheme
 from .case import Case, CaseError, check_resolution, check_t_end
-from .params import Param, cavity_param, check_inflow, check_params, inflow_params
+from .params import Param, check_inflow, check_params, inflow_params
 from .spillway import Spillway, buffer_start, inlet_options, spillway_case, weir_head
 
 ALPHA = 0.05
@@ -96,7 +96,6 @@ PARAMETERS = [
             "instead of a constant q (empty: the constant q)"),
     *[_INFLOW[k] for k in ("inlet_columns", "inlet_density", "inlet_profile")],
     replace(_INFLOW["level_tau"], unit="s (model)"),
-    cavity_param(),
 ]
 
 
@@ -158,7 +157,7 @@ def build(profile: str = "", scheme: Scheme | None = None, **values) -> Case:
                      f"{drop:.3g} m, q = {q:.4g} m^2/s" + ("" if fs.ratio == 1.0 else
                      f" (1:{fs.ratio:g} model of a {prototype['drop_m']:.3g} m chute, q = {v['q']} m^2/s)")),
         q=q, head=head, dx=dx, t_end=t_end, scheme=scheme or Scheme.standard(alpha=ALPHA), c0=v["c0"],
-        paddle_ramp=seconds("paddle_ramp"), snapshot_interval=snapshot, cavity_water=v["cavity_water"],
+        paddle_ramp=seconds("paddle_ramp"), snapshot_interval=snapshot,
         parameters={"profile_file": str(profile), "model_scale": fs.ratio, "prototype": prototype,
                     "weir_height_m": crest_y - floor_y, "weir_cd_for_prefill": float(v["weir_cd"]),
                     "x_crest_m": x_crest, "chute_steps_analysed": chute.steps})

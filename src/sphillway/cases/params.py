@@ -47,13 +47,6 @@ def inflow_params(approach_length: float, approach_depth: float, depth_hi: float
     ]
 
 
-def cavity_param(default: str = "dry") -> Param:
-    """The step cavities at the start (:func:`sphillway.cases.spillway.spillway_case`)."""
-    return Param("cavity_water", default, "-", "the step cavities at the start: dry (a laboratory chute before "
-                 "the water arrives) or still water up to the pseudo-bottom (the state skimming flow keeps "
-                 "them in)", choices=("dry", "still"))
-
-
 # How a run is driven (command line and sweep files): one definition of each bound.
 CHECKPOINT_EVERY = Param("checkpoint_every", 120.0, "s", "wall seconds between checkpoints", 0.1, 86400.0)
 STEADY_TOLERANCE = Param("steady_tolerance", 0.05, "-", "steady stop: relative spread of the 1 s block means "

@@ -8,12 +8,7 @@ discharge q.
 ``inflow = "inlet"`` (DESIGN §7): an approach channel whose floor lies ``approach_depth``
 below the crest, from an inlet line ``approach_length`` upstream of the weir face; a buffer
 zone behind the line (:mod:`sphillway.boundaries.inlet`) feeds q(t) with the depth free.
-The approach channel starts filled to the prefill head. ``cavity_water = "still"`` starts
-the step cavities filled with still water up to the pseudo-bottom (hydrostatic from it),
-the state a skimming flow keeps them in (Chanson 2002); ``"dry"`` starts them empty, like a
-laboratory chute before the water arrives. A single-phase model has no air in a dry cavity,
-so no sub-pressure draws the stream into it as in the experiment: a stream that reaches the
-steps fast can jump from edge to edge over empty cavities (docs/validation/paper_resolution.md). The default approach (0.5 m long
+The approach channel starts filled to the prefill head. The default approach (0.5 m long
 for Meireles-Matos, 4.5 x its head; 1.0 m for Dahua, 4.5 x the 0.22 m head) puts the line
 beyond the 3-4 H_max upstream of a weir at which its head is measured (ISO 3846; Bos 1989),
 where the approach flow is uniform; the approach floor (0.15 m / 0.3 m below the crest, P/H
@@ -41,7 +36,7 @@ from ..boundaries import LinearMotion, Outlet
 from ..boundaries.inlet import Hydrograph, Inlet, InletError
 from ..gauges import (Chute, ChuteSectionsGauge, DischargeGauge, FreeSurfaceGauge, StepPressureGauge,
                       VelocityProfileGauge)
-from ..geometry import fill_above, fill_cavities, ghost_offsets, hydrostatic_density, wall_layers
+from ..geometry import fill_above, ghost_offsets, hydrostatic_density, wall_layers
 from ..physics.eos import TaitEOS
 from ..scheme import Scheme
 from ..state import FLUID, WALL, Particles
@@ -172,9 +167,8 @@ def spillway_gauges(sp: Spillway, dx: float, h: float, eos, q: float, offset: fl
 def spillway_case(sp: Spillway, *, name: str, description: str, q: float, head: float, dx: float,
                   t_end: float, scheme: Scheme, c0: float | None, paddle_ramp: float,
                   snapshot_interval: float, parameters: dict, probe_offset: float | None = None,
-                  inlet: InletSetup | None = None, cavity_water: str = "dry") -> Case:
-    """Build the particles (walls, the paddle or the inlet buffer, prefilled water, the
-    cavities' water with ``cavity_water = "still"``) and the case."""
+                  inlet: InletSetup | None = None) -> Case:
+    """Build the particles (walls, the paddle or the inlet buffer, prefilled water) and the case."""
     check_t_end(t_end)
     probe_offset = dx if probe_offset is None else probe_offset
     level = sp.crest_y + head  # water level (m) at the start
@@ -189,11 +183,6 @@ def spillway_case(sp: Spillway, *, name: str, description: str, q: float, head: 
     # the inlet's water on the lattice of its buffer rows (bed + (k + 1/2) dx)
     fx, fy = fill_above(sp.profile, sp.x_upstream, sp.x_weir, level, dx, None if inlet is None else floor_y)
     frho = hydrostatic_density(fy, level, eos, scheme.gravity)
-    if cavity_water == "still":
-        cx, cy = fill_cavities(sp.chute.edges, sp.chute.riser, dx, sp.profile)
-        surface = sp.chute.point_at(cx)[1]  # the pseudo-bottom above each particle
-        fx, fy = np.concatenate([fx, cx]), np.concatenate([fy, cy])
-        frho = np.concatenate([frho, hydrostatic_density(cy, surface, eos, scheme.gravity)])
     if inlet is None:
         top = level + 0.15
         # the paddle's foot reaches below the floor surface, overlapping the floor's wall layers
@@ -239,7 +228,7 @@ def spillway_case(sp: Spillway, *, name: str, description: str, q: float, head: 
         parameters=parameters | inflow | {
             "q_target_m2_per_s": q, "prefill_head_m": head, "upstream_depth_m": depth,
             "x_weir_m": sp.x_weir, "x_gauge_m": sp.x_gauge, "x_outlet_m": sp.x_outlet,
-            "probe_offset_m": probe_offset, "datum_m": sp.chute.toe[1], "cavity_water": cavity_water,
+            "probe_offset_m": probe_offset, "datum_m": sp.chute.toe[1],
             "crest_m": sp.crest_y, "chute_angle_deg": math.degrees(sp.chute.angle),
             "steps": sp.chute.steps, "riser_m": sp.chute.riser, "tread_m": sp.chute.tread,
             "cavity_window_m": list(window), "profile_m": [list(pt) for pt in sp.profile]},

@@ -105,22 +105,3 @@ def fill_above(points, x0: float, x1: float, surface: float, dx: float, base: fl
     xx, yy = xx.ravel(), yy.ravel()
     keep = (yy > floor_height(xx, points)) & (distance_to_polyline(xx, yy, points) >= 0.5 * dx - 1e-9)
     return xx[keep], yy[keep]
-
-
-def fill_cavities(edges, riser: float, dx: float, points):
-    """Lattice points of the step cavities of a chute whose outer step edges are ``edges``
-    (N + 1 points, each step ``riser`` high): for step k = 1..N the triangle under the
-    pseudo-bottom edges[k-1]--edges[k], right of the riser and above the tread, on the
-    lattice of its nook (x_{k-1} + (i + 1/2) dx, y_{k-1} - h + (j + 1/2) dx), at least dx/2
-    from every wall surface of the profile ``points``: the still water a skimming flow keeps
-    in its cavities (Chanson 2002)."""
-    xs, ys = [], []
-    for (xa, ya), (xb, yb) in zip(edges[:-1], edges[1:]):
-        gx, gy = np.meshgrid(xa + (np.arange(int(math.floor((xb - xa) / dx))) + 0.5) * dx,
-                             ya - riser + (np.arange(int(math.floor(riser / dx))) + 0.5) * dx)
-        under = gy < ya + (gx - xa) * (yb - ya) / (xb - xa)
-        xs.append(gx[under])
-        ys.append(gy[under])
-    x, y = (np.concatenate(a) if a else np.zeros(0) for a in (xs, ys))
-    keep = distance_to_polyline(x, y, points) >= 0.5 * dx - 1e-9
-    return x[keep], y[keep]
