@@ -29,6 +29,8 @@ from validation_campaign import LANES, OUT, TABLE1_HC  # noqa: E402
 
 from sphillway import reference  # noqa: E402
 from sphillway.analysis.convergence import observed_order  # noqa: E402
+from sphillway.analysis.design import StepGeometry, friction_factor_for_dissipation  # noqa: E402
+from sphillway.cases.dahua import DROP, STEPS  # noqa: E402
 from sphillway.analysis.run import analyse  # noqa: E402
 
 MM_DX = (0.01, 0.0067, 0.005, 0.004)
@@ -117,8 +119,21 @@ def cavities_and_pressures(runs: dict) -> str:
     return "\n".join(out)
 
 
+#: (steps, dx) -> the chute's friction factor f, filled by dahua()
+friction: dict = {}
+
+
+def implied_friction(steps: int, efficiency_pct: float) -> float:
+    """The f at which Chanson's uniform-flow relation dissipates ``efficiency_pct`` on the
+    Dahua chute of ``steps`` steps (:func:`friction_factor_for_dissipation`)."""
+    tread, riser = STEPS[steps]
+    geometry = StepGeometry(q=0.181, riser=riser, tread=tread, drop=DROP, chute_length=steps * (riser ** 2 + tread ** 2) ** 0.5)
+    return friction_factor_for_dissipation(geometry, efficiency_pct / 100.0)
+
+
 def dahua() -> tuple[str, dict]:
-    """The dissipation by geometry and dx, with the chute's friction factor and cavity fill."""
+    """The dissipation by geometry and dx, with the chute's friction factor and cavity fill
+    (the factors go to FRICTION for the summary)."""
     rows, series = [], {}
     head = ("| steps | dx (m) | dissipation, end of chute | exp. (paper) | SPH (paper) | friction factor f | "
             "cavity fill | particles across flow | run |\n|---|---|---|---|---|---|---|---|---|")
@@ -129,9 +144,10 @@ def dahua() -> tuple[str, dict]:
                 rows.append(f"| {steps} | {dx} | {status} | {ref['exp']} % | {ref['sph']} % | | | | |")
                 continue
             eff = 100 * a["energy"]["efficiency_chute_end"]
+            friction[(steps, dx)] = a["energy"].get("friction", {}).get("f")
             series.setdefault(steps, []).append((dx, eff))
             rows.append(f"| {steps} | {dx} | {eff:.1f} % | {ref['exp']} % | {ref['sph']} % | "
-                        f"{_f(a['energy'].get('friction', {}).get('f'), '.3f')} | "
+                        f"{_f(friction[(steps, dx)], '.3f')} | "
                         f"{_f(a.get('cavities', {}).get('mean_fill_fraction'), '.2f')} | "
                         f"{_f(a['resolution']['particles_across_flow_end_of_chute'], '.1f')} | {_cost(summary)} |")
     conv = ["", "| steps | observed order p | Richardson value | GCI (fine) | behaviour |", "|---|---|---|---|---|"]
@@ -189,6 +205,9 @@ def summary_table(runs: dict, series: dict) -> str:
         best[steps], best_dx[steps] = eff, dx
         rows.append(f"| Dahua {steps} steps: dissipation, end of chute | {ref['sph']} % (exp. {ref['exp']} %) | "
                     f"{eff:.1f} % | {dx} | {eff - ref['exp']:+.1f} points vs exp. |")
+        rows.append(f"| Dahua {steps} steps: friction factor of the chute flow | {implied_friction(steps, ref['sph']):.3f} "
+                    f"(exp. {implied_friction(steps, ref['exp']):.3f}), implied by Chanson's uniform flow | "
+                    f"{_f(friction.get((steps, dx)), '.3f')} | {dx} | skimming flow: 0.1–0.3 |")
     order = " > ".join(f"{k}" for k in sorted(best, key=best.get, reverse=True)) if len(best) == 3 else "–"
     rows.append(f"| Dahua ranking by dissipation | 45 > 31 > 62 | {order} | {max(best_dx.values()) if best else ''} | "
                 f"{'same' if order == '45 > 31 > 62' else ('differs' if len(best) == 3 else 'not run yet')} |")

@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from sphillway.analysis.design import StepGeometry, design_relations, residual_energy_chanson
+from sphillway.analysis.design import (StepGeometry, design_relations, friction_factor_for_dissipation,
+                                      residual_energy_chanson)
 from sphillway.analysis.energy import chute_friction, energy_along_chute
 from sphillway.analysis.hydraulics import (critical_depth, dissipation_efficiency, normalised_average_error,
                                            specific_energy, upstream_head)
@@ -142,6 +143,14 @@ def test_chute_friction_of_uniform_and_gradually_varied_flow():
     slow = chute_friction(4.0 - 0.25 * math.sin(theta) * s, s, u, q, theta)
     assert slow["f"] == pytest.approx(f / 4, rel=1e-9)
     assert math.isnan(chute_friction(head[:4], s[:4], u[:4], q, theta)["f"])  # too few edges
+
+
+@pytest.mark.parametrize("f", [0.01, 0.1, 0.2, 0.3])
+def test_friction_factor_for_a_dissipation_inverts_chanson(f):
+    s = StepGeometry(q=0.181, riser=0.0828, tread=0.124, drop=3.72, chute_length=6.71)
+    eta = residual_energy_chanson(s, f)[1].value
+    assert friction_factor_for_dissipation(s, eta) == pytest.approx(f, rel=1e-9)
+    assert math.isnan(friction_factor_for_dissipation(s, 1.5))
 
 
 def test_cavity_fill_and_eddy_on_a_synthetic_cavity():

@@ -132,6 +132,23 @@ def residual_energy_chanson(s: StepGeometry, f: float = 0.2) -> list[Relation]:
                      "dH/H_max = 1 - H_res/H_max, H_max = H_dam + 1.5 d_c", validity, None, UNVERIFIED)]
 
 
+def friction_factor_for_dissipation(s: StepGeometry, efficiency: float) -> float:
+    """The friction factor f at which Chanson's uniform-flow dissipation
+    (:func:`residual_energy_chanson`) equals ``efficiency`` (-): the f a measured dissipation
+    implies. The dissipation rises with f; bisection in log f over 1e-4 .. 10 (NaN outside)."""
+    lo, hi = 1e-4, 10.0
+
+    def eta(f: float) -> float:
+        return residual_energy_chanson(s, f)[1].value
+
+    if not eta(lo) <= efficiency <= eta(hi):
+        return math.nan
+    for _ in range(80):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if eta(mid) < efficiency else (lo, mid)
+    return math.sqrt(lo * hi)
+
+
 def uniform_depth_boes_hager(s: StepGeometry) -> Relation:
     """Equivalent clear-water depth in uniform flow h_w/h_c = 0.215 sin(phi)^(-1/3)."""
     deg = math.degrees(s.theta)
