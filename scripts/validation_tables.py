@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import shutil
 import sys
 from pathlib import Path
 
@@ -280,6 +281,14 @@ def figures(runs: dict, series: dict, where: Path) -> list[Path]:
             made.append(where / "step_pressure_offsets.png")
             fig.savefig(made[-1], dpi=120, bbox_inches="tight")
             plt.close(fig)
+    # the cavities (like the paper's Fig. 4) of the finest Meireles-Matos and Dahua-45 runs, as
+    # their reports drew them
+    cavity_runs = [f"mm_hc0.0716_dx{finest[0.0716]:g}"] if 0.0716 in finest else []
+    cavity_runs += [f"dahua45_dx{min(dx for dx, _ in series[45]):g}"] if 45 in series else []
+    for name in cavity_runs + [v[2] for v in WALL_VARIANTS if _status(OUT / v[2])[0] == "finished"]:
+        if (OUT / name / "cavities.png").exists():
+            made.append(where / f"cavities_{name}.png")
+            shutil.copyfile(OUT / name / "cavities.png", made[-1])
     if series:
         fig, ax = plt.subplots(figsize=(6, 4))
         for steps, pts in series.items():
