@@ -30,7 +30,7 @@ log = logging.getLogger(__name__)
 
 COLUMNS = ["variant", "status", "error", "steps", "particles_across_flow", "q_m2_per_s", "q_error_pct",
            "efficiency_chute_end",
-           "efficiency_toe", "min_vertical_pressure_pa", "inception_point_m", "stop", "simulated_time_s",
+           "efficiency_toe", "friction_factor", "min_vertical_pressure_pa", "inception_point_m", "stop", "simulated_time_s",
            "wall_s", "cpu_s", "resumed_at_s"]
 
 
@@ -112,6 +112,7 @@ def row_from_output(out: Path, summary: dict) -> dict:
                 "q_error_pct": a["discharge"].get("q_mass_error_pct"),
                 "efficiency_chute_end": a["energy"]["efficiency_chute_end"],
                 "efficiency_toe": a["energy"]["efficiency_toe"],
+                "friction_factor": a["energy"].get("friction", {}).get("f"),
                 "min_vertical_pressure_pa": min(vertical) if vertical else None,
                 "inception_point_m": inception[0] if inception else None,
                 "particles_across_flow": a["resolution"]["particles_across_flow_end_of_chute"]})
