@@ -3,6 +3,7 @@
 
     .venv/bin/python scripts/validation_tables.py                 # prints the tables
     .venv/bin/python scripts/validation_tables.py --figures docs/validation/paper_resolution
+    .venv/bin/python scripts/validation_tables.py --reports docs/validation/paper_resolution/reports
 
 A run not there (or not finished) is a row marked "not run" / "running (t = ... s)".
 Every number is read from the run's own output by ``sphillway.analysis`` (analysis.json is
@@ -308,9 +309,31 @@ def figures(runs: dict, series: dict, where: Path) -> list[Path]:
     return made
 
 
+def final_runs(runs: dict, series: dict) -> list[str]:
+    """The run folders of the finest dx of each Table 1 row, Dahua geometry and the dam break,
+    and the other-wall variants: the runs the campaign's results rest on."""
+    names = [f"mm_hc{hc:g}_dx{min(dx for h, dx in runs if h == hc):g}" for hc in TABLE1_HC
+             if any(h == hc for h, _ in runs)]
+    names += [f"dahua{steps}_dx{min(dx for dx, _ in pts):g}" for steps, pts in sorted(series.items())]
+    names += [n for n in ("dam_break_dx0.005",) + tuple(v[2] for v in WALL_VARIANTS) if _status(OUT / n)[0] == "finished"]
+    return names
+
+
+def reports(names: list[str], where: Path) -> list[Path]:
+    """``sphillway report`` of each run (rewritten with this code), copied to ``where``."""
+    from sphillway.report import write_report
+    where.mkdir(parents=True, exist_ok=True)
+    made = []
+    for name in names:
+        made.append(where / f"{name}.html")
+        shutil.copyfile(write_report(OUT / name), made[-1])
+    return made
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--figures", type=Path, help="folder for the figures")
+    ap.add_argument("--reports", type=Path, help="folder for the report pages of the final runs")
     args = ap.parse_args()
     t1, runs = table1()
     d, series = dahua()
@@ -322,6 +345,9 @@ def main() -> int:
     if args.figures:
         for p in figures(runs, series, args.figures):
             print(f"figure: {p}")
+    if args.reports:
+        for p in reports(final_runs(runs, series), args.reports):
+            print(f"report: {p}")
     print(f"\nruns: {OUT}; queued: {sum(len(v) for v in LANES.values())}")
     return 0
 
