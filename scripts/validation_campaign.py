@@ -1,9 +1,11 @@
-"""The validation campaign at the paper's resolution (issue 13): the runs, in two lanes that
-each run one one-thread run at a time (two lanes = the two cores of a small machine).
+"""The validation campaign at the paper's resolution (issue 13): the runs, in lanes that each
+run one one-thread run at a time (two lanes = the two cores of a small machine; lane C holds
+the checks of the paper's scheme without artificial viscosity).
 
     .venv/bin/python scripts/validation_campaign.py list
     nohup .venv/bin/python scripts/validation_campaign.py run --lane A > runs/validation/A.log 2>&1 &
     nohup .venv/bin/python scripts/validation_campaign.py run --lane B > runs/validation/B.log 2>&1 &
+    nohup .venv/bin/python scripts/validation_campaign.py run --lane C > runs/validation/C.log 2>&1 &
 
 Each run goes to ``runs/validation/NAME``. A lane starts what has no folder, resumes what was
 stopped (its checkpoint), and skips what has finished, so stopping a lane (or the machine)
@@ -34,9 +36,13 @@ def _mm(hc: float, dx: float) -> tuple[str, list[str]]:
                                      "--t-end", "12"]
 
 
-def _dahua(steps: int, dx: float) -> tuple[str, list[str]]:
-    # the paper's 20 s, no steady stop: the crest gauge settles long before the chute flow does
-    return f"dahua{steps}_dx{dx:g}", [f"dahua-{steps}", "--inflow", "inlet", "--dx", str(dx), "--t-end", "20"]
+def _dahua(steps: int, dx: float, alpha: float | None = None) -> tuple[str, list[str]]:
+    """The paper's 20 s, no steady stop (the crest gauge settles long before the chute flow
+    does); ``alpha``: another artificial viscosity than the preset's 0.05 (0: the paper's
+    laminar + SPS scheme, DESIGN §1 and §6)."""
+    name = f"dahua{steps}_dx{dx:g}" + ("" if alpha is None else f"_alpha{alpha:g}")
+    return name, ([f"dahua-{steps}", "--inflow", "inlet", "--dx", str(dx), "--t-end", "20"]
+                  + ([] if alpha is None else ["--alpha", str(alpha)]))
 
 
 def _dam_break(dx: float, alpha: float | None = None) -> tuple[str, list[str]]:
@@ -55,6 +61,8 @@ LANES = {
           _mm(0.0635, 0.0067), _dahua(62, 0.01), _mm(0.0716, 0.004)],
     "B": [_dahua(45, 0.02), _dahua(31, 0.02), _dahua(62, 0.02), _dahua(45, 0.015), _dahua(31, 0.015),
           _dahua(62, 0.015), _dam_break(0.005), _dahua(45, 0.01), _dahua(31, 0.01)],
+    # the paper's scheme (no artificial viscosity) on the chutes that dissipate least
+    "C": [_dahua(45, 0.015, alpha=0.0), _dahua(62, 0.015, alpha=0.0)],
 }
 
 
