@@ -135,21 +135,28 @@ def implied_friction(steps: int, efficiency_pct: float) -> float:
 
 def dahua() -> tuple[str, dict]:
     """The dissipation by geometry and dx, with the chute's friction factor and cavity fill
-    (the factors go to FRICTION for the summary)."""
+    (the factors go to ``friction`` for the summary); the preset's artificial viscosity
+    (alpha 0.05) makes the convergence series, the paper's scheme (alpha 0, lane C) rows of
+    its own where run."""
     rows, series = [], {}
-    head = ("| steps | dx (m) | dissipation, end of chute | exp. (paper) | SPH (paper) | friction factor f | "
-            "cavity fill | particles across flow | run |\n|---|---|---|---|---|---|---|---|---|")
+    head = ("| steps | dx (m) | alpha | dissipation, end of chute | exp. (paper) | SPH (paper) | friction factor f | "
+            "cavity fill | particles across flow | run |\n|---|---|---|---|---|---|---|---|---|---|")
     for steps in DAHUA_STEPS:
         ref = reference.GU_DAHUA_DISSIPATION_PCT[steps]
-        for dx, status, summary, a in _each_run((dx, f"dahua{steps}_dx{dx:g}") for dx in DAHUA_DX):
+        names = [((dx, alpha), f"dahua{steps}_dx{dx:g}{suffix}") for alpha, suffix in (("0.05", ""), ("0", "_alpha0"))
+                 for dx in DAHUA_DX]
+        for (dx, alpha), status, summary, a in _each_run(names):
             if a is None:
-                rows.append(f"| {steps} | {dx} | {status} | {ref['exp']} % | {ref['sph']} % | | | | |")
+                if alpha == "0.05" or status != "not run":
+                    rows.append(f"| {steps} | {dx} | {alpha} | {status} | {ref['exp']} % | {ref['sph']} % | | | | |")
                 continue
             eff = 100 * a["energy"]["efficiency_chute_end"]
-            friction[(steps, dx)] = a["energy"].get("friction", {}).get("f")
-            series.setdefault(steps, []).append((dx, eff))
-            rows.append(f"| {steps} | {dx} | {eff:.1f} % | {ref['exp']} % | {ref['sph']} % | "
-                        f"{_f(friction[(steps, dx)], '.3f')} | "
+            f = a["energy"].get("friction", {}).get("f")
+            if alpha == "0.05":
+                friction[(steps, dx)] = f
+                series.setdefault(steps, []).append((dx, eff))
+            rows.append(f"| {steps} | {dx} | {alpha} | {eff:.1f} % | {ref['exp']} % | {ref['sph']} % | "
+                        f"{_f(f, '.3f')} | "
                         f"{_f(a.get('cavities', {}).get('mean_fill_fraction'), '.2f')} | "
                         f"{_f(a['resolution']['particles_across_flow_end_of_chute'], '.1f')} | {_cost(summary)} |")
     conv = ["", "| steps | observed order p | Richardson value | GCI (fine) | behaviour |", "|---|---|---|---|---|"]
