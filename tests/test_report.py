@@ -54,6 +54,20 @@ def test_analysis_json_holds_the_results_in_the_papers_terms(run_dir):
     assert "Under-resolved" in (run_dir / "report.html").read_text()
 
 
+def test_report_warns_when_the_stream_does_not_feel_the_steps(run_dir):
+    """A friction factor below skimming flow's 0.1 (the dry-cavity regime of the coarse Dahua
+    runs) is flagged with the cavity fill; one inside the range is not."""
+    from sphillway.report import _key_results
+    assert main(["report", str(run_dir)]) == 0
+    a = json.loads((run_dir / "analysis.json").read_text())
+    a["energy"]["friction"] = {"f": 0.007, "friction_slope": 0.11, "bed_slope": 0.55}
+    a["cavities"] = {"mean_fill_fraction": 0.01, "snapshots": 1, "steps": [1], "cavities_with_eddy": 0}
+    page = _key_results(a)
+    assert "hardly feels the steps" in page and "f = 0.007" in page and "1% of their area" in page
+    a["energy"]["friction"]["f"] = 0.2
+    assert "hardly feels the steps" not in _key_results(a)
+
+
 def test_report_renders_in_headless_chromium_with_its_figures(run_dir, tmp_path):
     assert main(["report", str(run_dir)]) == 0
     page = run_dir / "report.html"

@@ -73,6 +73,9 @@ def html_table(header: list[str], rows: list[list]) -> str:
     return f"<div class='scroll'><table><tr>{head}</tr>{body}</table></div>"
 
 
+SKIMMING_F_MIN = 0.1  # the lower end of skimming flow's friction factor (Chanson, Yasuda & Ohtsu 2002)
+
+
 def _key_results(a: dict) -> str:
     """The numbers an engineer reads first."""
     d, e = a["discharge"], a["energy"]
@@ -109,6 +112,14 @@ def _key_results(a: dict) -> str:
                     "dissipation and the cavity pressures are far from converged at this dx (the Dahua 45-step "
                     "chute gives 27 % at dx = 0.03 m, 46 % at 0.02 m and 62 % at 0.015 m against the paper's "
                     "85 %); refine dx before designing with them.</p>")
+    fr, cav = a["energy"].get("friction") or {}, a.get("cavities") or {}
+    if fr.get("f") is not None and fr["f"] < SKIMMING_F_MIN:
+        fill = cav.get("mean_fill_fraction")
+        warn += (f"<p class='warn'>The stream hardly feels the steps: the friction factor of the chute flow, "
+                 f"f = {fr['f']:.3g}, lies below the range of skimming flow (0.1-0.3, Chanson, Yasuda &amp; Ohtsu "
+                 f"2002)" + (f", and the cavities hold {fill:.0%} of their area" if fill is not None else "") +
+                 ". Such a stream jumps from step edge to step edge over empty cavities (a single-phase model has "
+                 "no air in them whose sub-pressure would draw it in): expect its dissipation to be too low.</p>")
     return html_table(["key result", "value"], rows) + warn
 
 
