@@ -4,6 +4,7 @@
     .venv/bin/python scripts/validation_tables.py                 # prints the tables
     .venv/bin/python scripts/validation_tables.py --figures docs/validation/paper_resolution
     .venv/bin/python scripts/validation_tables.py --reports docs/validation/paper_resolution/reports
+    .venv/bin/python scripts/validation_tables.py --update-docs   # the tables into the two pages below
 
 A run not there (or not finished) is a row marked "not run" / "running (t = ... s)".
 Every number is read from the run's own output by ``sphillway.analysis`` (analysis.json is
@@ -16,6 +17,7 @@ import json
 import math
 import shutil
 import sys
+from datetime import datetime, timezone
 from pathlib import Path
 
 import matplotlib
@@ -337,18 +339,45 @@ def reports(names: list[str], where: Path) -> list[Path]:
     return made
 
 
+DOCS = ROOT / "docs" / "validation"
+
+
+def update_docs(tables: str, summary: str, stamp: str) -> None:
+    """Put ``tables`` (the printed Markdown, its ## as ###) into paper_resolution.md between
+    "### Summary" and "## Reading them", and ``summary`` into README.md under its heading
+    "## The paper's results and ours", both dated ``stamp``."""
+    page = DOCS / "paper_resolution.md"
+    text = page.read_text()
+    start, end = text.index("### Summary"), text.index("## Reading them")
+    body = "#" + tables.replace("\n## ", "\n### ")  # every heading one level down, the first too
+    page.write_text(text[:start] + body + "\n\n" + text[end:])
+    readme = DOCS / "README.md"
+    lines = readme.read_text().split("\n")
+    head = next(i for i, line in enumerate(lines) if line.startswith("## The paper's results and ours"))
+    first = next(i for i in range(head, len(lines)) if lines[i].startswith("|"))
+    last = next(i for i in range(first, len(lines)) if not lines[i].startswith("|"))
+    lines[head] = f"## The paper's results and ours (issue 13; campaign in progress, {stamp})"
+    readme.write_text("\n".join(lines[:first] + summary.split("\n") + lines[last:]))
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--figures", type=Path, help="folder for the figures")
     ap.add_argument("--reports", type=Path, help="folder for the report pages of the final runs")
+    ap.add_argument("--update-docs", action="store_true",
+                    help="write the tables into docs/validation/paper_resolution.md and README.md")
     args = ap.parse_args()
     t1, runs = table1()
     d, series = dahua()
-    print("## Summary: the paper's results and ours\n\n" + summary_table(runs, series))
-    print("\n## Table 1 (Meireles-Matos, inlet-fed)\n\n" + t1)
-    print("\n## Cavities and step-face pressures at the finest dx\n\n" + cavities_and_pressures(runs))
-    print("\n## Dahua energy dissipation\n\n" + d)
-    print("\n## Dam break against Koshizuka & Oka (1996)\n\n" + dam_break())
+    summary = summary_table(runs, series)
+    tables = "\n".join(["## Summary: the paper's results and ours\n\n" + summary,
+                          "\n## Table 1 (Meireles-Matos, inlet-fed)\n\n" + t1,
+                          "\n## Cavities and step-face pressures at the finest dx\n\n" + cavities_and_pressures(runs),
+                          "\n## Dahua energy dissipation\n\n" + d,
+                          "\n## Dam break against Koshizuka & Oka (1996)\n\n" + dam_break()])
+    print(tables)
+    if args.update_docs:
+        update_docs(tables, summary, datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"))
     if args.figures:
         for p in figures(runs, series, args.figures):
             print(f"figure: {p}")
