@@ -40,6 +40,9 @@ from sphillway.analysis.run import analyse  # noqa: E402
 MM_DX = (0.01, 0.0067, 0.005, 0.004)
 DAHUA_DX = (0.02, 0.015, 0.01)
 DAHUA_STEPS = (31, 45, 62)
+#: (the alpha column, run folder suffix): the preset's scheme, the paper's (lane C), and the
+#: paper's with density diffusion (examples/validation/dahua45_alpha0_delta.toml)
+DAHUA_SCHEMES = (("0.05", ""), ("0", "_alpha0"), ("0 + delta", "_alpha0_delta"))
 
 
 def _f(v, fmt=".4g", unit=""):
@@ -135,6 +138,14 @@ def implied_friction(steps: int, efficiency_pct: float) -> float:
     return friction_factor_for_dissipation(geometry, efficiency_pct / 100.0)
 
 
+def _window(a: dict) -> str:
+    """The steady window the results are averaged over, and whether the discharge settled."""
+    w = a["discharge"].get("steady_window", {})
+    if "t0_s" not in w:
+        return "–"
+    return f"{w['t0_s']:.3g}–{w['t1_s']:.3g}" + ("" if w.get("steady") else ", q not steady")
+
+
 def dahua() -> tuple[str, dict]:
     """The dissipation by geometry and dx, with the chute's friction factor and cavity fill
     (the factors go to ``friction`` for the summary); the preset's artificial viscosity
@@ -142,15 +153,14 @@ def dahua() -> tuple[str, dict]:
     its own where run."""
     rows, series = [], {}
     head = ("| steps | dx (m) | alpha | dissipation, end of chute | exp. (paper) | SPH (paper) | friction factor f | "
-            "cavity fill | particles across flow | run |\n|---|---|---|---|---|---|---|---|---|---|")
+            "cavity fill | particles across flow | window (s) | run |\n|---|---|---|---|---|---|---|---|---|---|---|")
     for steps in DAHUA_STEPS:
         ref = reference.GU_DAHUA_DISSIPATION_PCT[steps]
-        names = [((dx, alpha), f"dahua{steps}_dx{dx:g}{suffix}") for alpha, suffix in (("0.05", ""), ("0", "_alpha0"))
-                 for dx in DAHUA_DX]
+        names = [((dx, alpha), f"dahua{steps}_dx{dx:g}{suffix}") for alpha, suffix in DAHUA_SCHEMES for dx in DAHUA_DX]
         for (dx, alpha), status, summary, a in _each_run(names):
             if a is None:
                 if alpha == "0.05" or status != "not run":
-                    rows.append(f"| {steps} | {dx} | {alpha} | {status} | {ref['exp']} % | {ref['sph']} % | | | | |")
+                    rows.append(f"| {steps} | {dx} | {alpha} | {status} | {ref['exp']} % | {ref['sph']} % | | | | | |")
                 continue
             eff = 100 * a["energy"]["efficiency_chute_end"]
             f = a["energy"].get("friction", {}).get("f")
@@ -160,7 +170,8 @@ def dahua() -> tuple[str, dict]:
             rows.append(f"| {steps} | {dx} | {alpha} | {eff:.1f} % | {ref['exp']} % | {ref['sph']} % | "
                         f"{_f(f, '.3f')} | "
                         f"{_f(a.get('cavities', {}).get('mean_fill_fraction'), '.2f')} | "
-                        f"{_f(a['resolution']['particles_across_flow_end_of_chute'], '.1f')} | {_cost(summary)} |")
+                        f"{_f(a['resolution']['particles_across_flow_end_of_chute'], '.1f')} | {_window(a)} | "
+                        f"{_cost(summary)} |")
     conv = ["", "| steps | observed order p | Richardson value | GCI (fine) | behaviour |", "|---|---|---|---|---|"]
     for steps, pts in series.items():
         if len(pts) == 3:
