@@ -110,9 +110,10 @@ def cavities_and_pressures(runs: dict) -> str:
         if done:
             found.append((hc, min(done), "DBC", runs[(hc, min(done))][1]))
     for hc, dx, name, walls in WALL_VARIANTS:
-        status, _ = _status(OUT / name)
+        status, _ = _status(OUT / name)  # a run stopped by an instability is read up to its last good state
+        done = status == "finished" or status.startswith("unstable")
         found.append((hc, dx, f"{walls} ({status})" if status != "finished" else walls,
-                      analyse(OUT / name) if status == "finished" else {}))
+                      analyse(OUT / name) if done else {}))
     for hc, dx, walls, a in found:
         c = a.get("cavities", {})
         for offset, rows in a.get("step_pressures_by_offset", {}).get("by_offset_m", {}).items():
@@ -306,7 +307,7 @@ def figures(runs: dict, series: dict, where: Path) -> list[Path]:
     # their reports drew them
     cavity_runs = [f"mm_hc0.0716_dx{finest[0.0716]:g}"] if 0.0716 in finest else []
     cavity_runs += [f"dahua45_dx{min(dx for dx, _ in series[45]):g}"] if 45 in series else []
-    for name in cavity_runs + [v[2] for v in WALL_VARIANTS if _status(OUT / v[2])[0] == "finished"]:
+    for name in cavity_runs + [v[2] for v in WALL_VARIANTS if _status(OUT / v[2])[1] is not None]:
         if (OUT / name / "cavities.png").exists():
             made.append(where / f"cavities_{name}.png")
             shutil.copyfile(OUT / name / "cavities.png", made[-1])
@@ -335,7 +336,8 @@ def final_runs(runs: dict, series: dict) -> list[str]:
     names = [f"mm_hc{hc:g}_dx{min(dx for h, dx in runs if h == hc):g}" for hc in TABLE1_HC
              if any(h == hc for h, _ in runs)]
     names += [f"dahua{steps}_dx{min(dx for dx, _ in pts):g}" for steps, pts in sorted(series.items())]
-    names += [n for n in ("dam_break_dx0.005",) + tuple(v[2] for v in WALL_VARIANTS) if _status(OUT / n)[0] == "finished"]
+    names += [n for n in ("dam_break_dx0.005",) if _status(OUT / n)[0] == "finished"]
+    names += [v[2] for v in WALL_VARIANTS if _status(OUT / v[2])[1] is not None]
     return names
 
 
