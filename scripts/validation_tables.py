@@ -63,15 +63,27 @@ def _cost(summary: dict) -> str:
     parts = len(summary.get("resumed_at_s") or [])
     if parts and "continuation_cpu_s" not in summary:  # written before 0.2.1: the last part's clocks only
         return (f">= {summary['cpu_s'] / 60:.0f} CPU-min, >= {summary['wall_s'] / 60:.0f} min wall (the last of "
-                f"{parts + 1} parts), {summary['particles']} particles")
-    return f"{summary['cpu_s'] / 60:.0f} CPU-min, {summary['wall_s'] / 60:.0f} min wall, {summary['particles']} particles"
+                f"{parts + 1} parts), {summary['particles']} particles" + _stop(summary))
+    cost = f"{summary['cpu_s'] / 60:.0f} CPU-min, {summary['wall_s'] / 60:.0f} min wall, {summary['particles']} particles"
+    return cost + _stop(summary)
+
+
+def _stop(summary: dict) -> str:
+    """Where an instability stopped the run (empty for a finished one)."""
+    e = summary.get("error") or {}
+    if summary.get("status") != "unstable" or not isinstance(e, dict):
+        return ""
+    return (f"; **stopped at t = {e['t']:.3g} s** ({e['what'].split(' (')[0]} at x = {e['x']:.3g} m, "
+            f"y = {e['y']:.3g} m), read to its last good state")
 
 
 def _each_run(names):
-    """(key, status, summary, analysis or None) for each (key, run folder name) in ``names``."""
+    """(key, status, summary, analysis or None) for each (key, run folder name) in ``names``; a
+    run stopped by an instability is read up to its last good state (its cost says where)."""
     for key, name in names:
         status, summary = _status(OUT / name)
-        yield key, status, summary, (analyse(OUT / name) if status == "finished" else None)
+        done = status == "finished" or status.startswith("unstable")
+        yield key, status, summary, (analyse(OUT / name) if done else None)
 
 
 def table1() -> tuple[str, dict]:
