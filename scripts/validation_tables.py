@@ -228,7 +228,6 @@ def summary_table(runs: dict, series: dict) -> str:
         if c.get("critical_found"):
             rows.append(f"| h_c = {hc} m: depth at the critical section (Fr = 1) = h_c | 1 (definition) | "
                         f"{c['d_critical_over_h_c']:.3f} h_c | {done[0]} | {c['d_critical_error_pct']:+.1f} % |")
-    best, best_dx = {}, {}
     for steps in DAHUA_STEPS:
         ref = reference.GU_DAHUA_DISSIPATION_PCT[steps]
         pts = sorted(series.get(steps, []))
@@ -237,15 +236,24 @@ def summary_table(runs: dict, series: dict) -> str:
                         f"not run yet | | |")
             continue
         dx, eff = pts[0]
-        best[steps], best_dx[steps] = eff, dx
         rows.append(f"| Dahua {steps} steps: dissipation, end of chute | {ref['sph']} % (exp. {ref['exp']} %) | "
                     f"{eff:.1f} % | {dx} | {eff - ref['exp']:+.1f} points vs exp. |")
+        if len(pts) == 3:
+            r = observed_order(*zip(*pts))
+            if r["f_extrapolated"] is not None and math.isfinite(r["f_extrapolated"]):
+                gci = "" if r["gci_fine"] is None else f" (GCI {100 * r['gci_fine']:.0f} %)"
+                rows.append(f"| Dahua {steps} steps: dissipation, Richardson value of dx {pts[2][0]}–{pts[0][0]} m | "
+                            f"{ref['sph']} % (exp. {ref['exp']} %) | {r['f_extrapolated']:.1f} %{gci} | → 0 | "
+                            f"{r['f_extrapolated'] - ref['exp']:+.1f} points vs exp.; observed order {r['p']:.2f} |")
         rows.append(f"| Dahua {steps} steps: friction factor of the chute flow | {implied_friction(steps, ref['sph']):.3f} "
                     f"(exp. {implied_friction(steps, ref['exp']):.3f}), implied by Chanson's uniform flow | "
                     f"{_f(friction.get((steps, dx)), '.3f')} | {dx} | skimming flow: 0.1–0.3 |")
-    order = " > ".join(f"{k}" for k in sorted(best, key=best.get, reverse=True)) if len(best) == 3 else "–"
-    rows.append(f"| Dahua ranking by dissipation | 45 > 31 > 62 | {order} | {max(best_dx.values()) if best else ''} | "
-                f"{'same' if order == '45 > 31 > 62' else ('differs' if len(best) == 3 else 'not run yet')} |")
+    # the ranking at the finest dx that all three geometries share
+    shared = set.intersection(*(set(dx for dx, _ in series.get(k, [])) for k in DAHUA_STEPS))
+    at = {k: dict(series[k])[min(shared)] for k in DAHUA_STEPS} if shared else {}
+    order = " > ".join(f"{k}" for k in sorted(at, key=at.get, reverse=True)) if at else "–"
+    rows.append(f"| Dahua ranking by dissipation | 45 > 31 > 62 | {order} | {min(shared) if shared else ''} | "
+                f"{'same' if order == '45 > 31 > 62' else ('differs' if at else 'not run yet')} |")
     finest = sorted(((dx, hc) for hc, dx in runs))
     if finest:
         dx, hc = finest[0]
