@@ -139,8 +139,10 @@ def cavities_and_pressures(runs: dict) -> str:
     return "\n".join(out)
 
 
-#: (steps, dx) -> the chute's friction factor f, filled by dahua()
+#: (steps, dx) -> the chute's friction factor f, and steps -> [(dx, dissipation %)] of the
+#: paper's scheme with delta-SPH: filled by dahua() for the summary
 friction: dict = {}
+paper_scheme: dict = {}
 
 
 def implied_friction(steps: int, efficiency_pct: float) -> float:
@@ -177,6 +179,8 @@ def dahua() -> tuple[str, dict]:
                 continue
             eff = 100 * a["energy"]["efficiency_chute_end"]
             f = a["energy"].get("friction", {}).get("f")
+            if alpha == "0 + delta":
+                paper_scheme.setdefault(steps, []).append((dx, eff))
             if alpha == "0.05":
                 friction[(steps, dx)] = f
                 series.setdefault(steps, []).append((dx, eff))
@@ -245,6 +249,10 @@ def summary_table(runs: dict, series: dict) -> str:
                 rows.append(f"| Dahua {steps} steps: dissipation, Richardson value of dx {pts[2][0]}–{pts[0][0]} m | "
                             f"{ref['sph']} % (exp. {ref['exp']} %) | {r['f_extrapolated']:.1f} %{gci} | → 0 | "
                             f"{r['f_extrapolated'] - ref['exp']:+.1f} points vs exp.; observed order {r['p']:.2f} |")
+        for dx_s, eff_s in sorted(paper_scheme.get(steps, [])):
+            rows.append(f"| Dahua {steps} steps: dissipation with the paper's scheme (alpha 0) + delta-SPH | "
+                        f"{ref['sph']} % (exp. {ref['exp']} %) | {eff_s:.1f} % | {dx_s} | "
+                        f"{eff_s - ref['exp']:+.1f} points vs exp. (alpha 0.05: see the row above at its dx) |")
         rows.append(f"| Dahua {steps} steps: friction factor of the chute flow | {implied_friction(steps, ref['sph']):.3f} "
                     f"(exp. {implied_friction(steps, ref['exp']):.3f}), implied by Chanson's uniform flow | "
                     f"{_f(friction.get((steps, dx)), '.3f')} | {dx} | skimming flow: 0.1–0.3 |")
