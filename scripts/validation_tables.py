@@ -252,7 +252,8 @@ def summary_table(runs: dict, series: dict) -> str:
         for dx_s, eff_s in sorted(paper_scheme.get(steps, [])):
             rows.append(f"| Dahua {steps} steps: dissipation with the paper's scheme (alpha 0) + delta-SPH | "
                         f"{ref['sph']} % (exp. {ref['exp']} %) | {eff_s:.1f} % | {dx_s} | "
-                        f"{eff_s - ref['exp']:+.1f} points vs exp. (alpha 0.05: see the row above at its dx) |")
+                        f"{eff_s - ref['exp']:+.1f} points vs exp.; the preset's alpha 0.05 at this dx: "
+                        f"{_f(dict(pts).get(dx_s), '.1f', ' %')} |")
         rows.append(f"| Dahua {steps} steps: friction factor of the chute flow | {implied_friction(steps, ref['sph']):.3f} "
                     f"(exp. {implied_friction(steps, ref['exp']):.3f}), implied by Chanson's uniform flow | "
                     f"{_f(friction.get((steps, dx)), '.3f')} | {dx} | skimming flow: 0.1–0.3 |")
