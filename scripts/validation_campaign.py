@@ -52,6 +52,11 @@ def _dam_break(dx: float, alpha: float | None = None) -> tuple[str, list[str]]:
     return name, ["dam-break", "--dx", str(dx), "--t-end", "0.62"] + ([] if alpha is None else ["--alpha", str(alpha)])
 
 
+def _case_file(name: str, file: str) -> tuple[str, list[str]]:
+    """A run of one of examples/validation's case files (scheme keys the command line lacks)."""
+    return name, [str(ROOT / "examples" / "validation" / file)]
+
+
 #: the runs of each lane, in order (cheap ones first, so that every item has a first number soon;
 #: the third Dahua geometry at dx = 0.01 m goes before the long dx = 0.004 m run, so that the
 #: convergence series of item 4 is complete first)
@@ -61,8 +66,10 @@ LANES = {
           _mm(0.0635, 0.0067), _dahua(62, 0.01), _mm(0.0716, 0.004)],
     "B": [_dahua(45, 0.02), _dahua(31, 0.02), _dahua(62, 0.02), _dahua(45, 0.015), _dahua(31, 0.015),
           _dahua(62, 0.015), _dam_break(0.005), _dahua(45, 0.01), _dahua(31, 0.01)],
-    # the paper's scheme (no artificial viscosity) on the chutes that dissipate least
-    "C": [_dahua(45, 0.015, alpha=0.0), _dahua(62, 0.015, alpha=0.0)],
+    # the paper's scheme (no artificial viscosity; with delta-SPH, which keeps the approach
+    # stable) on the chutes that dissipate least
+    "C": [_dahua(45, 0.015, alpha=0.0), _case_file("dahua45_dx0.015_alpha0_delta", "dahua45_alpha0_delta.toml"),
+          _case_file("dahua62_dx0.015_alpha0_delta", "dahua62_alpha0_delta.toml"), _dahua(62, 0.015, alpha=0.0)],
 }
 
 
