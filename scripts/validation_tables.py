@@ -139,12 +139,6 @@ def cavities_and_pressures(runs: dict) -> str:
     return "\n".join(out)
 
 
-#: (steps, dx) -> the chute's friction factor f, and steps -> [(dx, dissipation %)] of the
-#: paper's scheme with delta-SPH: filled by dahua() for the summary
-friction: dict = {}
-paper_scheme: dict = {}
-
-
 def implied_friction(steps: int, efficiency_pct: float) -> float:
     """The f at which Chanson's uniform-flow relation dissipates ``efficiency_pct`` on the
     Dahua chute of ``steps`` steps (:func:`friction_factor_for_dissipation`)."""
@@ -161,12 +155,12 @@ def _window(a: dict) -> str:
     return f"{w['t0_s']:.3g}–{w['t1_s']:.3g}" + ("" if w.get("steady") else ", q not steady")
 
 
-def dahua() -> tuple[str, dict]:
-    """The dissipation by geometry and dx, with the chute's friction factor and cavity fill
-    (the factors go to ``friction`` for the summary); the preset's artificial viscosity
-    (alpha 0.05) makes the convergence series, the paper's scheme (alpha 0, lane C) rows of
-    its own where run."""
-    rows, series = [], {}
+def dahua() -> tuple[str, dict, dict]:
+    """The dissipation by geometry and dx, with the chute's friction factor and cavity fill;
+    the preset's artificial viscosity (alpha 0.05) makes the convergence series, the paper's
+    scheme (alpha 0, lane C) rows of its own where run. Returns the table, the series
+    {steps: [(dx, dissipation %)]} and every run's {alpha: {steps: {dx: (dissipation %, f)}}}."""
+    rows, series, by_scheme = [], {}, {}
     head = ("| steps | dx (m) | alpha | dissipation, end of chute | exp. (paper) | SPH (paper) | friction factor f | "
             "cavity fill | particles across flow | window (s) | run |\n|---|---|---|---|---|---|---|---|---|---|---|")
     for steps in DAHUA_STEPS:
@@ -179,10 +173,8 @@ def dahua() -> tuple[str, dict]:
                 continue
             eff = 100 * a["energy"]["efficiency_chute_end"]
             f = a["energy"].get("friction", {}).get("f")
-            if alpha == "0 + delta":
-                paper_scheme.setdefault(steps, []).append((dx, eff))
+            by_scheme.setdefault(alpha, {}).setdefault(steps, {})[dx] = (eff, f)
             if alpha == "0.05":
-                friction[(steps, dx)] = f
                 series.setdefault(steps, []).append((dx, eff))
             rows.append(f"| {steps} | {dx} | {alpha} | {eff:.1f} % | {ref['exp']} % | {ref['sph']} % | "
                         f"{_f(f, '.3f')} | "
@@ -197,7 +189,7 @@ def dahua() -> tuple[str, dict]:
                         f"{_f(None if r['gci_fine'] is None else 100 * r['gci_fine'], '.1f', ' %')} | {r['converged']} |")
         else:
             conv.append(f"| {steps} | – | – | – | {len(pts)} of 3 spacings run |")
-    return head + "\n" + "\n".join(rows) + "\n" + "\n".join(conv), series
+    return head + "\n" + "\n".join(rows) + "\n" + "\n".join(conv), series, by_scheme
 
 
 def dam_break() -> str:
@@ -214,7 +206,7 @@ def dam_break() -> str:
     return "\n".join(rows)
 
 
-def summary_table(runs: dict, series: dict) -> str:
+def summary_table(runs: dict, series: dict, by_scheme: dict) -> str:
     """Every reproduced number of the paper, ours beside it at our finest dx, and the gap
     (issue 13 item 6): the table a reviewer reads first."""
     rows = ["| the paper's result (dx = 0.004 m) | paper | ours | our dx (m) | gap |", "|---|---|---|---|---|"]
@@ -249,14 +241,14 @@ def summary_table(runs: dict, series: dict) -> str:
                 rows.append(f"| Dahua {steps} steps: dissipation, Richardson value of dx {pts[2][0]}–{pts[0][0]} m | "
                             f"{ref['sph']} % (exp. {ref['exp']} %) | {r['f_extrapolated']:.1f} %{gci} | → 0 | "
                             f"{r['f_extrapolated'] - ref['exp']:+.1f} points vs exp.; observed order {r['p']:.2f} |")
-        for dx_s, eff_s in sorted(paper_scheme.get(steps, [])):
+        for dx_s, (eff_s, _) in sorted(by_scheme.get("0 + delta", {}).get(steps, {}).items()):
             rows.append(f"| Dahua {steps} steps: dissipation with the paper's scheme (alpha 0) + delta-SPH | "
                         f"{ref['sph']} % (exp. {ref['exp']} %) | {eff_s:.1f} % | {dx_s} | "
                         f"{eff_s - ref['exp']:+.1f} points vs exp.; the preset's alpha 0.05 at this dx: "
                         f"{_f(dict(pts).get(dx_s), '.1f', ' %')} |")
         rows.append(f"| Dahua {steps} steps: friction factor of the chute flow | {implied_friction(steps, ref['sph']):.3f} "
                     f"(exp. {implied_friction(steps, ref['exp']):.3f}), implied by Chanson's uniform flow | "
-                    f"{_f(friction.get((steps, dx)), '.3f')} | {dx} | skimming flow: 0.1–0.3 |")
+                    f"{_f(by_scheme['0.05'][steps][dx][1], '.3f')} | {dx} | skimming flow: 0.1–0.3 |")
     # the ranking at the finest dx that all three geometries share
     shared = set.intersection(*(set(dx for dx, _ in series.get(k, [])) for k in DAHUA_STEPS))
     at = {k: dict(series[k])[min(shared)] for k in DAHUA_STEPS} if shared else {}
@@ -410,8 +402,8 @@ def main() -> int:
                     help="write the tables into docs/validation/paper_resolution.md and README.md")
     args = ap.parse_args()
     t1, runs = table1()
-    d, series = dahua()
-    summary = summary_table(runs, series)
+    d, series, by_scheme = dahua()
+    summary = summary_table(runs, series, by_scheme)
     tables = "\n".join(["## Summary: the paper's results and ours\n\n" + summary,
                           "\n## Table 1 (Meireles-Matos, inlet-fed)\n\n" + t1,
                           "\n## Cavities and step-face pressures at the finest dx\n\n" + cavities_and_pressures(runs),

@@ -86,8 +86,8 @@ def _key_results(a: dict) -> str:
             ["critical depth d_c, d_c/h", f"{_fmt(a['critical_depth_m'])} m, {_fmt(a['d_c_over_h'], 3)}"],
             ["dissipation efficiency, end of chute / toe", f"{_pct(e['efficiency_chute_end'])} / {_pct(e['efficiency_toe'])}"],
             ["velocity at the end of the chute", f"{_fmt((e['velocity_m_per_s'] or [None])[-2], 3)} m/s"]]
-    fr = e.get("friction")
-    if fr and fr.get("f") is not None:
+    fr = e.get("friction") or {}
+    if fr.get("f") is not None:
         rows.append(["Darcy friction factor, lower half of the chute (skimming flow: 0.1-0.3)",
                      f"{_fmt(fr['f'], 3)} (friction slope {_fmt(fr['friction_slope'], 3)}, bed slope "
                      f"{_fmt(fr['bed_slope'], 3)})"])
@@ -112,9 +112,8 @@ def _key_results(a: dict) -> str:
                     "dissipation and the cavity pressures are far from converged at this dx (the Dahua 45-step "
                     "chute gives 27 % at dx = 0.03 m, 46 % at 0.02 m and 62 % at 0.015 m against the paper's "
                     "85 %); refine dx before designing with them.</p>")
-    fr, cav = a["energy"].get("friction") or {}, a.get("cavities") or {}
     if fr.get("f") is not None and fr["f"] < SKIMMING_F_MIN:
-        fill = cav.get("mean_fill_fraction")
+        fill = (c or {}).get("mean_fill_fraction")
         warn += (f"<p class='warn'>The stream hardly feels the steps: the friction factor of the chute flow, "
                  f"f = {fr['f']:.3g}, lies below the range of skimming flow (0.1-0.3, Chanson, Yasuda &amp; Ohtsu "
                  f"2002)" + (f", and the cavities hold {fill:.0%} of their area" if fill is not None else "") +
