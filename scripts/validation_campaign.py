@@ -52,9 +52,16 @@ def _dam_break(dx: float, alpha: float | None = None) -> tuple[str, list[str]]:
     return name, ["dam-break", "--dx", str(dx), "--t-end", "0.62"] + ([] if alpha is None else ["--alpha", str(alpha)])
 
 
-def _case_file(name: str, file: str) -> tuple[str, list[str]]:
-    """A run of one of examples/validation's case files (scheme keys the command line lacks)."""
-    return name, [str(ROOT / "examples" / "validation" / file)]
+def _case_file(name: str, file: str, dx: float | None = None) -> tuple[str, list[str]]:
+    """A run of one of examples/validation's case files (scheme keys the command line lacks);
+    ``dx``: another spacing than the file's."""
+    return name, [str(ROOT / "examples" / "validation" / file)] + ([] if dx is None else ["--dx", str(dx)])
+
+
+def _dahua_delta(steps: int, dx: float) -> tuple[str, list[str]]:
+    """The paper's scheme (alpha 0) with delta-SPH instead of the Shepard filter
+    (examples/validation/dahuaNN_alpha0_delta.toml) at spacing ``dx``."""
+    return _case_file(f"dahua{steps}_dx{dx:g}_alpha0_delta", f"dahua{steps}_alpha0_delta.toml", dx)
 
 
 #: the runs of each lane, in order (cheap ones first, so that every item has a first number soon;
@@ -67,9 +74,12 @@ LANES = {
     "B": [_dahua(45, 0.02), _dahua(31, 0.02), _dahua(62, 0.02), _dahua(45, 0.015), _dahua(31, 0.015),
           _dahua(62, 0.015), _dam_break(0.005), _dahua(45, 0.01), _dahua(31, 0.01)],
     # the paper's scheme (no artificial viscosity; with delta-SPH, which keeps the approach
-    # stable) on the chutes that dissipate least
-    "C": [_dahua(45, 0.015, alpha=0.0), _case_file("dahua45_dx0.015_alpha0_delta", "dahua45_alpha0_delta.toml"),
-          _case_file("dahua62_dx0.015_alpha0_delta", "dahua62_alpha0_delta.toml"), _dahua(62, 0.015, alpha=0.0)],
+    # stable) on the chutes that dissipate least, then its own convergence series and ranking
+    "C": [_dahua(45, 0.015, alpha=0.0), _dahua_delta(45, 0.015), _dahua_delta(62, 0.015),
+          _dahua_delta(45, 0.02), _dahua_delta(45, 0.01), _dahua_delta(31, 0.015), _dahua_delta(31, 0.02),
+          _dahua_delta(62, 0.02), _dahua(62, 0.015, alpha=0.0),
+          # the inlet's power-law profile, which does not feed a near-bed jet ("Fast eddies")
+          _case_file("dahua45_dx0.01_alpha0_delta_power", "dahua45_alpha0_delta_power.toml", 0.01)],
 }
 
 

@@ -36,13 +36,16 @@ from sphillway.analysis.convergence import observed_order  # noqa: E402
 from sphillway.analysis.design import StepGeometry, friction_factor_for_dissipation  # noqa: E402
 from sphillway.cases.dahua import DROP, STEPS  # noqa: E402
 from sphillway.analysis.run import analyse  # noqa: E402
+from sphillway.run.flow_watch import MACH_WARN, fast_flow_in_snapshots  # noqa: E402
 
 MM_DX = (0.01, 0.0067, 0.005, 0.004)
 DAHUA_DX = (0.02, 0.015, 0.01)
 DAHUA_STEPS = (31, 45, 62)
-#: (the alpha column, run folder suffix): the preset's scheme, the paper's (lane C), and the
-#: paper's with density diffusion (examples/validation/dahua45_alpha0_delta.toml)
-DAHUA_SCHEMES = (("0.05", ""), ("0", "_alpha0"), ("0 + delta", "_alpha0_delta"))
+#: (the alpha column, run folder suffix): the preset's scheme, the paper's (lane C), the
+#: paper's with density diffusion (examples/validation/dahua45_alpha0_delta.toml), and that
+#: with the power-law inlet profile (dahua45_alpha0_delta_power.toml; "Fast eddies")
+DAHUA_SCHEMES = (("0.05", ""), ("0", "_alpha0"), ("0 + delta", "_alpha0_delta"),
+                 ("0 + delta, power inlet", "_alpha0_delta_power"))
 
 
 def _f(v, fmt=".4g", unit=""):
@@ -181,15 +184,51 @@ def dahua() -> tuple[str, dict, dict]:
                         f"{_f(a.get('cavities', {}).get('mean_fill_fraction'), '.2f')} | "
                         f"{_f(a['resolution']['particles_across_flow_end_of_chute'], '.1f')} | {_window(a)} | "
                         f"{_cost(summary)} |")
-    conv = ["", "| steps | observed order p | Richardson value | GCI (fine) | behaviour |", "|---|---|---|---|---|"]
-    for steps, pts in series.items():
-        if len(pts) == 3:
-            r = observed_order(*zip(*pts))
-            conv.append(f"| {steps} | {_f(r['p'], '.2f')} | {_f(r['f_extrapolated'], '.1f', ' %')} | "
-                        f"{_f(None if r['gci_fine'] is None else 100 * r['gci_fine'], '.1f', ' %')} | {r['converged']} |")
-        else:
-            conv.append(f"| {steps} | – | – | – | {len(pts)} of 3 spacings run |")
+    conv = ["", "| steps | alpha | observed order p | Richardson value | GCI (fine) | behaviour |",
+            "|---|---|---|---|---|---|"]
+    for alpha, _ in DAHUA_SCHEMES:
+        for steps in DAHUA_STEPS:
+            pts = sorted(((dx, eff) for dx, (eff, _) in by_scheme.get(alpha, {}).get(steps, {}).items()), reverse=True)
+            if len(pts) == 3:
+                r = observed_order(*zip(*pts))
+                conv.append(f"| {steps} | {alpha} | {_f(r['p'], '.2f')} | {_f(r['f_extrapolated'], '.1f', ' %')} | "
+                            f"{_f(None if r['gci_fine'] is None else 100 * r['gci_fine'], '.1f', ' %')} | "
+                            f"{r['converged']} |")
+            elif alpha == "0.05" or pts:
+                conv.append(f"| {steps} | {alpha} | – | – | – | {len(pts)} of 3 spacings run |")
     return head + "\n" + "\n".join(rows) + "\n" + "\n".join(conv), series, by_scheme
+
+
+def _scheme_of(summary: dict) -> str:
+    """The scheme options that differ between the campaign's runs, in a few words."""
+    sch = summary.get("scheme", {})
+    alpha = (sch.get("artificial") or {}).get("alpha", 0.0)
+    delta = (sch.get("diffusion") or {}).get("delta")
+    shepard = sch.get("shepard")
+    return (f"alpha {alpha:g}" + (f", delta {delta:g}" if delta else "") + ("" if shepard else ", no Shepard")
+            + (", mDBC" if sch.get("boundary") == "mdbc" else ""))
+
+
+def fast_eddies(after_s: float = 1.0) -> str:
+    """For every campaign run: the fastest fluid particle in its snapshots after ``after_s``
+    (Mach number |u| / c0, its time and place) and the first snapshot above MACH_WARN
+    (``sphillway.run.flow_watch``: the cases choose c0 for at most 0.1)."""
+    rows = [f"| run | scheme | peak Ma after {after_s:g} s | at t (s) | at (x, y) (m) | first snapshot above {MACH_WARN} c0 |",
+            "|---|---|---|---|---|---|"]
+    names = [name for lane in LANES.values() for name, _ in lane] + [v[2] for v in WALL_VARIANTS]
+    for name in names:
+        _, summary = _status(OUT / name)
+        path = OUT / name / "snapshots.h5"
+        if summary is None or not path.exists():
+            continue
+        peak = fast_flow_in_snapshots(path, after_s)
+        if "t_max_s" not in peak:
+            continue
+        first = peak["t_first_s"]
+        rows.append(f"| {name} | {_scheme_of(summary)} | {peak['mach_max']:.2f} | {peak['t_max_s']:.3g} | "
+                    f"({peak['x_m']:.3f}, {peak['y_m']:.3f}) | "
+                    f"{'–' if first is None else f'**t = {first:.3g} s**'} |")
+    return "\n".join(rows)
 
 
 def dam_break() -> str:
@@ -408,7 +447,8 @@ def main() -> int:
                           "\n## Table 1 (Meireles-Matos, inlet-fed)\n\n" + t1,
                           "\n## Cavities and step-face pressures at the finest dx\n\n" + cavities_and_pressures(runs),
                           "\n## Dahua energy dissipation\n\n" + d,
-                          "\n## Dam break against Koshizuka & Oka (1996)\n\n" + dam_break()])
+                          "\n## Dam break against Koshizuka & Oka (1996)\n\n" + dam_break(),
+                          "\n## Fast eddies: fluid faster than weak compressibility allows\n\n" + fast_eddies()])
     print(tables)
     if args.update_docs:
         update_docs(tables, summary, datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"))

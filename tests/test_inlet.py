@@ -181,3 +181,27 @@ def test_discharge_gauge_follows_new_particles():
 
 def test_inlet_error_is_a_value_error():
     assert issubclass(InletError, ValueError)
+
+
+def test_power_law_profile_carries_q_in_the_shape_of_open_channel_flow():
+    """inlet_profile = "power": the rows move at u_k ~ (z_k / d)^(1/7) (z_k the row's height
+    over the bed, d the depth), sum_k u_k dx = q exactly, and the lowest row is the slowest."""
+    inlet = build_preset("channel", dx=DX, inlet_profile="power").inlet
+    inlet.level = inlet.bed + 0.2
+    n, q = inlet.rows(), inlet.hydrograph.q(10.0)
+    u = inlet._speeds(10.0)[:n]
+    z = inlet._row_y(np.arange(n)) - inlet.bed
+    assert math.isclose(u.sum() * DX, q, rel_tol=1e-12)
+    assert np.allclose(u / u[-1], (z / z[-1]) ** (1.0 / 7.0), rtol=1e-12)
+    assert u[0] < q / (n * DX) < u[-1]
+
+
+def test_power_law_inlet_feeds_q_in_a_run():
+    """The channel fed with the power-law profile: the volume that crossed the line is the
+    integral of q(t) to within the one column in transit, and the mass balance closes."""
+    sim = Simulation(build_preset("channel", dx=DX, t_end=2.0, inlet_profile="power"))
+    s = sim.run()
+    inlet = sim.case.inlet
+    volume = 0.06 * (s["simulated_time_s"] - 0.25)
+    assert abs(inlet.count_in * DX * DX - volume) <= inlet.rows() * DX * DX + 1e-12
+    assert abs(s["mass_balance_error_kg_per_m"]) < 1e-9 * s["mass_in_kg_per_m"]

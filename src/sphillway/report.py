@@ -146,7 +146,18 @@ def _run_statistics(s: dict) -> str:
                   f"{inlet['velocity_m_per_s']:.4g}"]]
     if s.get("error"):
         rows.append(["instability", json.dumps(s["error"])])
-    return html_table(["quantity", "value"], rows)
+    fast = (s.get("fast_flow") or {}).get("episodes") or []
+    warn = ""
+    if fast:
+        peak = max(fast, key=lambda e: e["mach_max"])
+        rows.append(["fast flow (fluid faster than 0.3 c0)", f"{len(fast)} episode(s) from t = {fast[0]['t_first_s']:.3g} s; "
+                     f"peak {peak['mach_max']:.2f} c0 at t = {peak['t_max_s']:.3g} s, (x, y) = ({peak['x_m']:.4g}, "
+                     f"{peak['y_m']:.4g}) m"])
+        warn = (f"<p class='warn'>Fluid moved faster than weak compressibility allows ({peak['mach_max']:.2f} c0 at "
+                f"({peak['x_m']:.4g}, {peak['y_m']:.4g}) m; the case chose c0 for at most 0.1 c0): a spurious eddy or a "
+                "c0 too low. Results near that place, from that time on, are not to be trusted (README, Long runs: "
+                "what was measured and what helped).</p>")
+    return html_table(["quantity", "value"], rows) + warn
 
 
 def _discharge_section(a: dict) -> str:

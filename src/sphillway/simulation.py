@@ -8,7 +8,8 @@ one NVIDIA GPU): neighbour search, integrator step, outflow removal, instability
 fluid through a wall, dt below the floor). Around the steps, each on its schedule, the parts
 of :mod:`sphillway.run`: the outputs (snapshots, the case's time series, gauges, the outlet
 log, user callbacks; :meth:`Simulation.attach`), the stop rules (end time, step limit,
-Ctrl-C/SIGTERM, steady flow), checkpoints, the progress line, and the summary. The time
+Ctrl-C/SIGTERM, steady flow), checkpoints, the progress line, the flow watch (fluid faster
+than 0.3 c0: a warning with time and place), and the summary. The time
 step shortens to land on every scheduled output time and on t_end.
 
 The library draws no figures: the command line (or the user) makes them from the saved
@@ -34,6 +35,7 @@ from .io.run_folder import RunFolder, RunFolderError
 from .parallel.comm import Collective, CollectiveStop, world
 from .run import checkpointing
 from .run.checkpointing import Checkpointer
+from .run.flow_watch import FlowWatch
 from .run.outputs import Callback, Gauges, OutflowLog, Series, Snapshots
 from .run.progress import Progress
 from .run.stop_rules import EndTime, SignalStop, SteadyFlow, StepLimit, Stop
@@ -86,7 +88,8 @@ class Simulation:
         self.series = Series(case, case.series_interval)
         self.gauge_output = Gauges(case.gauges, case.gauge_interval)
         self.outflow = OutflowLog()
-        self.outputs = [self.series, self.snapshot_output, self.gauge_output, self.outflow]
+        self.flow_watch = FlowWatch(case.eos.c0)  # fast flow: time and place (run.flow_watch)
+        self.outputs = [self.series, self.snapshot_output, self.gauge_output, self.outflow, self.flow_watch]
         self.signals = SignalStop()
         self.steady_stop = steady_stop
         # every rank takes the same t, dt and gauge records, so only a signal (it reaches the

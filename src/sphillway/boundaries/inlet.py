@@ -15,7 +15,15 @@ computed level):
   wall lets it move on: measured on the inlet-fed Meireles-Matos case at dx 0.01 (12 s),
   that layer collected in the corner at the weir's foot and erupted at t = 8 s (200 kPa,
   8 m/s); with the fluid's profile the corner stayed at its hydrostatic pressure and q at the
-  crest came 2 points closer to the target. Each row keeps its own phase.
+  crest came 2 points closer to the target. But the fluid profile feeds back: measured on
+  Dahua 45 at dx 0.01 m, kicks at the buffer's floor corner made the fluid near the bed
+  faster, the buffer copied it, and the inflow became a near-bed jet under still water
+  (lowest rows 2.5 m/s at t = 4 s with alpha 0 + delta; 0.36 m/s against 0.02 m/s at the top
+  by t = 17 s with the preset) that ran into the weir's foot and collapsed the time step.
+  ``"power"``: u_k ~ (z_k / d)^(1/7), z_k the row's height over the bed, d the depth (the
+  power law of fully developed open-channel flow), scaled to q: slow at the bed like the
+  fluid's profile, and no feedback (the same case ran calm past the collapse time;
+  docs/validation/paper_resolution.md, "Fast eddies"). Each row keeps its own phase.
   Buffer particles are neighbours of the fluid as fluid; their own rates are discarded
   (:mod:`sphillway.integrators`), and their density is reset every step:
   hydrostatic from the level, rho = rho0 max[1, (1 + rho0 g (z_s - y) / B)^(1/7)], or
@@ -56,7 +64,8 @@ from ..state import BUFFER, FLUID, Particles
 log = logging.getLogger(__name__)
 
 DENSITY_MODES = ("hydrostatic", "mls")
-PROFILES = ("fluid", "uniform")
+PROFILES = ("fluid", "uniform", "power")
+POWER_LAW_EXPONENT = 1.0 / 7.0  # fully developed open-channel flow, u ~ z^(1/7) (Prandtl; Chen 1991)
 BACKFLOW_MARGIN = 0.5  # fluid more than this many dx upstream of the line is deleted
 PROBE_DISTANCE = 4.0  # the level is probed this many h downstream of the line
 BED_GAP = 0.5  # the buffer's lowest row sits this many dx above the bed: the fluid lattice continued (1.0, nearer the DBC stand-off of the flowing fluid, measured no better on the channel at dx 0.01)
@@ -289,7 +298,9 @@ class Inlet:
     def _speeds(self, t: float) -> np.ndarray:
         """Each row's speed: q(t) / (n dx) for a uniform profile; with ``profile = "fluid"``
         u_k = q(t) s_k / (dx sum_k s_k), s the filtered fluid profile (uniform while the
-        fluid has none, e.g. at rest)."""
+        fluid has none, e.g. at rest); with ``"power"`` the same with s_k = (z_k / d)^(1/7),
+        z_k the row's height over the bed and d the depth (the 1/7 power law of fully
+        developed open-channel flow)."""
         n = self.rows()
         u = np.zeros(self.shift.size)
         if n == 0:
@@ -297,7 +308,11 @@ class Inlet:
         q = self.hydrograph.q(t)
         s = np.maximum(self.shape[:n], 0.0)
         total = s.sum()
-        if self.profile == "uniform" or not total > 0.0:
+        if self.profile == "power":
+            z = np.maximum(self._row_y(np.arange(n)) - self.bed, 0.5 * self.dx)  # each row's height over the bed
+            s = (z / max(self.level - self.bed, z[-1])) ** POWER_LAW_EXPONENT
+            u[:n] = q * s / (self.dx * s.sum())
+        elif self.profile == "uniform" or not total > 0.0:
             u[:n] = q / (n * self.dx)
         else:
             u[:n] = q * s / (self.dx * total)

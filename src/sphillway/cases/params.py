@@ -41,7 +41,8 @@ def inflow_params(approach_length: float, approach_depth: float, depth_hi: float
         Param("inlet_density", "hydrostatic", "-", "inlet: buffer density, hydrostatic from the level or "
               "first-order MLS extrapolation from the fluid", choices=("hydrostatic", "mls")),
         Param("inlet_profile", "fluid", "-", "inlet: the buffer rows' speeds, in the shape of the fluid's "
-              "velocity profile near the line (scaled to q) or uniform", choices=("fluid", "uniform")),
+              "velocity profile near the line (scaled to q), uniform, or the 1/7 power law of fully developed "
+              "open-channel flow (scaled to q)", choices=("fluid", "uniform", "power")),
         Param("level_tau", 0.05, "s", "inlet: time constant of the free-surface level and profile filters",
               0.0, 2.0),
     ]

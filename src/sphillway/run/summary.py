@@ -97,6 +97,7 @@ def run_summary(sim, timing: StepTiming) -> dict:
         "timing_note": "cpu_s and step_wall_s: the time steps after the first of each continuation (which "
                        "includes JIT compilation); wall_s: the whole run with outputs; all summed over the "
                        "run's continuations (continuation_cpu_s: the last one's)",
+        "fast_flow": sim.flow_watch.summary(),
         "dt_min_s": float(dts.min()), "dt_mean_s": float(dts.mean()), "dt_max_s": float(dts.max()),
         "mass_in_kg_per_m": sim.mass_in,
         "mass_present_kg_per_m": mass_present,
