@@ -80,6 +80,12 @@ def _stop(summary: dict) -> str:
             f"y = {e['y']:.3g} m), read to its last good state")
 
 
+def _stopped_at(summary: dict) -> str:
+    """"; stopped at t = ... s" for a run an instability ended (read to its last good state)."""
+    e = summary.get("error") or {}
+    return f"; stopped at t = {e['t']:.3g} s" if summary.get("status") == "unstable" and isinstance(e, dict) else ""
+
+
 def _each_run(names):
     """(key, status, summary, analysis or None) for each (key, run folder name) in ``names``; a
     run stopped by an instability is read up to its last good state (its cost says where)."""
@@ -176,7 +182,7 @@ def dahua() -> tuple[str, dict, dict]:
                 continue
             eff = 100 * a["energy"]["efficiency_chute_end"]
             f = a["energy"].get("friction", {}).get("f")
-            by_scheme.setdefault(alpha, {}).setdefault(steps, {})[dx] = (eff, f)
+            by_scheme.setdefault(alpha, {}).setdefault(steps, {})[dx] = (eff, f, _stopped_at(summary))
             if alpha == "0.05":
                 series.setdefault(steps, []).append((dx, eff))
             rows.append(f"| {steps} | {dx} | {alpha} | {eff:.1f} % | {ref['exp']} % | {ref['sph']} % | "
@@ -188,7 +194,7 @@ def dahua() -> tuple[str, dict, dict]:
             "|---|---|---|---|---|---|"]
     for alpha, _ in DAHUA_SCHEMES:
         for steps in DAHUA_STEPS:
-            pts = sorted(((dx, eff) for dx, (eff, _) in by_scheme.get(alpha, {}).get(steps, {}).items()), reverse=True)
+            pts = sorted(((dx, eff) for dx, (eff, *_) in by_scheme.get(alpha, {}).get(steps, {}).items()), reverse=True)
             if len(pts) == 3:
                 r = observed_order(*zip(*pts))
                 conv.append(f"| {steps} | {alpha} | {_f(r['p'], '.2f')} | {_f(r['f_extrapolated'], '.1f', ' %')} | "
@@ -271,20 +277,27 @@ def summary_table(runs: dict, series: dict, by_scheme: dict) -> str:
                         f"not run yet | | |")
             continue
         dx, eff = pts[0]
+        stop = by_scheme["0.05"][steps][dx][2]
         rows.append(f"| Dahua {steps} steps: dissipation, end of chute | {ref['sph']} % (exp. {ref['exp']} %) | "
-                    f"{eff:.1f} % | {dx} | {eff - ref['exp']:+.1f} points vs exp. |")
+                    f"{eff:.1f} % | {dx} | {eff - ref['exp']:+.1f} points vs exp.{stop} |")
         if len(pts) == 3:
             r = observed_order(*zip(*pts))
-            if r["f_extrapolated"] is not None and math.isfinite(r["f_extrapolated"]):
+            if r["p"] is not None and (r["p"] < 1.0 or (r["gci_fine"] or 0.0) > 0.5):
+                rows.append(f"| Dahua {steps} steps: dissipation, Richardson value of dx {pts[2][0]}–{pts[0][0]} m | "
+                            f"{ref['sph']} % (exp. {ref['exp']} %) | not in the asymptotic range | → 0 | observed "
+                            f"order {r['p']:.2f}, GCI {100 * (r['gci_fine'] or math.nan):.0f} %: no extrapolation |")
+            elif r["f_extrapolated"] is not None and math.isfinite(r["f_extrapolated"]):
                 gci = "" if r["gci_fine"] is None else f" (GCI {100 * r['gci_fine']:.0f} %)"
                 rows.append(f"| Dahua {steps} steps: dissipation, Richardson value of dx {pts[2][0]}–{pts[0][0]} m | "
                             f"{ref['sph']} % (exp. {ref['exp']} %) | {r['f_extrapolated']:.1f} %{gci} | → 0 | "
                             f"{r['f_extrapolated'] - ref['exp']:+.1f} points vs exp.; observed order {r['p']:.2f} |")
-        for dx_s, (eff_s, _) in sorted(by_scheme.get("0 + delta", {}).get(steps, {}).items()):
-            rows.append(f"| Dahua {steps} steps: dissipation with the paper's scheme (alpha 0) + delta-SPH | "
-                        f"{ref['sph']} % (exp. {ref['exp']} %) | {eff_s:.1f} % | {dx_s} | "
-                        f"{eff_s - ref['exp']:+.1f} points vs exp.; the preset's alpha 0.05 at this dx: "
-                        f"{_f(dict(pts).get(dx_s), '.1f', ' %')} |")
+        for scheme, label in (("0 + delta", "the paper's scheme (alpha 0) + delta-SPH"),
+                              ("0 + delta, power inlet", "the paper's scheme + delta-SPH, power-law inlet profile")):
+            for dx_s, (eff_s, _, stop_s) in sorted(by_scheme.get(scheme, {}).get(steps, {}).items(), reverse=True):
+                rows.append(f"| Dahua {steps} steps: dissipation with {label} | "
+                            f"{ref['sph']} % (exp. {ref['exp']} %) | {eff_s:.1f} % | {dx_s} | "
+                            f"{eff_s - ref['exp']:+.1f} points vs exp.{stop_s}; the preset's alpha 0.05 at this dx: "
+                            f"{_f(dict(pts).get(dx_s), '.1f', ' %')} |")
         rows.append(f"| Dahua {steps} steps: friction factor of the chute flow | {implied_friction(steps, ref['sph']):.3f} "
                     f"(exp. {implied_friction(steps, ref['exp']):.3f}), implied by Chanson's uniform flow | "
                     f"{_f(by_scheme['0.05'][steps][dx][1], '.3f')} | {dx} | skimming flow: 0.1–0.3 |")
