@@ -442,7 +442,7 @@ def update_docs(tables: str, summary: str, stamp: str) -> None:
     head = next(i for i, line in enumerate(lines) if line.startswith("## The paper's results and ours"))
     first = next(i for i in range(head, len(lines)) if lines[i].startswith("|"))
     last = next(i for i in range(first, len(lines)) if not lines[i].startswith("|"))
-    lines[head] = f"## The paper's results and ours (issue 13; campaign in progress, {stamp})"
+    lines[head] = f"## The paper's results and ours (issue 13; measured by {stamp})"
     readme.write_text("\n".join(lines[:first] + summary.split("\n") + lines[last:]))
 
 
