@@ -22,8 +22,10 @@ computed level):
   by t = 17 s with the preset) that ran into the weir's foot and collapsed the time step.
   ``"power"``: u_k ~ (z_k / d)^(1/7), z_k the row's height over the bed, d the depth (the
   power law of fully developed open-channel flow), scaled to q: slow at the bed like the
-  fluid's profile, and no feedback (the same case ran calm past the collapse time;
-  docs/validation/paper_resolution.md, "Fast eddies"). Each row keeps its own phase.
+  fluid's profile, and no feedback (the same case ran calm to t = 14 s, when fast fluid grew
+  on the floor past the line all the same: the lowest row, 1 dx over the wall particles, sits
+  inside the DBC stand-off and kicks; docs/validation/paper_resolution.md, "Fast eddies").
+  Each row keeps its own phase.
   Buffer particles are neighbours of the fluid as fluid; their own rates are discarded
   (:mod:`sphillway.integrators`), and their density is reset every step:
   hydrostatic from the level, rho = rho0 max[1, (1 + rho0 g (z_s - y) / B)^(1/7)], or
