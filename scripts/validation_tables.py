@@ -71,19 +71,28 @@ def _cost(summary: dict) -> str:
     return cost + _stop(summary)
 
 
+def _instability(summary: dict) -> dict | None:
+    """The error of a run an instability stopped (None for any other)."""
+    e = summary.get("error")
+    return e if summary.get("status") == "unstable" and isinstance(e, dict) else None
+
+
 def _stop(summary: dict) -> str:
     """Where an instability stopped the run (empty for a finished one)."""
-    e = summary.get("error") or {}
-    if summary.get("status") != "unstable" or not isinstance(e, dict):
-        return ""
-    return (f"; **stopped at t = {e['t']:.3g} s** ({e['what'].split(' (')[0]} at x = {e['x']:.3g} m, "
-            f"y = {e['y']:.3g} m), read to its last good state")
+    e = _instability(summary)
+    return "" if e is None else (f"; **stopped at t = {e['t']:.3g} s** ({e['what'].split(' (')[0]} at "
+                                 f"x = {e['x']:.3g} m, y = {e['y']:.3g} m), read to its last good state")
 
 
 def _stopped_at(summary: dict) -> str:
     """"; stopped at t = ... s" for a run an instability ended (read to its last good state)."""
-    e = summary.get("error") or {}
-    return f"; stopped at t = {e['t']:.3g} s" if summary.get("status") == "unstable" and isinstance(e, dict) else ""
+    e = _instability(summary)
+    return "" if e is None else f"; stopped at t = {e['t']:.3g} s"
+
+
+def _readable(status: str) -> bool:
+    """A finished run, or one an instability stopped (read up to its last good state)."""
+    return status == "finished" or status.startswith("unstable")
 
 
 def _each_run(names):
@@ -91,8 +100,7 @@ def _each_run(names):
     run stopped by an instability is read up to its last good state (its cost says where)."""
     for key, name in names:
         status, summary = _status(OUT / name)
-        done = status == "finished" or status.startswith("unstable")
-        yield key, status, summary, (analyse(OUT / name) if done else None)
+        yield key, status, summary, (analyse(OUT / name) if _readable(status) else None)
 
 
 def table1() -> tuple[str, dict]:
@@ -131,10 +139,9 @@ def cavities_and_pressures(runs: dict) -> str:
         if done:
             found.append((hc, min(done), "DBC", runs[(hc, min(done))][1]))
     for hc, dx, name, walls in WALL_VARIANTS:
-        status, _ = _status(OUT / name)  # a run stopped by an instability is read up to its last good state
-        done = status == "finished" or status.startswith("unstable")
+        status, _ = _status(OUT / name)
         found.append((hc, dx, f"{walls} ({status})" if status != "finished" else walls,
-                      analyse(OUT / name) if done else {}))
+                      analyse(OUT / name) if _readable(status) else {}))
     for hc, dx, walls, a in found:
         c = a.get("cavities", {})
         for offset, rows in a.get("step_pressures_by_offset", {}).get("by_offset_m", {}).items():
@@ -169,7 +176,7 @@ def dahua() -> tuple[str, dict, dict]:
     the preset's artificial viscosity (alpha 0.05) makes the convergence series, the paper's
     scheme (alpha 0, lane C) rows of its own where run. Returns the table, the series
     {steps: [(dx, dissipation %)]} and every run's {alpha: {steps: {dx: (dissipation %, f)}}}."""
-    rows, series, by_scheme = [], {}, {}
+    rows, by_scheme = [], {}
     head = ("| steps | dx (m) | alpha | dissipation, end of chute | exp. (paper) | SPH (paper) | friction factor f | "
             "cavity fill | particles across flow | window (s) | run |\n|---|---|---|---|---|---|---|---|---|---|---|")
     for steps in DAHUA_STEPS:
@@ -183,8 +190,6 @@ def dahua() -> tuple[str, dict, dict]:
             eff = 100 * a["energy"]["efficiency_chute_end"]
             f = a["energy"].get("friction", {}).get("f")
             by_scheme.setdefault(alpha, {}).setdefault(steps, {})[dx] = (eff, f, _stopped_at(summary))
-            if alpha == "0.05":
-                series.setdefault(steps, []).append((dx, eff))
             rows.append(f"| {steps} | {dx} | {alpha} | {eff:.1f} % | {ref['exp']} % | {ref['sph']} % | "
                         f"{_f(f, '.3f')} | "
                         f"{_f(a.get('cavities', {}).get('mean_fill_fraction'), '.2f')} | "
@@ -202,6 +207,7 @@ def dahua() -> tuple[str, dict, dict]:
                             f"{r['converged']} |")
             elif alpha == "0.05" or pts:
                 conv.append(f"| {steps} | {alpha} | – | – | – | {len(pts)} of 3 spacings run |")
+    series = {steps: [(dx, eff) for dx, (eff, *_) in runs.items()] for steps, runs in by_scheme.get("0.05", {}).items()}
     return head + "\n" + "\n".join(rows) + "\n" + "\n".join(conv), series, by_scheme
 
 

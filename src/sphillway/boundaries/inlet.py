@@ -307,17 +307,13 @@ class Inlet:
         u = np.zeros(self.shift.size)
         if n == 0:
             return u
-        q = self.hydrograph.q(t)
-        s = np.maximum(self.shape[:n], 0.0)
-        total = s.sum()
-        if self.profile == "power":
-            z = np.maximum(self._row_y(np.arange(n)) - self.bed, 0.5 * self.dx)  # each row's height over the bed
-            s = (z / max(self.level - self.bed, z[-1])) ** POWER_LAW_EXPONENT
-            u[:n] = q * s / (self.dx * s.sum())
-        elif self.profile == "uniform" or not total > 0.0:
-            u[:n] = q / (n * self.dx)
+        if self.profile == "power":  # the depth d cancels in the scaling to q
+            s = ((self.bed_gap + np.arange(n)) * self.dx) ** POWER_LAW_EXPONENT
         else:
-            u[:n] = q * s / (self.dx * total)
+            s = np.maximum(self.shape[:n], 0.0)
+            if self.profile == "uniform" or not s.sum() > 0.0:
+                s = np.ones(n)
+        u[:n] = self.hydrograph.q(t) * s / (self.dx * s.sum())
         return u
 
     # ----------------------------------------------------------------- set-up

@@ -4,6 +4,7 @@ rejected with the nearest valid name."""
 from __future__ import annotations
 
 
+from ..boundaries.inlet import PROFILES
 from ..inputs import CaseError, Param, check_params, unknown_key  # noqa: F401  (re-exported)
 
 
@@ -42,7 +43,7 @@ def inflow_params(approach_length: float, approach_depth: float, depth_hi: float
               "first-order MLS extrapolation from the fluid", choices=("hydrostatic", "mls")),
         Param("inlet_profile", "fluid", "-", "inlet: the buffer rows' speeds, in the shape of the fluid's "
               "velocity profile near the line (scaled to q), uniform, or the 1/7 power law of fully developed "
-              "open-channel flow (scaled to q)", choices=("fluid", "uniform", "power")),
+              "open-channel flow (scaled to q)", choices=PROFILES),
         Param("level_tau", 0.05, "s", "inlet: time constant of the free-surface level and profile filters",
               0.0, 2.0),
     ]
