@@ -87,10 +87,54 @@ def unstable(out: str) -> int:
     return 0
 
 
+def unstable_inlet(out: str) -> int:
+    """The inlet-fed channel on the ranks: a NaN put into a fluid particle right after the
+    inlet (rank 0) added particles in a step past step 20. Prints whether ``last_good.h5``
+    holds the state before that step (gathered before every step), every field matched by id,
+    and none of the ids the failed step added."""
+    import h5py
+    from sphillway.checks import InstabilityError
+    from sphillway.simulation import Simulation
+    comm = MPI.COMM_WORLD
+    sim = Simulation(build_preset("channel", dx=0.025, t_end=2.0), out_dir=out, comm=comm)
+    inlet, seen = sim.case.boundaries.inlet, {}
+    update, advance = inlet.update, sim.advance
+
+    def gathered_then_advance():
+        seen["before"] = sim.particles  # collective: every rank gathers every step
+        advance()
+    sim.advance = gathered_then_advance
+
+    def spoiled(p, t, dt):
+        n = p.n
+        update(p, t, dt)
+        if sim.step >= 20 and p.n > n and "added" not in seen:
+            seen["added"] = p.pid[n:].tolist()
+            p.u[int(np.flatnonzero(p.kind == 0)[0])] = np.nan
+    inlet.update = spoiled
+    message = None
+    try:
+        sim.run()
+    except InstabilityError as e:
+        message = str(e)
+    if comm.Get_rank() == 0:
+        fields = ("pid", "x", "y", "u", "v", "rho", "m", "kind")
+        before = seen["before"]
+        with h5py.File(f"{out}/last_good.h5") as f:
+            good = {k: f[k][()] for k in fields}
+        order = np.argsort(good["pid"])
+        equal = {k: bool(np.array_equal(good[k][order], getattr(before, k))) for k in fields}
+        print(json.dumps({"message": message, "added": seen.get("added", []), "equal": equal,
+                          "added_in_last_good": bool(np.isin(seen.get("added", []), good["pid"]).any())}))
+    return 0
+
+
 def main() -> int:
     which = sys.argv[1] if len(sys.argv) > 1 else "dam-break"
     if which == "unstable":
         return unstable(sys.argv[2])
+    if which == "unstable-inlet":
+        return unstable_inlet(sys.argv[2])
     numba.set_num_threads(1)
     comm = MPI.COMM_WORLD
     case = build(which)

@@ -74,3 +74,53 @@ def test_escape_means_behind_the_back_wall_layer():
                               lowest, ESCAPE_DEPTH * dx)
     assert code(0.5 * dx) == 0 and code(-0.5 * dx) == 0 and code(-1.2 * dx) == 0
     assert code(-1.6 * dx) == 2
+
+
+def _fail_when_the_inlet_adds(sim, after_steps: int):
+    """Spoil one fluid particle (NaN) right after the inlet's update of the first step past
+    ``after_steps`` in which it added particles; returns what the test reads: the state
+    before that step (by pid) and the ids it added."""
+    inlet = sim.case.boundaries.inlet
+    update, seen = inlet.update, {}
+
+    def record_start():
+        seen["before"] = sim.particles.copy()
+    advance = sim.advance
+
+    def advance_recorded():
+        record_start()
+        advance()
+    sim.advance = advance_recorded
+
+    def spoiled(p, t, dt):
+        n = p.n
+        update(p, t, dt)
+        if sim.step >= after_steps and p.n > n and "added" not in seen:
+            seen["added"] = set(p.pid[n:].tolist())
+            p.u[int(np.flatnonzero(p.kind == FLUID)[0])] = np.nan
+    inlet.update = spoiled
+    return seen
+
+
+def _by_pid(arrays: dict) -> dict:
+    order = np.argsort(arrays["pid"])
+    return {k: np.asarray(a)[order] for k, a in arrays.items()}
+
+
+def test_last_good_of_an_inlet_step_is_the_state_before_it(tmp_path):
+    """An instability in a step where the inlet added particles: ``last_good.h5`` holds the
+    state before that step, every field matched by id, none of the new ids (before the fix it
+    held the failed post-step state, or positions that no longer matched their ids)."""
+    sim = Simulation(build_preset("channel", dx=0.025, t_end=2.0), out_dir=tmp_path)
+    seen = _fail_when_the_inlet_adds(sim, 20)
+    with pytest.raises(InstabilityError, match="non-finite"):
+        sim.run()
+    assert seen.get("added"), "the inlet added no particle in the run: the test did not test"
+    before = seen["before"]
+    with h5py.File(tmp_path / "last_good.h5") as f:
+        good = _by_pid({k: f[k][()] for k in ("pid", "x", "y", "u", "v", "rho", "m", "kind")})
+        assert f.attrs["step"] == sim.step - 1
+    want = _by_pid({k: getattr(before, k) for k in ("pid", "x", "y", "u", "v", "rho", "m", "kind")})
+    assert not seen["added"] & set(good["pid"].tolist())
+    for k, a in want.items():
+        np.testing.assert_array_equal(good[k], a, err_msg=k)

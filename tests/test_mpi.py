@@ -112,6 +112,20 @@ def test_an_instability_on_one_rank_stops_all_with_its_particle_rank_and_last_go
     assert summary["status"] == "unstable"
 
 
+@pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
+def test_an_instability_in_an_inlet_step_on_two_ranks_keeps_the_state_before_it(tmp_path):
+    """The failed step added particles at the inlet (rank 0): ``last_good.h5`` is the state
+    before it, every field matched by id, none of the new ids."""
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    done = subprocess.run([MPIRUN, "-n", "2", sys.executable, str(HERE / "mpi_checks.py"), "unstable-inlet",
+                           str(tmp_path / "run")], env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    r = json.loads(done.stdout.strip().splitlines()[-1])
+    assert r["message"] is not None and "non-finite" in r["message"] and r["added"]
+    assert all(r["equal"].values()), r["equal"]
+    assert not r["added_in_last_good"]
+
+
 def test_too_many_ranks_for_the_case_is_a_clear_error():
     from sphillway.cases import build_preset
     from sphillway.parallel.decomposition import DecompositionError, slab_bounds

@@ -93,11 +93,3 @@ class PredictorCorrector:
         if model.scheme.boundary == "mdbc":
             advance_dbc_density(p.kind, p.dbc_rho, r.drho, dt, model.eos.rho0)
         return r
-
-    def last_good(self, model):
-        """The state at the start of the step in progress (positions, velocities, density)."""
-        p = model.particles.copy()
-        if self._saved is not None and self._saved[0].shape[0] == p.n:
-            p.x, p.y, p.u, p.v, p.rho = (a.copy() for a in self._saved)
-        return p
-

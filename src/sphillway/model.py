@@ -52,6 +52,7 @@ class Model:
         self._shepard = make_shepard(scheme.kernel, period) if scheme.shepard is not None else None
         self._wall_densities = make_mdbc(scheme.kernel, period) if scheme.boundary == "mdbc" else None
         self._scratch_n = -1
+        self._step_start: Particles | None = None
 
     def _scratch(self):
         n = self.particles.n
@@ -62,9 +63,11 @@ class Model:
         return self._rates
 
     def prepare_step(self, step: int) -> None:
-        """Rebuild the cell and neighbour lists (reordering particles), then apply the
-        Shepard filter if this step is one of its steps, then (mDBC) set the wall densities
-        from the fluid at their ghost points (:mod:`sphillway.boundaries.mdbc`)."""
+        """Keep the state as the previous step left it (:meth:`step_start`), rebuild the cell
+        and neighbour lists (reordering particles), then apply the Shepard filter if this step
+        is one of its steps, then (mDBC) set the wall densities from the fluid at their ghost
+        points (:mod:`sphillway.boundaries.mdbc`)."""
+        self._step_start = self.particles.copy()
         self.neighbours.update(self.particles)
         self._bounds = chunk_bounds(self.particles.n, self.neighbours.span, numba.get_num_threads())
         self._scratch()
@@ -76,6 +79,13 @@ class Model:
             p = self.particles
             self._wall_densities(p.x, p.y, p.m, p.rho, p.kind, p.ghost_dx, p.ghost_dy, p.dbc_rho,
                                  *self.neighbours.grid, self.h)
+
+    def step_start(self) -> Particles:
+        """A copy of the whole state (every field, ids included) as it stood before the step in
+        progress, before its reorder, filters and integration, and before the inlet and the
+        outlet added, converted or removed particles: the last good state when the step
+        fails. Before any step: the state now."""
+        return (self._step_start if self._step_start is not None else self.particles).copy()
 
     def rates(self, t: float) -> Rates:
         """One interaction pass at the current positions; updates the lagged SPS stress."""

@@ -58,8 +58,8 @@ class CpuStepper:
         return dt_next, count, mass
 
     def last_good(self) -> Particles:
-        """The state at the start of the step in progress."""
-        return self.integrator.last_good(self.model)
+        """The state before the step in progress (:meth:`~sphillway.model.Model.step_start`)."""
+        return self.model.step_start()
 
 
 def next_dt(rates, p: Particles, h: float, c0: float, cfl: float, dt_floor: float, t_new: float,

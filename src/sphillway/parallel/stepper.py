@@ -132,7 +132,9 @@ class RankStepper:
         return min(d for d, *_ in shared), sum(s[2] for s in shared), sum(s[3] for s in shared)
 
     def last_good(self) -> Particles:
-        """The state at the start of the failed step, all ranks' owned particles (collective)."""
-        local = self.integrator.last_good(self.model)
+        """The state before the failed step, all ranks' owned particles (collective): each
+        rank's part of the model's :meth:`~sphillway.model.Model.step_start` (its own and
+        its halo), its own kept (``own`` is replaced only when a step completes)."""
+        local = self.model.step_start()
         return self._gathered(local.take(np.nonzero(np.isin(local.pid, self.own.pid))[0]))
 
