@@ -152,3 +152,34 @@ def test_recorder_writes_every_gauge_with_units_and_geometry(tmp_path):
     assert data["chute"]["units"]["velocity"] == "m/s"
     assert data["chute"]["geometry"]["x"] == pytest.approx([1.0 + 0.1 * k for k in range(9)])
     assert data["q"]["t"] == pytest.approx([0.0, 0.1])
+
+
+@pytest.mark.parametrize("name", ["wendland", "cubic"])
+def test_kernel_average_weighs_with_the_runs_kernel(name):
+    """A curved field averaged with each kernel against the sum written out with that kernel's
+    own W (sum V_b A_b W / sum V_b W): the averages of the two kernels differ by far more than
+    the tolerance, so a gauge weighing with the wrong kernel fails here (before the fix every
+    gauge used Wendland's)."""
+    from sphillway.kernels import KERNELS
+    x, y = lattice(0.0, 0.2, 0.0, 0.2)
+    x = x + 0.003 * np.sin(97.0 * y)  # off the lattice: no symmetry to hide a wrong weight
+    p = particles(x, y)
+    field = np.exp(40.0 * x) * (1.0 + 30.0 * y * y)
+    qx, qy = np.array([0.1031, 0.0712]), np.array([0.0987, 0.1204])
+    avg, fill = kernel_average(qx, qy, p, [field], H, name)
+    w = KERNELS[name].value
+    vol = p.m / p.rho
+    for k in range(qx.size):
+        wk = vol * np.array([w(math.hypot(qx[k] - a, qy[k] - b) / H, H) for a, b in zip(x, y)])
+        assert fill[k] == pytest.approx(wk.sum(), rel=1e-12)
+        assert avg[0, k] == pytest.approx(np.sum(wk * field) / wk.sum(), rel=1e-12)
+    other = kernel_average(qx, qy, p, [field], H, "cubic" if name == "wendland" else "wendland")[0]
+    assert np.all(np.abs(other[0] - avg[0]) > 1e-6 * np.abs(avg[0]))
+
+
+def test_a_cubic_kernel_runs_gauges_weigh_with_the_cubic_kernel():
+    from sphillway.cases import build_preset
+    from sphillway.scheme import Scheme
+    case = build_preset("meireles-matos", dx=0.025, scheme=Scheme.standard(0.05).with_(kernel=Scheme.kernel_named("cubic")))
+    kernels = {g.name: g.kernel for g in case.gauges if hasattr(g, "kernel")}
+    assert kernels and set(kernels.values()) == {"cubic"}, kernels

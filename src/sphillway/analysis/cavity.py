@@ -5,8 +5,8 @@ Cavity k (1..N) is the triangle under the pseudo-bottom between the outer edge o
 the nook of step k and the outer edge of step k: area A = l h / 2.
 
 * Fill fraction: the share of the triangle's dx-cells (centres inside it) where the fluid
-  fills at least half the kernel support (sum_b V_b W >= 1/2, h = 1.3 dx: the free-surface
-  value), averaged over the snapshots in the window. (The fluid volume sum m_b / rho_b
+  fills at least half the kernel support (sum_b V_b W >= 1/2 with the run's kernel and h, 1.3 dx in
+  the paper: the free-surface value), averaged over the snapshots in the window. (The fluid volume sum m_b / rho_b
   over A overstates it where the particles cluster: at dx 0.005 m a full cavity of the
   Meireles-Matos chute held 1.2-1.3 particles per dx^2 at rho ~ rho0.)
 * Recirculation: the mean angular velocity of the cavity water about the triangle's
@@ -50,20 +50,22 @@ def _cells(a, b, dx: float):
     return cx[keep], cy[keep]
 
 
-def _wet(a: dict, cx, cy, h: float) -> float:
+def _wet(a: dict, cx, cy, h: float, kernel: str) -> float:
     """Share of the points (cx, cy) where the fluid fills at least half the kernel support,
     sum_b V_b W >= 1/2 (the free-surface value)."""
     if cx.size == 0:
         return np.nan
     p = SimpleNamespace(**{k: a[k] for k in ("x", "y", "m", "rho", "kind")})
-    _, filled = kernel_average(cx, cy, p, [], h)
+    _, filled = kernel_average(cx, cy, p, [], h, kernel)
     return float(np.mean(filled >= 0.5))
 
 
-def cavity_flow(snapshots: list, edges: np.ndarray, t0: float, t1: float, dx: float) -> dict:
+def cavity_flow(snapshots: list, edges: np.ndarray, t0: float, t1: float, dx: float,
+                kernel: str = "wendland", h: float | None = None) -> dict:
     """Fill fraction, mean angular velocity and tread velocity of every cavity over the
     snapshots (t, arrays) with t0 <= t <= t1; ``edges`` (N + 1, 2) the step edges (m), dx
-    the particle spacing (m)."""
+    the particle spacing (m); ``kernel``, ``h`` (m): the run's (default the paper's, h = 1.3 dx)."""
+    h = 1.3 * dx if h is None else h
     edges = np.asarray(edges, float)
     n = edges.shape[0] - 1
     chosen = [(t, a) for t, a in snapshots if t0 - 1e-9 <= t <= t1 + 1e-9]
@@ -84,7 +86,7 @@ def cavity_flow(snapshots: list, edges: np.ndarray, t0: float, t1: float, dx: fl
             if over.any():
                 gap[s, k] = (y[over].min() - q[1]) / dx
             sel = _inside(x, y, p, q)
-            fill[s, k] = _wet(a, *cells[k], 1.3 * dx)
+            fill[s, k] = _wet(a, *cells[k], h, kernel)
             if not sel.any():
                 continue
             xc, yc = (2 * p[0] + q[0]) / 3.0, (p[1] + 2 * q[1]) / 3.0  # centroid of (p, nook, q)

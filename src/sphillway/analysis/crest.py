@@ -5,7 +5,7 @@ depth on the critical section over the weir crest where the Froude number equals
 A check the inflow cannot fake: the paddle or the inlet impose q, but the depth at which the
 flow turns critical over the crest is the weir's hydraulics. From the particle snapshots
 over the steady window, on vertical lines every dx from the weir face to the first step
-edge, sampled every dx/4 with kernel averages (h = 1.3 dx,
+edge, sampled every dx/4 with kernel averages (the run's kernel and h, 1.3 dx in the paper;
 :func:`~sphillway.gauges.sampling.kernel_average`):
 
 * free surface y_s: the top of the run of points from the bed up where the fluid fills at
@@ -55,12 +55,13 @@ def bed_elevation(profile, x: np.ndarray) -> np.ndarray:
 
 def crest_section(snapshots: list, profile, x_start: float, x_end: float, t0: float, t1: float, dx: float,
                   q_target: float, q_measured: float | None = None, reach: float = 0.3,
-                  surface_fill: float = 0.5) -> dict:
+                  surface_fill: float = 0.5, kernel: str = "wendland", h: float | None = None) -> dict:
     """The critical section between ``x_start`` (weir face) and ``x_end`` (first step edge)
-    from the snapshots (t, arrays) with t0 <= t <= t1 (see the module docstring)."""
+    from the snapshots (t, arrays) with t0 <= t <= t1 (see the module docstring); ``kernel``
+    and ``h`` (m): the run's (default the paper's Wendland, h = 1.3 dx)."""
     x = np.arange(x_start + 0.5 * dx, x_end - 0.25 * dx, dx)
     zb = bed_elevation(profile, x)
-    h = H_FACTOR * dx
+    h = H_FACTOR * dx if h is None else h
     dy = 0.25 * dx  # BED_POINTS of them span the first dx above the bed
     ny = int(math.ceil(reach / dy))
     px = np.repeat(x, ny)
@@ -70,7 +71,7 @@ def crest_section(snapshots: list, profile, x_start: float, x_end: float, t0: fl
         if not t0 - 1e-9 <= t <= t1 + 1e-9:
             continue
         parts = SimpleNamespace(**{k: a[k] for k in ("x", "y", "m", "rho", "kind")})
-        avg, fill = kernel_average(px, py, parts, [a["u"]], h)
+        avg, fill = kernel_average(px, py, parts, [a["u"]], h, kernel)
         wet = (fill >= surface_fill).reshape(x.size, ny)
         wet[:, :BED_POINTS] |= wet[:, BED_POINTS:BED_POINTS + 1]  # the bed layer: half a support of wall below
         u = avg[0].reshape(x.size, ny)

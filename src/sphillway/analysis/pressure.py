@@ -72,7 +72,7 @@ def probes_at_offset(geometry: dict, offset0: float, offset: float) -> tuple[np.
 
 
 def step_pressures_at_offsets(snapshots: list, geometry: dict, offset0: float, offsets, h: float, t0: float,
-                              t1: float, rho0: float) -> dict:
+                              t1: float, rho0: float, kernel: str = "wendland") -> dict:
     """:func:`step_pressures` with the probes ``offsets`` (m) off the faces, sampled from the
     particle snapshots (t, arrays) of the steady window instead of the gauge record: how much
     the values near a dynamic-boundary wall depend on where they are read (issue 13)."""
@@ -86,7 +86,7 @@ def step_pressures_at_offsets(snapshots: list, geometry: dict, offset0: float, o
         p, fill = [], []
         for _, a in chosen:
             parts = SimpleNamespace(**{k: a[k] for k in ("x", "y", "m", "rho", "kind")})
-            avg, s = kernel_average(px, py, parts, [a["p"]], h)
+            avg, s = kernel_average(px, py, parts, [a["p"]], h, kernel)
             p.append(avg[0])
             fill.append(s)
         gauge = {"t": [t for t, _ in chosen], "p": np.array(p), "fill": np.array(fill),

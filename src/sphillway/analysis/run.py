@@ -52,6 +52,14 @@ class RunOutput:
         return self.summary["case"]
 
     @property
+    def kernel(self) -> tuple[str, float]:
+        """(the run's kernel name, its smoothing length h in m): what its SPH sums weighed
+        with, for the averages read from its snapshots (runs that did not record them: the
+        paper's Wendland kernel at h = 1.3 dx)."""
+        s = self.summary
+        return (s.get("scheme") or {}).get("kernel", "wendland"), float(s.get("h_m", 1.3 * s["dx_m"]))
+
+    @property
     def model_scale(self) -> float:
         return model_scale(self.parameters)
 
@@ -125,15 +133,16 @@ def spillway_analysis(run: RunOutput) -> dict:
         geo = run.gauges["chute"]["geometry"]
         edges = np.column_stack([geo["x"], geo["y"]])
         snapshots = read_snapshots(run.dir / "snapshots.h5", t0, t1)  # the steady window's only
-        out["cavities"] = cavity_flow(snapshots, edges, t0, t1, dx)
+        kernel, h = run.kernel
+        out["cavities"] = cavity_flow(snapshots, edges, t0, t1, dx, kernel=kernel, h=h)
         if "profile_m" in par and "x_weir_m" in par:
             out["crest"] = crest_section(snapshots, par["profile_m"], par["x_weir_m"], float(geo["x"][0]), t0, t1,
-                                         dx, q_target, discharge.get("q_mass_m2_per_s"))
+                                         dx, q_target, discharge.get("q_mass_m2_per_s"), kernel=kernel, h=h)
         if not by_offset:  # runs from before the offset gauges: the snapshots, far fewer samples
             gauge = run.gauges["step_pressure"]
             by_offset = step_pressures_at_offsets(snapshots, gauge["geometry"], par["probe_offset_m"],
-                                                  [k * dx for k in PRESSURE_OFFSETS_DX], run.summary["h_m"], t0, t1,
-                                                  rho0)
+                                                  [k * dx for k in PRESSURE_OFFSETS_DX], h, t0, t1, rho0,
+                                                  kernel=kernel)
             source = f"the particle snapshots of the steady window ({out['cavities']['snapshots']})"
     if by_offset:
         out["step_pressures_by_offset"] = {"offsets_dx": list(PRESSURE_OFFSETS_DX), "source": source,

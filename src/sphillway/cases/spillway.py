@@ -148,18 +148,21 @@ PRESSURE_OFFSETS_DX = (0.5, 1.0, 2.0, 3.0)  # the step-face probes again at thes
 # the wall treatment moves the values next to it (issue 13)
 
 
-def spillway_gauges(sp: Spillway, dx: float, h: float, eos, q: float, offset: float) -> list:
-    """The gauges of the module docstring."""
+def spillway_gauges(sp: Spillway, dx: float, h: float, eos, q: float, offset: float,
+                    kernel: str = "wendland") -> list:
+    """The gauges of the module docstring; ``kernel``: the scheme's (their kernel averages)."""
     d_c = (q * q / 9.81) ** (1.0 / 3.0)
     stations = np.arange(sp.x_weir - 0.5, sp.x_outlet, max(2 * dx, 0.02))
     return [DischargeGauge("discharge", sp.x_gauge, dx, eos.rho0),
             FreeSurfaceGauge("reservoir", [sp.x_reservoir], dx),
             FreeSurfaceGauge("free_surface", stations, dx),
             ChuteSectionsGauge("chute", sp.chute, dx),
-            *[VelocityProfileGauge(f"velocity_{x:g}", sp.chute, x, dx, h, reach=2.0 * d_c, offset=offset)
+            *[VelocityProfileGauge(f"velocity_{x:g}", sp.chute, x, dx, h, reach=2.0 * d_c, offset=offset,
+                                   kernel=kernel)
               for x in sp.velocity_sections],
-            StepPressureGauge("step_pressure", sp.chute, sp.pressure_steps(), eos, h, offset),
-            *[StepPressureGauge(f"step_pressure_{k:g}dx", sp.chute, sp.pressure_steps(), eos, h, k * dx)
+            StepPressureGauge("step_pressure", sp.chute, sp.pressure_steps(), eos, h, offset, kernel=kernel),
+            *[StepPressureGauge(f"step_pressure_{k:g}dx", sp.chute, sp.pressure_steps(), eos, h, k * dx,
+                                kernel=kernel)
               for k in PRESSURE_OFFSETS_DX]]
 
 
@@ -224,7 +227,7 @@ def spillway_case(sp: Spillway, *, name: str, description: str, q: float, head: 
         domain=domain, t_end=t_end, snapshot_interval=snapshot_interval, series_interval=0.02,
         motions=motions, outlet=Outlet(sp.x_outlet), inlet=feed, floor=sp.profile,
         series=series,
-        gauges=spillway_gauges(sp, dx, h, eos, q, probe_offset),
+        gauges=spillway_gauges(sp, dx, h, eos, q, probe_offset, scheme.kernel.name),
         parameters=parameters | inflow | {
             "q_target_m2_per_s": q, "prefill_head_m": head, "upstream_depth_m": depth,
             "x_weir_m": sp.x_weir, "x_gauge_m": sp.x_gauge, "x_outlet_m": sp.x_outlet,

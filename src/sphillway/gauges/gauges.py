@@ -164,14 +164,14 @@ class ChuteSectionsGauge(Gauge):
 
 class VelocityProfileGauge(Gauge):
     """Velocity profile normal to the pseudo-bottom at abscissa x0 (Gu et al. 2017 Fig. 5):
-    kernel averages of the velocity along (``u_t``) and normal to (``u_n``) the
+    kernel averages (with the run's ``kernel``) of the velocity along (``u_t``) and normal to (``u_n``) the
     pseudo-bottom at points s = offset, offset + dx/2, ... up to ``reach`` along n."""
 
     units = {"u_t": "m/s", "u_n": "m/s", "fill": "-"}
 
     def __init__(self, name: str, chute: Chute, x0: float, dx: float, h: float, reach: float,
-                 offset: float):
-        self.name, self.chute, self.h = name, chute, h
+                 offset: float, kernel: str = "wendland"):
+        self.name, self.chute, self.h, self.kernel = name, chute, h, kernel
         self.s = np.arange(offset, reach + 1e-12, 0.5 * dx)
         base = chute.point_at(x0)
         self.px = base[0] + self.s * chute.normal[0]
@@ -185,7 +185,7 @@ class VelocityProfileGauge(Gauge):
 
     def sample(self, p, t: float) -> dict:
         (tx, ty), (nx, ny) = self.chute.tangent, self.chute.normal
-        (u, v), fill = kernel_average(self.px, self.py, p, [p.u, p.v], self.h)  # linear: project after
+        (u, v), fill = kernel_average(self.px, self.py, p, [p.u, p.v], self.h, self.kernel)  # linear: project after
         return {"u_t": u * tx + v * ty, "u_n": u * nx + v * ny, "fill": fill}
 
 
@@ -207,8 +207,9 @@ class StepPressureGauge(Gauge):
     units = {"p": "Pa", "fill": "-"}
 
     def __init__(self, name: str, chute: Chute, steps, eos, h: float, offset: float,
-                 fractions=np.linspace(0.1, 0.9, 9)):
+                 fractions=np.linspace(0.1, 0.9, 9), kernel: str = "wendland"):
         self.name, self.chute, self.eos, self.h, self.offset = name, chute, eos, h, offset
+        self.kernel = kernel
         rows = []
         for k in steps:
             xn, yn = chute.nook(k)
@@ -226,5 +227,6 @@ class StepPressureGauge(Gauge):
                 "x": self.px, "y": self.py, "offset_m": np.array([self.offset])}
 
     def sample(self, p, t: float) -> dict:
-        avg, fill = kernel_average(self.px, self.py, p, [self.eos.pressure(p.rho)], self.h)
+        avg, fill = kernel_average(self.px, self.py, p, [self.eos.pressure(p.rho)], self.h,
+                                   kernel=self.kernel)
         return {"p": avg[0], "fill": fill}
