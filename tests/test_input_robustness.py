@@ -83,6 +83,55 @@ def test_overwrite_never_deletes_what_sphillway_did_not_write(tmp_path, capsys):
     assert (mine / "thesis.tex").read_text() == "years of work"
 
 
+def test_overwrite_of_a_run_folder_holding_the_users_files_deletes_nothing(tmp_path, capsys):
+    """A run folder into which the user put notes, data and a source tree: ``--overwrite``
+    (run and sweep) refuses, naming them, and deletes nothing (before, the guard looked for
+    one of run.json / summary.json / checkpoint.h5 and emptied the folder)."""
+    out = tmp_path / "run"
+    assert run_cli(capsys, "run", "dam-break", *SHORT, "--out", out)[0] == 0
+    (out / "notes.txt").write_text("mine")
+    (out / "mydata").mkdir()
+    (out / "mydata" / "a.csv").write_text("1,2")
+    (out / "src").mkdir()
+    (out / "src" / "model.py").write_text("x = 1")
+    (out / "vtk" / "my_view.pvsm").write_text("paraview state")  # among sphillway's own files
+    before = sorted(str(p.relative_to(out)) for p in out.rglob("*"))
+    refused(capsys, "run", "dam-break", *SHORT, "--out", out, "--overwrite",
+            names=[str(out), "did not write", "mydata/", "notes.txt", "src/", "vtk/"])
+    assert sorted(str(p.relative_to(out)) for p in out.rglob("*")) == before
+    assert (out / "notes.txt").read_text() == "mine" and (out / "mydata" / "a.csv").read_text() == "1,2"
+    (out / "notes.txt").unlink()
+    for d in ("mydata", "src"):
+        __import__("shutil").rmtree(out / d)
+    (out / "vtk" / "my_view.pvsm").unlink()
+    assert run_cli(capsys, "run", "dam-break", *SHORT, "--out", out, "--overwrite")[0] == 0  # its own files only
+
+
+def test_sweep_overwrite_keeps_the_users_files(tmp_path, capsys):
+    out = tmp_path / "sw"
+    spec = case_file(tmp_path, "sweep.toml", sweep={"base": "dam-break", "steady_stop": False},
+                     base_options={"t_end": 0.01}, vary={"dx": [0.05]})
+    assert run_cli(capsys, "sweep", spec, "--out", out, "--workers", "1")[0] == 0
+    (out / "000_dx-0.05" / "notes.txt").write_text("mine")
+    other = case_file(tmp_path, "other.toml", sweep={"base": "dam-break", "steady_stop": False},
+                      base_options={"t_end": 0.012}, vary={"dx": [0.05]})
+    refused(capsys, "sweep", other, "--out", out, "--overwrite", names=["000_dx-0.05/"])
+    assert (out / "000_dx-0.05" / "notes.txt").read_text() == "mine"
+
+
+@pytest.mark.parametrize("where", [0.1, 0.7, 0.9])
+def test_a_checkpoint_with_zeroed_bytes_is_refused_not_resumed(tmp_path, capsys, where):
+    """512 zero bytes at 10 / 70 / 90 % of checkpoint.h5: resume refuses it (its checksum, or
+    HDF5's own structure check) in one line; before, it resumed from a different state."""
+    out = tmp_path / "run"
+    assert run_cli(capsys, "run", "dam-break", *SHORT, "--out", out, "--no-snapshots")[0] == 0
+    data = bytearray((out / "checkpoint.h5").read_bytes())
+    at = int(where * len(data))
+    data[at:at + 512] = bytes(512)
+    (out / "checkpoint.h5").write_bytes(bytes(data))
+    refused(capsys, "resume", out, "--t-end", "0.02", names=["checkpoint.h5"])
+
+
 def test_resume_refuses_a_folder_whose_files_disagree(tmp_path, capsys):
     a, b = tmp_path / "a", tmp_path / "b"
     assert run_cli(capsys, "run", "dam-break", *SHORT, "--out", a, "--no-snapshots")[0] == 0

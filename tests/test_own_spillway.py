@@ -196,3 +196,29 @@ def test_an_animation_has_a_frame_per_snapshot_and_decodes(tmp_path):
         first.astype(float) - last).mean() > 0.5  # drawn, and the water moved
     gif = imageio.mimread(paths[1])
     assert len(gif) == 7 and gif[0].shape[1] <= 700
+
+
+def test_an_interrupted_animation_leaves_the_complete_one_whole(tmp_path, monkeypatch):
+    """Ctrl-C in the middle of ``animate``: the earlier complete animation.mp4 / .gif stay
+    byte for byte, and no temporary file is left (before, they were replaced in place by a
+    shorter valid-looking one)."""
+    from sphillway import animation
+    from sphillway.simulation import Simulation
+    case = build_preset("dam-break", dx=0.1, t_end=0.3)
+    case.snapshot_interval = 0.05
+    Simulation(case, out_dir=tmp_path / "run", progress_seconds=1e9).run()
+    paths = animation.write_animation(tmp_path / "run", fps=5)
+    before = [p.read_bytes() for p in paths]
+    real, frames = animation.iter_snapshots, []
+
+    def interrupted(*args, **kw):
+        for item in real(*args, **kw):
+            if len(frames) == 3:
+                raise KeyboardInterrupt
+            frames.append(item[0])
+            yield item
+    monkeypatch.setattr(animation, "iter_snapshots", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        animation.write_animation(tmp_path / "run", fps=5)
+    assert [p.read_bytes() for p in paths] == before
+    assert not [p.name for p in (tmp_path / "run").iterdir() if ".tmp" in p.name]

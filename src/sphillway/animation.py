@@ -12,10 +12,12 @@ from __future__ import annotations
 
 import logging
 import math
+from contextlib import ExitStack
 from pathlib import Path
 
 import numpy as np
 
+from .io.atomic import atomic_path
 from .io.hdf5 import iter_snapshots, read_snapshots, snapshot_times
 from .state import BUFFER, FLUID
 
@@ -66,8 +68,6 @@ def write_animation(run_dir, color: str = "speed", fps: float = 10.0, gif: bool 
                     scale: float = 1.0) -> list[Path]:
     """Write ``animation.mp4`` (and ``animation.gif``) into ``run_dir`` from its snapshots;
     returns the paths. ``scale``: the Froude length ratio prototype/model (1: model only)."""
-    import imageio.v2 as imageio
-    import imageio_ffmpeg
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
@@ -117,17 +117,27 @@ def write_animation(run_dir, color: str = "speed", fps: float = 10.0, gif: bool 
     bar_label = f"{bar:g} m" + (f" (prototype {bar * scale:g} m)" if scale != 1.0 else "")
     ax.add_artist(AnchoredSizeBar(ax.transData, bar, bar_label, "lower right", pad=0.4, frameon=True,
                                   size_vertical=(y1 - y0) * 0.006))
-    out = [run_dir / MP4]
-    mp4 = imageio_ffmpeg.write_frames(str(out[0]), (width, height), fps=fps, codec="libx264",
+    out = [run_dir / MP4] + ([run_dir / GIF] if gif else [])
+    with ExitStack() as files:  # each written to a temporary name, renamed only when complete
+        tmp = [files.enter_context(atomic_path(p)) for p in out]
+        _write_frames(tmp, path, times, canvas, walls, feed, fluid, stamp, color, scale, width, height, fps)
+    log.info("animation: %d frames at %g fps: %s", len(times), fps, ", ".join(str(p) for p in out))
+    return out
+
+
+def _write_frames(paths, snapshots, times, canvas, walls, feed, fluid, stamp, color, scale, width, height, fps):
+    """Every snapshot drawn into the figure's artists and sent to the MP4 (``paths[0]``) and
+    the GIF (``paths[1]``, if any)."""
+    import imageio.v2 as imageio
+    import imageio_ffmpeg
+    mp4 = imageio_ffmpeg.write_frames(str(paths[0]), (width, height), fps=fps, codec="libx264",
                                       pix_fmt_in="rgb24", pix_fmt_out="yuv420p", macro_block_size=MACRO_BLOCK,
                                       ffmpeg_log_level="error")
     mp4.send(None)
     step = max(1, int(round(width / GIF_WIDTH)))
-    gif_writer = imageio.get_writer(run_dir / GIF, mode="I", duration=1000.0 / fps, loop=0) if gif else None
-    if gif:
-        out.append(run_dir / GIF)
+    gif_writer = imageio.get_writer(paths[1], mode="I", duration=1000.0 / fps, loop=0) if len(paths) > 1 else None
     try:
-        for k, (t, a) in enumerate(iter_snapshots(path, ("x", "y", "u", "v", "p", "kind"))):
+        for k, (t, a) in enumerate(iter_snapshots(snapshots, ("x", "y", "u", "v", "p", "kind"))):
             is_fluid, is_buffer = a["kind"] == FLUID, a["kind"] == BUFFER
             is_wall = ~is_fluid & ~is_buffer
             walls.set_offsets(np.column_stack([a["x"][is_wall], a["y"][is_wall]]))
@@ -145,8 +155,6 @@ def write_animation(run_dir, color: str = "speed", fps: float = 10.0, gif: bool 
         mp4.close()
         if gif_writer is not None:
             gif_writer.close()
-    log.info("animation: %d frames at %g fps: %s", len(times), fps, ", ".join(str(p) for p in out))
-    return out
 
 
 def _dx(path: Path) -> float:

@@ -12,6 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .state import BUFFER, FLUID  # noqa: E402
+from .io.atomic import atomic_path  # noqa: E402
 from .reference import (KOSHIZUKA_OKA_SOURCE, KOSHIZUKA_OKA_T, KOSHIZUKA_OKA_Z,  # noqa: E402
                          dam_break_nondimensional, ritter_front)
 
@@ -38,10 +39,14 @@ def _marker_size(dx: float, span: float, axes_inches: float) -> float:
     return max(0.2, 2.0 * (dx * 72.0 * axes_inches / max(span, 1e-9)) ** 2)  # x2: markers just touch
 
 
-def save_figure(fig, path: Path) -> Path:
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+def save_figure(fig, path: Path, dpi: int = 120) -> Path:
+    """Write the figure to ``path`` whole or not at all (:mod:`sphillway.io.atomic`)."""
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=dpi)
+    finally:
+        plt.close(fig)
+    return Path(path)
 
 
 def snapshot_figure(arrays: dict, t: float, dx: float, path: Path, title: str) -> Path:
@@ -94,9 +99,7 @@ def snapshot_sequence_figure(snapshots: list, dx: float, path: Path, title: str,
             if col == len(chosen) - 1:
                 fig.colorbar(sc, ax=axes[row, :].tolist(), label=label, shrink=0.8)
     fig.suptitle(f"{title}, dx = {dx} m: x, y in m")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=110)
 
 
 def dam_break_front_figure(series: dict, column_width: float, column_height: float, dx: float,

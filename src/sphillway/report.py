@@ -16,6 +16,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from .version import __version__
+from .io.atomic import write_text_atomic
 from .analysis.run import analyse, RunOutput
 from .scaling import FroudeScale
 from .figures import plot_run
@@ -313,5 +314,5 @@ def write_report(run_dir, scale: float | None = None) -> Path:
     page = (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
             f"<style>{STYLE}</style><script>{SCRIPT}</script></head><body>" + "\n".join(body) + "</body></html>")
     path = run_dir / (NAME if fs.ratio in (1.0, run.model_scale) else f"report_prototype{fs.ratio:g}.html")
-    path.write_text(page, encoding="utf-8")
+    write_text_atomic(path, page)
     return path

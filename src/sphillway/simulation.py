@@ -30,6 +30,7 @@ import numba
 from .backends import check_backend, make_stepper
 from .cases.case import Case
 from .checks import InstabilityError
+from .io.atomic import write_text_atomic
 from .io.checkpoint import NAME as CHECKPOINT
 from .io.run_folder import RunFolder, RunFolderError
 from .parallel.comm import Collective, CollectiveStop, world
@@ -293,7 +294,7 @@ class Simulation:
             return
         for output in self.outputs:
             output.write(self.out_dir, self.stamp())
-        (self.out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+        write_text_atomic(self.out_dir / "summary.json", json.dumps(summary, indent=2))
         log.info("results in %s", self.out_dir.resolve())
 
     # ----------------------------------------------------------------- continuing

@@ -18,6 +18,7 @@ import numpy as np
 from .. import reference
 from ..cases.spillway import PRESSURE_OFFSETS_DX
 from ..gauges import read_gauges
+from ..io.atomic import write_text_atomic
 from ..io.series import read_series
 from .cavity import cavity_flow
 from .crest import crest_section
@@ -216,5 +217,5 @@ def analyse(run_dir, scale: float = 1.0, write: bool = True, run: RunOutput | No
     result = _clean(result | {"status": run.summary["status"], "scale": fs.ratio})
     if write:
         name = NAME if fs.ratio in (1.0, run.model_scale) else f"analysis_prototype{fs.ratio:g}.json"
-        (run.dir / name).write_text(json.dumps(result, indent=1))
+        write_text_atomic(run.dir / name, json.dumps(result, indent=1))
     return result

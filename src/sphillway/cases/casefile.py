@@ -24,6 +24,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..backends import BACKENDS
+from ..io.atomic import write_text_atomic
 from ..kernels import KERNELS
 from ..physics.correction import KernelCorrection
 from ..physics.diffusion import DensityDiffusion
@@ -135,7 +136,7 @@ def write_example(name: str, folder) -> list[Path]:
     files[folder / f"{name}.toml"] = case_template(name, values)
     folder.mkdir(parents=True, exist_ok=True)
     for f, text in files.items():
-        f.write_text(text)
+        write_text_atomic(f, text)
     return list(files)
 
 

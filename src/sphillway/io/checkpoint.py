@@ -4,11 +4,13 @@
 time, step, next dt, outflow tally, the times of all steps so far, the case's time-series
 rows and outflow records (JSON), the next due times of the schedules, and the case spec
 (JSON) from which :func:`sphillway.cases.rebuild` remakes the case. It is written by
-:func:`sphillway.io.hdf5.write_state`, atomically.
+:func:`sphillway.io.hdf5.write_state`, atomically, with a SHA-256 of its content that
+:func:`read_checkpoint` verifies: a damaged checkpoint is refused, never resumed.
 """
 from __future__ import annotations
 
 import json
+import logging
 from dataclasses import fields
 from pathlib import Path
 
@@ -16,8 +18,9 @@ import h5py
 import numpy as np
 
 from ..state import Particles
-from .hdf5 import write_state
+from .hdf5 import verify_checksum, write_state
 
+log = logging.getLogger(__name__)
 NAME = "checkpoint.h5"
 
 
@@ -34,6 +37,8 @@ def read_checkpoint(out_dir: Path) -> tuple[Particles, dict]:
     if not path.exists():
         raise FileNotFoundError(f"no {NAME} in {out_dir}: nothing to resume")
     with h5py.File(path, "r") as f:
+        if not verify_checksum(f, path):
+            log.warning("%s carries no checksum (written before sphillway checked them): read unchecked", path)
         arrays = {k.name: f[k.name][()] for k in fields(Particles) if k.name in f}
         for k in ("ghost_dx", "ghost_dy"):  # checkpoints before mDBC have no ghost offsets
             arrays.setdefault(k, np.zeros(arrays["x"].size))

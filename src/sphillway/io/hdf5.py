@@ -11,12 +11,14 @@ row from snapshot to snapshot while none leave.
 """
 from __future__ import annotations
 
+import hashlib
 import math
-import os
 from pathlib import Path
 
 import h5py
 import numpy as np
+
+from .atomic import atomic_path
 
 FIELDS = ("x", "y", "u", "v", "rho", "m", "kind", "pid")
 
@@ -84,18 +86,50 @@ def read_snapshots(path, t0: float = -math.inf, t1: float = math.inf,
     return list(iter_snapshots(path, None, t0, t1, indices))
 
 
+CHECKSUM = "sha256"  # root attribute of a state file: content_digest of the rest
+
+
+def content_digest(f: h5py.File) -> str:
+    """SHA-256 of an open HDF5 file's content: every dataset (name, dtype, shape, bytes, in
+    name order) and every root attribute but the checksum itself. Computed from the file as
+    read back, so a write and a later check see the same bytes."""
+    sha = hashlib.sha256()
+    names = []
+    f.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
+    for name in sorted(names):
+        a = np.asarray(f[name][()])
+        sha.update(f"{name}|{a.dtype.str}|{a.shape}|".encode())
+        sha.update(np.ascontiguousarray(a).tobytes() if a.dtype != object else repr(a.tolist()).encode())
+    for k in sorted(f.attrs):
+        if k != CHECKSUM:
+            sha.update(f"{k}={f.attrs[k]!r}|".encode())
+    return sha.hexdigest()
+
+
+def verify_checksum(f: h5py.File, path) -> bool:
+    """True when the file's :data:`CHECKSUM` matches its content; False when it has none (a
+    file from before checksums); ValueError naming the file when it does not match."""
+    stored = f.attrs.get(CHECKSUM)
+    if stored is None:
+        return False
+    stored = stored.decode() if isinstance(stored, bytes) else str(stored)
+    if stored != content_digest(f):
+        raise ValueError(f"{path}: its content does not match its checksum: the file is damaged")
+    return True
+
+
 def write_state(path, p, attrs: dict, datasets: dict | None = None) -> Path:
     """Write every particle array (current order) and ``datasets`` to ``path``, with
-    ``attrs`` as attributes, atomically: a temporary file, fsynced, renamed over ``path``
-    (a ``kill -9`` at any moment leaves the old or the new file, never a torn one)."""
+    ``attrs`` as attributes and the content's :func:`content_digest` (verified when read
+    back, :func:`verify_checksum`), atomically: a temporary file, fsynced, renamed over
+    ``path`` (a ``kill -9`` at any moment leaves the old or the new file, never a torn one)."""
     path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    with h5py.File(tmp, "w") as f:
-        for k, v in attrs.items():
-            f.attrs[k] = v
-        for k, a in (p.arrays() | (datasets or {})).items():
-            f.create_dataset(k, data=a)
-    with open(tmp, "rb+") as fh:
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        with h5py.File(tmp, "w") as f:
+            for k, v in attrs.items():
+                f.attrs[k] = v
+            for k, a in (p.arrays() | (datasets or {})).items():
+                f.create_dataset(k, data=a)
+        with h5py.File(tmp, "r+") as f:
+            f.attrs[CHECKSUM] = content_digest(f)
     return path

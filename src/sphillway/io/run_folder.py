@@ -3,8 +3,10 @@
 The rules, the same for ``run``, ``sweep`` (each variant's folder) and ``resume``:
 
 * A new run goes into a new or empty folder. A folder that already holds a run is refused
-  unless ``overwrite`` is asked, which empties it first; a folder holding files that are not
-  a run's is refused even then (``--overwrite`` never deletes what sphillway did not write).
+  unless ``overwrite`` is asked, which deletes the run's files first; a folder holding
+  anything sphillway does not write (:data:`RUN_OUTPUTS`: a user's notes, data, a source
+  tree) is refused even then, naming it: ``--overwrite`` never deletes what sphillway did
+  not write.
 * ``run.json`` records what wrote the folder: the sphillway version, the case, and the case
   digest (SHA-256 of the case spec: preset, options, scheme). Every file that carries
   results records the same digest: ``summary.json`` (``case_digest``), the checkpoint's
@@ -17,6 +19,7 @@ read as it is, with a warning that it cannot be checked.
 """
 from __future__ import annotations
 
+import fnmatch
 import hashlib
 import json
 import logging
@@ -26,6 +29,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from ..version import __version__
+from .atomic import write_text_atomic
 
 log = logging.getLogger(__name__)
 
@@ -34,6 +38,13 @@ SUMMARY = "summary.json"
 CHECKPOINT = "checkpoint.h5"
 RUN_MARKERS = (MANIFEST, SUMMARY, CHECKPOINT)  # any of these makes a folder a run's
 DIGESTED_H5 = ("gauges.h5", "snapshots.h5")  # root attribute case_digest
+#: every name a run writes into its folder (fnmatch patterns; a folder name ends with "/" and
+#: holds only the patterns after it): all that ``--overwrite`` may delete
+RUN_OUTPUTS = (MANIFEST, SUMMARY, CHECKPOINT, "last_good.h5", *DIGESTED_H5, "analysis.json",
+               "analysis_prototype*.json", "report.html", "report_prototype*.html", "series.csv", "outflow.csv",
+               "particles.pvd", "snapshot_final.png", "cavities.png", "snapshots.png", "front_vs_experiment.png",
+               "discharge*.png", "velocity_profiles*.png", "step_pressure*.png", "energy_dissipation*.png",
+               "depth*.png", "animation.mp4", "animation.gif", "*.tmp[0-9]*", ("vtk/", ("particles_*.vtu", "*.tmp[0-9]*")))
 
 
 class RunFolderError(ValueError):
@@ -82,17 +93,56 @@ def check_folder_path(path: Path, what: str = "output folder") -> Path:
     return path
 
 
-def clear_folder(path: Path, marker_test, what: str) -> None:
-    """Empty ``path`` when ``marker_test(path)`` says sphillway wrote it, else refuse."""
+def _matches(entry: Path, patterns) -> bool:
+    """Whether ``entry`` is one of ``patterns`` (a name pattern for a file, or a ("dir/",
+    patterns) pair for a real folder holding only those)."""
+    for pattern in patterns:
+        if isinstance(pattern, tuple):
+            if entry.name == pattern[0].rstrip("/") and entry.is_dir() and not entry.is_symlink():
+                if all(_matches(e, pattern[1]) for e in entry.iterdir()):
+                    return True
+        elif not entry.is_dir() and fnmatch.fnmatchcase(entry.name, pattern):
+            return True
+    return False
+
+
+def foreign_entries(path: Path, patterns=RUN_OUTPUTS, subfolders=None) -> list[Path]:
+    """What in ``path`` sphillway did not write: entries matching none of ``patterns``
+    (``subfolders(entry)``: whether a sub-folder is one of sphillway's own, checked in turn)."""
+    out = []
+    for entry in sorted(Path(path).iterdir()):
+        if _matches(entry, patterns):
+            continue
+        if subfolders is not None and entry.is_dir() and not entry.is_symlink() and subfolders(entry):
+            continue
+        out.append(entry)
+    return out
+
+
+def clear_folder(path: Path, marker_test, what: str, patterns=RUN_OUTPUTS, subfolders=None) -> None:
+    """Delete sphillway's files from ``path`` when ``marker_test(path)`` says it wrote them
+    and nothing else is there (:func:`foreign_entries`); refuse otherwise, naming what would
+    be lost. ``subfolders(entry)``: a sub-folder sphillway wrote whole (a sweep's variants)."""
     if not marker_test(path):
         raise RunFolderError(f"{path} holds files that are not a sphillway {what}: --overwrite only replaces "
                              f"a {what}; give an empty or new folder")
+    foreign = foreign_entries(path, patterns, subfolders)
+    if foreign:
+        names = ", ".join(e.name + ("/" if e.is_dir() else "") for e in foreign[:5])
+        more = f" and {len(foreign) - 5} more" if len(foreign) > 5 else ""
+        raise RunFolderError(f"{path} holds files sphillway did not write ({names}{more}): --overwrite never deletes "
+                             f"them; move them away, or give a new folder (--out)")
     for entry in path.iterdir():
         if entry.is_dir() and not entry.is_symlink():
             shutil.rmtree(entry)
         else:
             entry.unlink()
-    log.info("--overwrite: emptied %s", path)
+    log.info("--overwrite: deleted the %s in %s", what, path)
+
+
+def is_own_run_folder(path: Path) -> bool:
+    """A folder holding a run and nothing sphillway did not write."""
+    return is_run_folder(path) and not foreign_entries(path)
 
 
 def describe_run(path: Path) -> str:
@@ -128,7 +178,7 @@ class RunFolder:
         manifest = {"written_by": "sphillway", "version": version(), "case_digest": digest,
                     "case": (spec or {}).get("preset"), "spec": spec,
                     "created_utc": datetime.now(timezone.utc).isoformat(timespec="seconds")}
-        (path / MANIFEST).write_text(json.dumps(manifest, indent=1))
+        write_text_atomic(path / MANIFEST, json.dumps(manifest, indent=1))
         return cls(path, digest, manifest)
 
     @classmethod
@@ -173,7 +223,7 @@ class RunFolder:
                     found = f.attrs.get("case_digest")
                     if name == CHECKPOINT:
                         found = json.loads(f.attrs["state"]).get("case_digest")
-            except (OSError, KeyError, ValueError, TypeError) as e:
+            except (OSError, KeyError, ValueError, TypeError, RuntimeError) as e:
                 raise RunFolderError(f"{file} cannot be read ({e}): corrupt, or not written by sphillway") from None
             found = found.decode() if isinstance(found, bytes) else found
             if found != self.digest:
@@ -201,7 +251,7 @@ class RunFolder:
             raise RunFolderError(f"no {CHECKPOINT} in {self.path}: nothing to resume")
         try:
             particles, state = read_checkpoint(self.path)
-        except (OSError, KeyError, ValueError, TypeError) as e:
+        except (OSError, KeyError, ValueError, TypeError, RuntimeError) as e:  # h5py: RuntimeError on a bad tree
             raise RunFolderError(f"{self.path / CHECKPOINT} cannot be read ({e}): corrupt, or not written by "
                                  f"sphillway") from None
         for key in ("t", "step", "dt", "t_end", "spec"):

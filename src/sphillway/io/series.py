@@ -4,12 +4,14 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
+from .atomic import atomic_path
+
 
 def write_series(path: Path, rows: list[dict]) -> None:
     if not rows:
         return
     keys = list(rows[0])
-    with open(path, "w", newline="") as f:
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
         for r in rows:

@@ -9,6 +9,8 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from .atomic import write_text_atomic
+
 _VTK_TYPES = {np.dtype(np.float64): "Float64", np.dtype(np.float32): "Float32",
               np.dtype(np.int64): "Int64", np.dtype(np.int32): "Int32",
               np.dtype(np.int8): "Int8", np.dtype(np.uint8): "UInt8"}
@@ -42,7 +44,7 @@ def write_vtu(path: Path, arrays: dict[str, np.ndarray]) -> None:
         + _data_array("types", np.ones(n, dtype=np.uint8))
         + '</Cells>\n</Piece></UnstructuredGrid>\n</VTKFile>\n'
     )
-    Path(path).write_text(text)
+    write_text_atomic(path, text)
 
 
 class VTKSeries:
@@ -65,5 +67,5 @@ class VTKSeries:
         write_vtu(self.dir / name, arrays)
         self.entries.append((t, f"vtk/{name}"))
         rows = "".join(f'<DataSet timestep="{tt:.9g}" part="0" file="{f}"/>\n' for tt, f in self.entries)
-        self.pvd.write_text('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n'
+        write_text_atomic(self.pvd, '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n'
                             f'<Collection>\n{rows}</Collection>\n</VTKFile>\n')

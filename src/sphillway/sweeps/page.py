@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..plotting import save_figure, plt
+from ..io.atomic import write_text_atomic
 from ..report import STYLE, SCRIPT, figure_html, html_table
 from ..reference import GU_DAHUA_DISSIPATION_PCT, GU_SOURCE
 from .runner import COLUMNS
@@ -118,5 +119,5 @@ def write_page(spec: SweepSpec, variants: list[Variant], rows: dict, out_dir: Pa
     page = (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>sweep {html.escape(spec.base)}</title>"
             f"<style>{STYLE}</style><script>{SCRIPT}</script></head><body>" + "\n".join(body) + "</body></html>")
     path = out_dir / "sweep.html"
-    path.write_text(page, encoding="utf-8")
+    write_text_atomic(path, page)
     return path

@@ -24,6 +24,8 @@ import os
 import time
 from pathlib import Path
 
+from ..io.atomic import write_text_atomic
+
 from .spec import SweepSpec, Variant
 
 log = logging.getLogger(__name__)
@@ -55,6 +57,8 @@ def finished_row(out: Path) -> dict | None:
 
 
 SPEC_FILE = "sweep_spec.json"
+#: what a sweep writes beside its variants' run folders (all ``--overwrite`` may delete there)
+SWEEP_OUTPUTS = (SPEC_FILE, "sweep.csv", "sweep.html", "sweep_comparison.png", "sweep_sessions.json", "*.tmp[0-9]*")
 
 
 def sweep_record(spec: SweepSpec, variants: list[Variant]) -> dict:
@@ -67,7 +71,7 @@ def sweep_record(spec: SweepSpec, variants: list[Variant]) -> dict:
 
 def prepare_sweep_folder(out_dir, spec: SweepSpec, variants: list[Variant], overwrite: bool = False) -> Path:
     """The sweep's folder, checked (see the module docstring) and with its ``sweep_spec.json``."""
-    from ..io.run_folder import RunFolderError, check_folder_path, clear_folder, read_json
+    from ..io.run_folder import RunFolderError, check_folder_path, clear_folder, is_own_run_folder, read_json
     out_dir = check_folder_path(Path(out_dir))
     record = sweep_record(spec, variants)
 
@@ -84,8 +88,9 @@ def prepare_sweep_folder(out_dir, spec: SweepSpec, variants: list[Variant], over
             raise RunFolderError(f"{out_dir} already holds {what}: give --overwrite to replace it, or another "
                                  f"folder (--out)")
         else:
-            clear_folder(out_dir, lambda p: (p / SPEC_FILE).exists(), "sweep folder")
-    (out_dir / SPEC_FILE).write_text(json.dumps(record, indent=1))
+            clear_folder(out_dir, lambda p: (p / SPEC_FILE).exists(), "sweep folder", SWEEP_OUTPUTS,
+                         subfolders=is_own_run_folder)
+    write_text_atomic(out_dir / SPEC_FILE, json.dumps(record, indent=1))
     return out_dir
 
 
@@ -175,7 +180,7 @@ def record_session(out_dir: Path, wall_s: float, rows: dict) -> list[dict]:
     sessions = json.loads(path.read_text()) if path.exists() else []
     sessions.append({"ended_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"), "wall_s": wall_s,
                      "runs_ended": sum(r.get("status") in DONE for r in rows.values())})
-    path.write_text(json.dumps(sessions, indent=1))
+    write_text_atomic(path, json.dumps(sessions, indent=1))
     return sessions
 
 
