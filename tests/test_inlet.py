@@ -132,10 +132,27 @@ def test_hydrograph_table_and_ramp(tmp_path):
     assert load_case_file(tmp_path / "case.toml").inlet.hydrograph.values == (0.02, 0.06, 0.06)
 
 
+@pytest.mark.parametrize("text", ["t_s,q_m2_per_s\n0,0.02\n2,0.06\n", "0,0.02\n2,0.06\n",
+                                  "\ufefft_s,q\n0,0.02\n2,0.06\n", "\ufeff0,0.02\n2,0.06\n",
+                                  "# a comment\n\n0,0.02\n\n2,0.06\n"])
+def test_a_hydrograph_with_or_without_header_or_bom_keeps_every_row(tmp_path, text):
+    """Header or none, a spreadsheet's byte-order mark or none: the same two rows (before, a
+    file without a header lost its first row, and a BOM made a header of the first data row)."""
+    f = tmp_path / "q.csv"
+    f.write_text(text, encoding="utf-8")
+    hg = Hydrograph.from_csv(f)
+    assert hg.times == (0.0, 2.0) and hg.values == (0.02, 0.06)
+
+
+def test_a_hydrograph_that_is_a_folder_says_so(tmp_path):
+    with pytest.raises(ValueError, match="is a folder"):
+        Hydrograph.from_csv(tmp_path)
+
+
 @pytest.mark.parametrize("text, message", [
     ("t,q\n0,0.02\n0,0.03\n", "times must increase"),
     ("t,q\n0,-0.01\n", "allowed range 0 to"),
-    ("t,q\n0,abc\n", "two numbers"),
+    ("t,q\n0,abc\n", "line 2 of q.csv .* is not 2 numbers"),
     ("t,q\n", "no rows"),
 ])
 def test_bad_hydrograph_is_refused(tmp_path, text, message):

@@ -222,3 +222,22 @@ def test_an_interrupted_animation_leaves_the_complete_one_whole(tmp_path, monkey
         animation.write_animation(tmp_path / "run", fps=5)
     assert [p.read_bytes() for p in paths] == before
     assert not [p.name for p in (tmp_path / "run").iterdir() if ".tmp" in p.name]
+
+
+@pytest.mark.parametrize("bom", [False, True])
+@pytest.mark.parametrize("header", [False, True])
+def test_a_profile_csv_with_or_without_header_or_bom_keeps_every_point(tmp_path, bom, header):
+    """The example profile saved with a header or none, by a spreadsheet with a UTF-8 BOM or
+    not: the same points (before, a BOM lost the first point without a word)."""
+    from sphillway.cases.own_spillway import EXAMPLE_PROFILE
+    pts = read_profile(EXAMPLE_PROFILE)
+    text = ("x_m,y_m\n" if header else "") + "".join(f"{x!r},{y!r}\n" for x, y in pts)
+    path = tmp_path / "p.csv"
+    path.write_bytes((b"\xef\xbb\xbf" if bom else b"") + text.encode())
+    assert read_profile(path) == pts
+
+
+def test_a_profile_that_is_a_folder_says_so(tmp_path):
+    (tmp_path / "p.csv").mkdir()
+    with pytest.raises(ProfileError, match="is a folder"):
+        read_profile(tmp_path / "p.csv")

@@ -1,12 +1,16 @@
 """Input keys: meaning, unit, default and allowed range of a value a user gives (a case,
 scheme or run key), checked before anything is built — the one mechanism every input goes
 through (the command line, case files, sweep files, the Python API). An unknown key is
-rejected with the nearest valid name. The lowest layer: it imports nothing of sphillway."""
+rejected with the nearest valid name. And the one reader of the numeric CSV tables a user
+gives (a wall profile, a hydrograph), :func:`read_number_table`. The lowest layer: it
+imports nothing of sphillway."""
 from __future__ import annotations
 
+import csv
 import difflib
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 
 class CaseError(ValueError):
@@ -79,3 +83,44 @@ def check_params(params: list[Param], values: dict, where: str) -> None:
         if key not in by_name:
             raise unknown_key(key, by_name, where)
         by_name[key].check(value)
+
+
+def _numbers(row: list[str], columns: int) -> tuple[float, ...] | None:
+    try:
+        return tuple(float(v) for v in row[:columns]) if len(row) >= columns else None
+    except ValueError:
+        return None
+
+
+def read_number_table(path, columns: int, what: str, error=ValueError) -> list[tuple[float, ...]]:
+    """The rows of the CSV ``path`` as tuples of ``columns`` floats, read by one set of rules
+    for every input file:
+
+    * UTF-8, with or without the byte-order mark a spreadsheet writes (``utf-8-sig``);
+    * blank rows and rows starting with ``#`` are skipped;
+    * the first row is a header when it is not all numbers, and data otherwise: a file without a
+      header loses no row;
+    * every other row must hold the table's numbers, else an error naming the row.
+
+    ``what``: the table's name and columns for messages (``"profile = 'p.csv' (x, y in m)"``);
+    ``error``: the exception class raised, with one line naming the file and the row."""
+    path = Path(path)
+    if path.is_dir():
+        raise error(f"{what}: {path} is a folder, not a CSV file")
+    if not path.exists():
+        raise error(f"{what}: no such file {path}")
+    try:
+        with path.open(newline="", encoding="utf-8-sig") as f:
+            rows = [(k + 1, r) for k, r in enumerate(csv.reader(f))
+                    if r and "".join(r).strip() and not r[0].lstrip().startswith("#")]
+    except (OSError, UnicodeDecodeError, csv.Error) as e:
+        raise error(f"{what}: {path} cannot be read as a CSV: {e}") from None
+    if rows and _numbers(rows[0][1], columns) is None:
+        rows = rows[1:]  # the header
+    table = []
+    for line, row in rows:
+        values = _numbers(row, columns)
+        if values is None:
+            raise error(f"{what}: line {line} of {path.name} ({','.join(row)!r}) is not {columns} numbers")
+        table.append(values)
+    return table

@@ -50,7 +50,6 @@ The run's mass balance is then initial + mass in = present + outlet + mass back.
 """
 from __future__ import annotations
 
-import csv
 import logging
 import math
 from dataclasses import dataclass, field
@@ -60,6 +59,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from ..inputs import read_number_table
 from ..physics.mls import MLS_SUMS, mls_add, mls_fit
 from ..state import BUFFER, FLUID, Particles
 
@@ -92,23 +92,15 @@ class Hydrograph:
 
     @classmethod
     def from_csv(cls, path: str | Path, ramp: float = 0.0, q_max: float = math.inf) -> "Hydrograph":
-        """Read a CSV with a header and two columns: time (s), q (m^2/s). Times must
-        increase, q must lie in [0, q_max]."""
+        """Read a CSV of two columns, time (s), q (m^2/s), with or without a header
+        (:func:`sphillway.io.tables.read_number_table`). Times must increase, q must lie in
+        [0, q_max]."""
         path = Path(path)
-        if not path.is_file():
+        if not path.exists() and not path.is_dir():
             raise InletError(f"hydrograph = {str(path)!r}: no such file (a CSV of time (s), q (m^2/s))")
-        try:
-            with path.open(newline="") as f:
-                rows = [r for r in csv.reader(f) if r and not r[0].lstrip().startswith("#")]
-        except (OSError, UnicodeDecodeError, csv.Error) as e:
-            raise InletError(f"hydrograph {path}: cannot be read as a CSV of time (s), q (m^2/s): {e}") from None
-        try:
-            table = [(float(r[0]), float(r[1])) for r in rows[1:]]
-        except (ValueError, IndexError):
-            raise InletError(f"hydrograph {path}: every row after the header must be two numbers: "
-                             f"time (s), q (m^2/s)") from None
+        table = read_number_table(path, 2, f"hydrograph = {str(path)!r} (a CSV of time (s), q (m^2/s))", InletError)
         if not table:
-            raise InletError(f"hydrograph {path}: no rows after the header (time (s), q (m^2/s))")
+            raise InletError(f"hydrograph {path}: no rows of time (s), q (m^2/s)")
         t, q = zip(*table)
         if not all(math.isfinite(v) for v in t + q):
             raise InletError(f"hydrograph {path}: values must be finite numbers")

@@ -17,12 +17,13 @@ overhangs are not: the water lies above every point of the wall), no self-inters
 """
 from __future__ import annotations
 
-import csv
 import math
 import tomllib
 from pathlib import Path
 
 import numpy as np
+
+from ..inputs import read_number_table
 
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 DXF_UNITS = {4: "mm", 5: "cm", 6: "m"}  # $INSUNITS codes
@@ -38,6 +39,8 @@ def read_profile(path, layer: str = "", units: str = "auto", tolerance: float = 
     ``units``: "auto" (a DXF's $INSUNITS, else metres), "m", "cm" or "mm"; ``tolerance``:
     the largest chord error of a flattened arc, in the file's units after conversion (m)."""
     path = Path(path)
+    if path.is_dir():
+        raise ProfileError(f"profile = {str(path)!r} is a folder: give a CSV, TOML or DXF file of the wall profile")
     if not path.is_file():
         raise ProfileError(f"profile = {str(path)!r}: no such file (a CSV, TOML or DXF of the wall profile)")
     suffix = path.suffix.lower()
@@ -57,20 +60,8 @@ def read_profile(path, layer: str = "", units: str = "auto", tolerance: float = 
 
 
 def _read_csv(path: Path) -> list:
-    try:
-        with path.open(newline="") as f:
-            rows = [r for r in csv.reader(f) if r and r[0].strip() and not r[0].lstrip().startswith("#")]
-    except (OSError, UnicodeDecodeError, csv.Error) as e:
-        raise ProfileError(f"profile = {path.name!r}: cannot be read as a CSV of x, y (m): {e}") from None
-    out = []
-    for k, row in enumerate(rows):
-        try:
-            out.append((float(row[0]), float(row[1])))
-        except (ValueError, IndexError):
-            if k == 0:
-                continue  # the header
-            raise ProfileError(f"profile = {path.name!r}: row {k + 1} ({','.join(row)!r}) is not two numbers x, y") from None
-    return out
+    """x, y of a CSV (:func:`sphillway.io.tables.read_number_table`: header optional, BOM read)."""
+    return read_number_table(path, 2, f"profile = {path.name!r} (a CSV of x, y in m)", ProfileError)
 
 
 def _read_toml(path: Path) -> list:
