@@ -117,3 +117,60 @@ def test_report_of_a_run_too_short_for_an_upstream_head(tmp_path):
     html = (out / "report.html").read_text()
     assert "Upstream head H_0 = not measured yet" in html
     assert (out / "energy_dissipation.png").exists()
+
+
+def test_an_outlet_not_steady_in_the_window_is_marked(tmp_path):
+    """A gauge steady at q = 0.1 from t = 2 s while the outlet's rate still rises (the tail
+    filling): the analysis says the outlet is not steady with its 1 s range, and the report
+    marks the row and says why (before, -32.8 % was shown without a word)."""
+    from sphillway.analysis.discharge import discharge_summary
+    from sphillway.report import _discharge_section
+    t = np.arange(0.0, 8.0001, 0.02)
+    gauge = {"t": t, "q_mass": np.where(t < 2.0, 0.05 * t, 0.1), "q_velocity": np.where(t < 2.0, 0.05 * t, 0.1)}
+    times = np.arange(0.01, 8.0, 0.01)
+    rising = {"t": times, "mass_kg_per_m": 1000.0 * 0.01 * 0.1 * np.minimum(1.0, times / 7.0)}  # q_out = 0.1 t / 7
+    d = discharge_summary(gauge, 0.1, rising, 1000.0)
+    assert d["steady_window"]["steady"] and d["q_outlet_steady"] is False
+    lo, hi = d["q_outlet_block_range_m2_per_s"]
+    assert lo < 0.09 and hi > 0.098
+    page = _discharge_section({"discharge": d})
+    assert "NOT steady in the window" in page and "not an estimate of q" in page
+    steady = {"t": times, "mass_kg_per_m": np.full(times.size, 1000.0 * 0.01 * 0.1)}
+    d = discharge_summary(gauge, 0.1, steady, 1000.0)
+    assert d["q_outlet_steady"] is True and "NOT steady" not in _discharge_section({"discharge": d})
+
+
+def test_the_regime_sentence_names_each_onset_relation():
+    """d_c/h = 0.996 above Boes & Hager's onset (0.854) and below Chanson's (1.07): the
+    sentence says which expects skimming flow (before: "not expected by both relations")."""
+    from sphillway.report import skimming_sentence
+    onsets = [{"key": "skimming_onset_chanson", "source": "Chanson (2002) The Hydraulics of Stepped Chutes",
+               "onset_d_c_over_h": 1.07, "skimming_expected": False},
+              {"key": "skimming_onset_boes_hager", "source": "Boes & Hager (2003) J. Hydraul. Eng.",
+               "onset_d_c_over_h": 0.854, "skimming_expected": True}]
+    text = skimming_sentence({"skimming_onsets": onsets, "skimming_flow_expected": False})
+    assert text == ("skimming flow expected by Boes &amp; Hager (2003) (onset 0.854), not by Chanson (2002) "
+                    "(onset 1.07) (near the transition)")
+    both = [o | {"skimming_expected": True} for o in onsets]
+    assert skimming_sentence({"skimming_onsets": both}).startswith("skimming flow expected by every")
+    neither = [o | {"skimming_expected": False} for o in onsets]
+    assert "none of the onset relations" in skimming_sentence({"skimming_onsets": neither})
+
+
+def test_the_case_table_reads_as_values_not_python(run_dir):
+    assert main(["report", str(run_dir), "--scale", "10"]) == 0
+    from sphillway.report import readable
+    assert readable({"x_line_m": 1.25, "columns": 4}) == "x_line_m = 1.25; columns = 4"
+    assert readable([0.1, 0.25]) == "0.1, 0.25"
+    for page in (run_dir / "report.html", run_dir / "report_prototype10.html"):
+        text = page.read_text()
+        assert not re.search(r"<td>\{'|<td>\[\(|': ", text), page.name
+
+
+def test_the_under_resolved_warning_quotes_the_current_campaign():
+    from sphillway.reference import DAHUA_45_CONVERGENCE
+    from pathlib import Path
+    doc = (Path(__file__).parents[1] / "docs" / "validation" / "paper_resolution.md").read_text()
+    for dx, pct in (("0.02", "45.3"), ("0.015", "60.5")):
+        assert re.search(rf"\| 45 \| {dx} \| 0.05 \| {pct} %", doc), (dx, pct)  # the campaign's table row
+        assert f"{pct} % at dx = {dx} m" in DAHUA_45_CONVERGENCE or f"{pct} % at {dx} m" in DAHUA_45_CONVERGENCE

@@ -126,6 +126,13 @@ def test_steady_stop_ends_a_settled_run_and_records_why(tmp_path):
     passing = [r | {"mass_kg_per_m": 0.1 * 0.06 * 1000.0} for r in filling]
     found = SteadyStop(window=2.0).settled({"discharge": record}, 6.0, passing)
     assert found["q_outlet_m2_per_s"] == pytest.approx(0.06, rel=0.03) and "outlet" in found["criterion"]
+    # the outlet still rising through the crest's q (0.7 q to 1.3 q over the window: its mean
+    # is q): the chute is still filling, not steady (a mean alone let it stop)
+    rising = [{"t": 0.1 * k, "mass_kg_per_m": 0.1 * 0.06 * 1000.0 * (0.4 + 0.6 * 0.1 * k / 3.0)} for k in range(61)]
+    w = found["window"]
+    mean = sum(r["mass_kg_per_m"] for r in rising if w["t0_s"] < r["t"] <= w["t1_s"]) / 1000.0 / (w["t1_s"] - w["t0_s"])
+    assert mean == pytest.approx(0.06, rel=0.05)  # what the old test compared
+    assert SteadyStop(window=2.0).settled({"discharge": record}, 6.0, rising) is None
     with pytest.raises(ValueError, match="steady_tolerance"):
         SteadyStop(tolerance=2.0)
 

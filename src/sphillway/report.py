@@ -15,6 +15,7 @@ import math
 from datetime import datetime, timezone
 from pathlib import Path
 
+from .reference import DAHUA_45_CONVERGENCE
 from .version import __version__
 from .io.atomic import write_text_atomic
 from .analysis.run import analyse, RunOutput
@@ -66,6 +67,16 @@ def _fmt(v, digits: int = 4) -> str:
     return html.escape(str(v))
 
 
+def readable(v) -> str | object:
+    """A case parameter as a reader wants it: a dict as "key = value" pairs, a list of
+    numbers as its values, anything else as it is (html_table formats numbers)."""
+    if isinstance(v, dict):
+        return "; ".join(f"{k} = {_fmt(x) if isinstance(x, float) else readable(x)}" for k, x in v.items())
+    if isinstance(v, (list, tuple)):
+        return ", ".join(_fmt(x) if isinstance(x, float) else str(readable(x)) for x in v)
+    return v
+
+
 def html_table(header: list[str], rows: list[list]) -> str:
     head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
     body = "".join("<tr>" + "".join(
@@ -110,9 +121,8 @@ def _key_results(a: dict) -> str:
                      f"{_fmt(r['particles_across_flow_end_of_chute'], 2)} / {_fmt(r['particles_per_riser'], 2)}"])
         if r["under_resolved"]:
             warn = ("<p class='warn'>Under-resolved: fewer than 4 particles across the chute flow. The "
-                    "dissipation and the cavity pressures are far from converged at this dx (the Dahua 45-step "
-                    "chute gives 27 % at dx = 0.03 m, 46 % at 0.02 m and 62 % at 0.015 m against the paper's "
-                    "85 %); refine dx before designing with them.</p>")
+                    "dissipation and the cavity pressures are far from converged at this dx ("
+                    + html.escape(DAHUA_45_CONVERGENCE) + "); refine dx before designing with them.</p>")
     if fr.get("f") is not None and fr["f"] < SKIMMING_F_MIN:
         fill = (c or {}).get("mean_fill_fraction")
         warn += (f"<p class='warn'>The stream hardly feels the steps: the friction factor of the chute flow, "
@@ -168,11 +178,19 @@ def _discharge_section(a: dict) -> str:
               f"within {100 * w['spread']:.1f} %).</p>" if w.get("steady") else
               "<p class='warn'>No steady window found (1 s block means within 5 %): the last third of the "
               "record is used.</p>")
+    outlet, note = "outlet: mass rate / rho0", ""
+    if d.get("q_outlet_steady") is False:
+        lo, hi = d["q_outlet_block_range_m2_per_s"]
+        outlet += " (NOT steady in the window)"
+        note = (f"<p class='warn'>The outlet was not steady in the window chosen on the gauge: its 1 s rates "
+                f"range from {_fmt(lo, 3)} to {_fmt(hi, 3)} m^2/s, so the water between the gauge and the outlet "
+                f"was still being stored or released, and its mean is not an estimate of q. Run longer (or "
+                f"resume with a later --t-end) until the outlet settles too.</p>")
     rows = [["target", d["q_target_m2_per_s"], 0.0],
             ["gauge: depth-integrated velocity", d.get("q_velocity_m2_per_s"), d.get("q_velocity_error_pct")],
             ["gauge: net mass crossing", d.get("q_mass_m2_per_s"), d.get("q_mass_error_pct")],
-            ["outlet: mass rate / rho0", d.get("q_outlet_m2_per_s"), d.get("q_outlet_error_pct")]]
-    return (steady + html_table(["estimate of q", "q (m^2/s)", "vs target (%)"], rows)
+            [outlet, d.get("q_outlet_m2_per_s"), d.get("q_outlet_error_pct")]]
+    return (steady + html_table(["estimate of q", "q (m^2/s)", "vs target (%)"], rows) + note
             + f"<p>The two gauge estimates agree within {_fmt(d.get('estimates_agree_pct'), 3)} %.</p>")
 
 
@@ -198,6 +216,24 @@ def _paper_section(a: dict) -> str:
     return "".join(parts) + f"<p class='small'>{html.escape(p.get('source', ''))}</p>"
 
 
+def skimming_sentence(a: dict) -> str:
+    """What each onset relation says of the regime, named: "skimming flow expected by X
+    (onset 0.854) and not by Y (onset 1.07)" (runs analysed before the per-relation record:
+    the old all-or-nothing sentence)."""
+    onsets = a.get("skimming_onsets")
+    if not onsets:
+        return "skimming flow " + ("expected (d_c/h above both onsets)" if a["skimming_flow_expected"]
+                                   else "not expected by every onset relation")
+    author = lambda o: html.escape(o["source"].split(")")[0] + ")")
+    yes = [f"{author(o)} (onset {o['onset_d_c_over_h']:.3g})" for o in onsets if o["skimming_expected"]]
+    no = [f"{author(o)} (onset {o['onset_d_c_over_h']:.3g})" for o in onsets if not o["skimming_expected"]]
+    if not no:
+        return "skimming flow expected by every onset relation: " + ", ".join(yes)
+    if not yes:
+        return "skimming flow expected by none of the onset relations: " + ", ".join(no) + " (nappe or transition flow)"
+    return f"skimming flow expected by {', '.join(yes)}, not by {', '.join(no)} (near the transition)"
+
+
 def _relations_section(a: dict) -> str:
     e = a["energy"]
     depths = e.get("clear_depth_m") or [None, None]
@@ -209,9 +245,7 @@ def _relations_section(a: dict) -> str:
         return {"uniform_depth_boes_hager": depths[-2], "critical_depth": a["critical_depth_m"]}.get(key)
     rows = [[r["quantity"], r["value"], measured(r["key"]), r["formula"], r["source"], r["validity"],
              r["within_validity"], r["status"]] for r in a["design_relations"]]
-    skim = ("expected (d_c/h above both onsets)" if a["skimming_flow_expected"]
-            else "not expected by both relations")
-    return (f"<p>d_c/h = {a['d_c_over_h']:.3g}: skimming flow {skim}; roughness Froude number "
+    return (f"<p>d_c/h = {a['d_c_over_h']:.3g}: {skimming_sentence(a)}; roughness Froude number "
             f"F* = {a['roughness_froude']:.3g}.</p>"
             + html_table(["relation", "predicted", "this run", "formula", "source", "validity range", "within range",
                       "constants"], rows))
@@ -289,7 +323,7 @@ def write_report(run_dir, scale: float | None = None) -> Path:
             + (f", hydraulic figures and the prototype table in prototype units ({fs.label})" if fs.ratio != 1 else "")
             + ".</p>",
             *(["<h2>Key results</h2>", _key_results(a)] if "discharge" in a else []),
-            "<h2>Case</h2>", html_table(["parameter", "value"], [[k, v] for k, v in s.get("parameters", {}).items()
+            "<h2>Case</h2>", html_table(["parameter", "value"], [[k, readable(v)] for k, v in s.get("parameters", {}).items()
                                                               if k not in ("profile_m", "cavity_window_m")]),
             "<h2>Scheme</h2>", html_table(["option", "value"], [[k, json.dumps(v)] for k, v in s.get("scheme", {}).items()]),
             "<h2>Run statistics</h2>", _run_statistics(s)]
@@ -301,7 +335,8 @@ def write_report(run_dir, scale: float | None = None) -> Path:
                  _energy_text(a["energy"]),
                  "<h2>Pressure on the step faces</h2>", _pressure_section(a)]
         if "prototype" in a:
-            body += ["<h2>Prototype values</h2>", html_table(["quantity", "value"], [[k, v] for k, v in a["prototype"].items()])]
+            body += ["<h2>Prototype values</h2>", html_table(["quantity", "value"],
+                                                              [[k, readable(v)] for k, v in a["prototype"].items()])]
     if "front" in a:
         f = a["front"]
         body += ["<h2>Dam-break front against Koshizuka & Oka (1996)</h2>",

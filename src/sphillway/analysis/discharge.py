@@ -19,6 +19,29 @@ def outlet_rate(outflow: dict | None, t0: float, t1: float, rho0: float) -> floa
     return float(m[sel].sum() / rho0 / (t1 - t0))
 
 
+def outlet_block_rates(outflow: dict | list | None, t0: float, t1: float, rho0: float,
+                       block: float = 1.0) -> np.ndarray:
+    """q (m^2/s) leaving through the outlet in each whole ``block`` s of [t0, t1], counted
+    back from t1 (the blocks of :func:`~sphillway.analysis.steady.block_means`): the mass
+    removed in the block / rho0 / block. ``outflow``: the outlet log as columns (t,
+    mass_kg_per_m) or as its rows."""
+    if isinstance(outflow, list):
+        outflow = {"t": [r["t"] for r in outflow], "mass_kg_per_m": [r["mass_kg_per_m"] for r in outflow]}
+    n = int((t1 - t0) // block + 1e-9)
+    if n < 1:
+        return np.zeros(0)
+    t = np.asarray((outflow or {}).get("t", []), float)
+    m = np.asarray((outflow or {}).get("mass_kg_per_m", []), float)
+    edges = t1 - block * np.arange(n + 1)[::-1]
+    return np.array([m[(t > a) & (t <= b)].sum() / rho0 / block for a, b in zip(edges[:-1], edges[1:])])
+
+
+def outlet_steady(rates: np.ndarray, reference: float, tol: float) -> bool:
+    """Whether every block rate of the outlet lies within ``tol`` (relative) of ``reference``
+    (the gauge's steady q): the chute between them neither stores nor releases water."""
+    return bool(rates.size and np.all(np.abs(rates - reference) <= tol * abs(reference)))
+
+
 def relative_error_pct(value: float, reference: float) -> float:
     return 100.0 * (value - reference) / reference
 
@@ -37,6 +60,7 @@ def discharge_summary(gauge: dict, q_target: float, outflow: dict | None, rho0: 
     q_v = float(window_mean(t, gauge["q_velocity"], win.t0, win.t1))
     q_m = float(window_mean(t, gauge["q_mass"], win.t0, win.t1))
     q_o = outlet_rate(outflow, win.t0, win.t1, rho0)
+    blocks = outlet_block_rates(outflow, win.t0, win.t1, rho0) if outflow else np.zeros(0)
     return {
         "q_target_m2_per_s": q_target,
         "steady_window": win.as_dict(),
@@ -44,6 +68,10 @@ def discharge_summary(gauge: dict, q_target: float, outflow: dict | None, rho0: 
         "q_mass_m2_per_s": q_m, "q_mass_error_pct": relative_error_pct(q_m, q_target),
         "q_outlet_m2_per_s": q_o,
         "q_outlet_error_pct": relative_error_pct(q_o, q_target) if math.isfinite(q_o) else math.nan,
+        # the outlet's own 1 s rates over the window: steady when each is within the steady
+        # window's tolerance (5 %) of the gauge's q (else the tail was still filling or draining)
+        "q_outlet_steady": outlet_steady(blocks, q_m, 0.05) if blocks.size else None,
+        "q_outlet_block_range_m2_per_s": [float(blocks.min()), float(blocks.max())] if blocks.size else None,
         "estimates_agree_pct": 100.0 * abs(q_v - q_m) / (0.5 * (q_v + q_m)) if q_v + q_m else math.nan,
         "q_method": "gauge section: depth-integrated velocity (q_velocity) and net mass crossing "
                     "(q_mass); outlet: mass removed / rho0; all averaged over the steady window "

@@ -124,6 +124,8 @@ def spillway_analysis(run: RunOutput) -> dict:
                          "criterion": f"clear-water depth at the end of the chute >= {MIN_PARTICLES_ACROSS} dx"}
     skim = [r for r in relations if r["key"].startswith("skimming_onset")]
     out["skimming_flow_expected"] = all(d_c / riser > r["value"] for r in skim)
+    out["skimming_onsets"] = [{"key": r["key"], "source": r["source"], "onset_d_c_over_h": r["value"],
+                               "skimming_expected": bool(d_c / riser > r["value"])} for r in skim]
     out["chanson_dissipation_toe"] = {f"{f:g}": residual_energy_chanson(geometry, f)[1].value
                                       for f in FRICTION_FACTORS}
     by_offset = {f"{k * dx:.6g}": step_pressures(run.gauges[f"step_pressure_{k:g}dx"], t0, t1, rho0)

@@ -4,10 +4,11 @@ Every ``check_every`` simulated seconds the record of the ``discharge`` gauge's 
 estimate so far is tested with the steady-window criterion of
 :func:`~sphillway.analysis.steady.steady_window` (1 s block means within ``tolerance`` of
 their mean, over at least a quarter of the record); once the steady window spans at least
-``window`` seconds, and the outlet passes the same discharge over that window (its mean
-within ``tolerance`` of the gauge's: the water on the chute is no longer being stored or
-released; without this a spillway fed by an inlet stopped at 3.5 s, its crest steady long
-before its chute), the run ends with status "finished" and ``summary.json`` records
+``window`` seconds, and the outlet passes the same discharge over that window, block by
+block (each of its 1 s rates within ``tolerance`` of the gauge's mean: the water on the chute
+is no longer being stored or released; without this a spillway fed by an inlet stopped at
+3.5 s, its crest steady long before its chute; a mean alone passes an outlet still rising
+through the gauge's value), the run ends with status "finished" and ``summary.json`` records
 ``stop`` = the criterion, its settings and the window found. Off by default in
 ``sphillway run`` (``--steady-stop``), on by default in sweeps.
 """
@@ -18,6 +19,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..cases.params import STEADY_TOLERANCE, STEADY_WINDOW
+from .discharge import outlet_block_rates, outlet_steady
 from .steady import steady_window
 
 
@@ -49,16 +51,16 @@ class SteadyStop:
             return None
         q_out = None
         if outflow is not None:
-            mass = sum(r["mass_kg_per_m"] for r in outflow if w.t0 < r["t"] <= w.t1)
-            q_out = mass / rho0 / (w.t1 - w.t0)
-            if not abs(q_out - w.mean) <= self.tolerance * abs(w.mean):
+            rates = outlet_block_rates(outflow, w.t0, w.t1, rho0)
+            if not outlet_steady(rates, w.mean, self.tolerance):
                 return None
+            q_out = float(rates.mean())
         return {"reason": "steady", "t_stop_s": t, "window": w.as_dict(), "settings": self.settings(),
                 "q_outlet_m2_per_s": q_out,
                 "criterion": f"1 s block means of {self.gauge}.{self.quantity} within {100 * self.tolerance:g} % "
                              f"of their mean over a window of >= {self.window:g} s and >= 1/4 of the record"
-                             + ("" if outflow is None else f", and the outlet's mean discharge over the window "
-                                f"within {100 * self.tolerance:g} % of it")}
+                             + ("" if outflow is None else f", and the outlet's discharge in every 1 s block of "
+                                f"the window within {100 * self.tolerance:g} % of it")}
 
     def settings(self) -> dict:
         return asdict(self)

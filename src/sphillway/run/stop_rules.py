@@ -73,7 +73,8 @@ class SteadyFlow:
     criterion: object  # SteadyStop
 
     def check(self, sim) -> Stop | None:
-        found = self.criterion.settled(sim.gauges.samples, sim.t, sim.outflow_rows, sim.case.eos.rho0)
+        outflow = sim.outflow_rows if sim.case.boundaries.outlet is not None else None  # no outlet: the gauge alone
+        found = self.criterion.settled(sim.gauges.samples, sim.t, outflow, sim.case.eos.rho0)
         if found is None:
             return None
         log.info("steady flow from t = %.3g s: stopping at t = %.4g s", found["window"]["t0_s"], sim.t)
