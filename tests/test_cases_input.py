@@ -1,4 +1,5 @@
 """Bad input stops before any compute, naming the field and the allowed range."""
+import re
 import pytest
 
 from sphillway.cases import PRESETS, CaseError, build_preset
@@ -18,9 +19,12 @@ def test_bad_dx(name, dx, match):
         build_preset(name, dx=dx)
 
 
-@pytest.mark.parametrize("t_end", [0.0, -1.0])
-def test_bad_t_end(t_end):
-    with pytest.raises(CaseError, match=r"t_end = .* must be > 0"):
+@pytest.mark.parametrize("t_end, message", [(0.0, "allowed range 0 < t_end <= 1e"), (-1.0, "allowed range 0 <"),
+                                            (1e300, "allowed range 0 < t_end <= 1e+06 s"),
+                                            (float("inf"), "must be a finite number"),
+                                            (float("nan"), "must be a finite number")])
+def test_bad_t_end(t_end, message):
+    with pytest.raises(CaseError, match=r"t_end = .*" + re.escape(message)):
         build_preset("dam-break", t_end=t_end)
 
 

@@ -25,8 +25,22 @@ def test_the_rebalancing_rule():
 
 def test_too_many_ranks_for_the_slab_width_is_refused():
     x = np.linspace(0.0, 1.0, 10000)
-    with pytest.raises(DecompositionError, match="allowed at most about 12 ranks"):
+    with pytest.raises(DecompositionError, match=r"takes at most 12 ranks \(mpirun -n 12\)"):
         slab_bounds(x, 40, h=0.01)  # slabs of 0.025 m < 4 x 0.02 m
+    slab_bounds(x, 12, h=0.01)
+
+
+def test_a_slab_narrower_than_its_halo_is_refused():
+    """With mDBC the halo (~28 dx) is wider than the 4 supports (~10 dx) a slab needs: halos
+    go to the adjacent ranks only, so every slab must be at least a halo wide, or a rank
+    would miss particles two slabs away. 8 slabs of 0.125 m: allowed for a halo of 0.1 m,
+    refused for 0.19 m with the most ranks that fit (5 slabs of 0.2 m)."""
+    x = np.linspace(0.0, 1.0, 10001)
+    slab_bounds(x, 8, h=0.01, halo=0.1)
+    with pytest.raises(DecompositionError, match=r"8 ranks: a slab would be 0.125 m wide, under its halo \(0.19 m.*"
+                                                 r"at most 5 ranks"):
+        slab_bounds(x, 8, h=0.01, halo=0.19)
+    slab_bounds(x, 5, h=0.01, halo=0.19)
 
 
 def test_halo_and_migrants_against_brute_force():

@@ -296,7 +296,7 @@ def test_command_line_values_out_of_range(tmp_path, capsys, argv, names):
 def test_report_scale_must_be_a_finite_ratio(tmp_path, capsys):
     out = tmp_path / "run"
     assert run_cli(capsys, "run", "dam-break", *SHORT, "--out", out, "--no-snapshots")[0] == 0
-    for scale in ("inf", "0", "-10", "nan"):
+    for scale in ("inf", "0", "-10", "nan", "1e308", "1e-300"):  # the case key's range, 1 to 1000
         refused(capsys, "report", out, "--scale", scale, names=["scale"])
 
 
@@ -306,6 +306,7 @@ def test_report_scale_must_be_a_finite_ratio(tmp_path, capsys):
     ({"sweep": {"base": "dam-break"}, "vary": {}}, ["nothing to vary"]),
     ({"sweep": {"base": "dam-break"}}, ["nothing to vary"]),
     ({"sweep": {"base": "dam-break"}, "vary": {"dx": [0.05, 0.05]}}, ["000_dx-0.05", "001_dx-0.05", "same case"]),
+    ({"sweep": {"base": "dam-break"}, "vary": {"c0": [50, 50.0]}}, ["000_c0-50", "001_c0-50.0", "same case"]),
     ({"sweep": {"base": "dam-break"}, "vary": {"preset": [42]}}, ["42"]),
     ({"sweep": {"base": 7}, "vary": {"dx": [0.05]}}, ["base"]),
     ({"sweep": {"base": "dam-break"}, "vary": [1, 2]}, ["vary"]),
@@ -314,6 +315,99 @@ def test_sweep_files_that_mean_nothing(tmp_path, capsys, sections, names):
     spec = case_file(tmp_path, "sweep.toml", **sections)
     refused(capsys, "sweep", spec, "--out", tmp_path / "sw", names=names)
     assert not (tmp_path / "sw").exists()
+
+
+# --------------------------------------------------------------------------- 4b. what the fuzz of issue 25 found
+def test_a_garbage_row_in_series_csv_or_a_word_in_summary_json_is_a_message(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert run_cli(capsys, "run", "dam-break", *SHORT, "--out", out, "--no-snapshots")[0] == 0
+    lines = (out / "series.csv").read_text().splitlines()
+    (out / "series.csv").write_text("\n".join(lines[:3] + ["0.1,abc,1"] + lines[3:]) + "\n")
+    refused(capsys, "report", out, names=["series.csv", "line 4", "not a number"])
+    s = summary(out)
+    (out / "summary.json").write_text(json.dumps(s | {"simulated_time_s": "soon"}))
+    for command in (["report", out], ["resume", out, "--t-end", "0.02"]):
+        refused(capsys, *command, names=["summary.json", "simulated_time_s", "not a finite number"])
+
+
+def test_report_of_a_spillway_run_without_its_gauges_says_so(tmp_path, capsys):
+    out = tmp_path / "mm"
+    assert run_cli(capsys, "run", "meireles-matos", "--dx", "0.025", "--t-end", "0.02", "--out", out,
+                   "--no-snapshots")[0] == 0
+    (out / "gauges.h5").unlink()
+    refused(capsys, "report", out, names=["no gauges.h5", "key results"])
+
+
+def test_animate_without_two_snapshots_is_refused_before_the_run(tmp_path, capsys):
+    refused(capsys, "run", "dam-break", *SHORT, "--no-snapshots", "--animate", "--out", tmp_path / "a",
+            names=["--animate", "--no-snapshots"])
+    assert not (tmp_path / "a").exists()
+    out = tmp_path / "b"
+    assert run_cli(capsys, "run", "dam-break", *SHORT, "--no-snapshots", "--out", out)[0] == 0
+    refused(capsys, "resume", out, "--t-end", "0.02", "--animate", names=["--animate", "--no-snapshots"])
+    assert summary(out)["simulated_time_s"] == pytest.approx(0.01)  # nothing computed
+
+
+@pytest.mark.parametrize("name", ["x" * 256, "ok/" + "y" * 300])
+def test_an_out_name_too_long_is_refused_before_the_run(tmp_path, capsys, name):
+    refused(capsys, "run", "dam-break", *SHORT, "--out", tmp_path / name, names=["bytes", "255"])
+
+
+def test_a_non_utf8_out_name_is_refused_before_the_run(tmp_path, capsys):
+    name = os.fsdecode(b"run-\xff")
+    refused(capsys, "run", "dam-break", *SHORT, "--out", tmp_path / name, names=["UTF-8"])
+    assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("target", ["file", "/dev/null"])
+def test_new_into_a_file_is_refused(tmp_path, capsys, target):
+    if target == "file":
+        target = tmp_path / "a-file"
+        target.write_text("mine")
+    refused(capsys, "new", "spillway", "--out", target, names=["folder"])
+    if target != "/dev/null":
+        assert target.read_text() == "mine"
+
+
+@pytest.mark.parametrize("scheduler", ["garbage", "tcp://127.0.0.1:9"])
+def test_a_sweep_on_a_scheduler_that_does_not_answer_is_a_message_and_writes_nothing(tmp_path, capsys, scheduler):
+    spec = case_file(tmp_path, "sweep.toml", sweep={"base": "dam-break"}, base_options={"t_end": 0.01},
+                     vary={"dx": [0.05]})
+    refused(capsys, "sweep", spec, "--out", tmp_path / "sw", "--scheduler", scheduler, names=["--scheduler", scheduler])
+    assert not (tmp_path / "sw").exists()
+
+
+def test_bench_checks_its_input_before_the_warm_up(capsys):
+    t0 = time.perf_counter()
+    refused(capsys, "bench", "--dx", "0", names=["dx"])
+    refused(capsys, "bench", "--threads", "9999", names=["--threads", "9999"])
+    assert time.perf_counter() - t0 < 20.0  # no warm-up run (it takes longer)
+
+
+def test_compare_backends_names_an_unknown_preset_first(capsys):
+    refused(capsys, "compare-backends", "nosuch", names=["nosuch"])
+
+
+def test_t_end_inf_on_resume_asks_for_a_finite_number(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert run_cli(capsys, "run", "dam-break", *SHORT, "--out", out, "--no-snapshots")[0] == 0
+    refused(capsys, "resume", out, "--t-end", "inf", names=["finite"])
+    refused(capsys, "resume", out, "--t-end", "1e300", names=["allowed up to 1e+06 s"])
+
+
+def test_a_case_file_with_a_bom_reads(tmp_path, capsys):
+    path = tmp_path / "case.toml"
+    path.write_bytes(b"\xef\xbb\xbf" + b'[case]\npreset = "dam-break"\ndx = 0.05\nt_end = 0.01\n')
+    assert load_case_file(path).name == "dam-break"
+
+
+@pytest.mark.parametrize("key, value, names", [
+    ("h_factor", 0.5, ["h_factor", "allowed range 1 to 2.5"]),
+    ("shepard_every", 30.0, ["shepard_every", "without a decimal point (30)"]),
+])
+def test_scheme_values_the_kernel_cannot_use_or_written_oddly(tmp_path, capsys, key, value, names):
+    path = case_file(tmp_path, case={"preset": "dam-break", "dx": 0.05, "t_end": 0.01}, scheme={key: value})
+    refused(capsys, "run", path, "--out", tmp_path / "out", names=names)
 
 
 # --------------------------------------------------------------------------- 5. Ctrl-C, twice

@@ -22,9 +22,10 @@ MPIRUN = shutil.which("mpirun", path=str(Path(sys.executable).parent)) or shutil
 
 
 @pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
-@pytest.mark.parametrize("case, moving", [("dam-break", 1.0), ("spillway", 0.5), ("inlet", 0.5),
-                                          ("periodic", 0.02), ("mdbc", 0.5)])
-def test_two_ranks_step_as_one_process_does(case, moving):
+@pytest.mark.parametrize("case, moving, ranks", [("dam-break", 1.0, 2), ("spillway", 0.5, 2), ("inlet", 0.5, 2),
+                                                 ("periodic", 0.02, 2), ("mdbc", 0.5, 2), ("dam-break", 1.0, 3),
+                                                 ("mdbc", 0.5, 3), ("mdbc", 0.5, 4)])
+def test_ranks_step_as_one_process_does(case, moving, ranks):
     """The dam break, the push-paddle spillway (its paddle a wall group moving through
     the slabs), the inlet-fed spillway (the buffer on rank 0: its particles, numbering and
     state as in one process) and the Poiseuille channel (periodic in y): 2 ranks against one
@@ -32,13 +33,15 @@ def test_two_ranks_step_as_one_process_does(case, moving):
     2026-12-16: spillway (dx 0.025 m) 1.1e-13 dx, 8.7e-14 of the largest speed, 1.8e-15
     rho0; inlet 4.6e-13 dx, 3.2e-13, 9.3e-15 with 8 particles fed; Poiseuille 1.4e-14 dx.
     The spillway with mDBC walls (their densities from the fluid at ghosts up to 7 dx away:
-    the halo widened by two ghost reaches) and delta-SPH."""
+    the halo widened by two ghost reaches, ~28 dx, every slab at least that wide) and
+    delta-SPH, on 2, 3 and 4 ranks (measured 2026-12-18: 3 ranks 7.1e-14 dx, 1.4e-13, 7.9e-14
+    rho0; 4 ranks 1.1e-13 dx, 1.4e-13, 5.5e-14), and the dam break on 3."""
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
-    done = subprocess.run([MPIRUN, "-n", "2", sys.executable, str(HERE / "mpi_checks.py"), case], env=env,
+    done = subprocess.run([MPIRUN, "-n", str(ranks), sys.executable, str(HERE / "mpi_checks.py"), case], env=env,
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
     r = json.loads(done.stdout.strip().splitlines()[-1])
-    assert r["ranks"] == 2 and min(r["particles_per_rank"]) > 0.3 * sum(r["particles_per_rank"])
+    assert r["ranks"] == ranks and min(r["particles_per_rank"]) > 0.6 / ranks * sum(r["particles_per_rank"])
     assert r["same_particles"] and r["max_speed_m_per_s"] > moving  # the water moved
     assert r["inlet_state_same"] and (r["inlet_fed"] is None or r["inlet_fed"] > 0)
     for key, limit in AGREEMENT.items():
@@ -139,7 +142,7 @@ def test_mpirun_with_too_many_ranks_says_so_once(tmp_path):
     done = _cli(["run", "dam-break", "--dx", "0.1", "--t-end", "0.1", "--out", str(tmp_path / "r")], ranks=5)
     assert done.returncode == 2
     errors = [line for line in done.stderr.splitlines() if line.startswith("sphillway: error:")]
-    assert len(errors) == 1 and "5 ranks: a slab would be" in errors[0] and "at most about 4 ranks" in errors[0]
+    assert len(errors) == 1 and "5 ranks: a slab would be" in errors[0] and "at most 1 rank (mpirun -n 1)" in errors[0]
     assert "Traceback" not in done.stderr and not (tmp_path / "r").exists()
 
 

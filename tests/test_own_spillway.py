@@ -124,7 +124,7 @@ def test_a_self_intersecting_profile_is_refused(tmp_path):
 def test_a_dam_drawn_in_millimetres_without_units_looks_like_millimetres(tmp_path):
     _, profile, keys = _mm_profile()
     path = _write([(1000 * x, 1000 * y) for x, y in profile], tmp_path / "mm.csv", "csv")
-    with pytest.raises(CaseError, match='looks like millimetres; give profile_units = "mm"'):
+    with pytest.raises(CaseError, match=r'looks drawn in other units than metres; give profile_units \("mm"'):
         build_preset("spillway", profile=str(path), **keys)
     drawn = build_preset("spillway", profile=str(path), profile_units="mm", **keys)  # the other keys stay in m
     assert drawn.parameters["riser_m"] == pytest.approx(mm.STEP_HEIGHT)
@@ -241,3 +241,51 @@ def test_a_profile_that_is_a_folder_says_so(tmp_path):
     (tmp_path / "p.csv").mkdir()
     with pytest.raises(ProfileError, match="is a folder"):
         read_profile(tmp_path / "p.csv")
+
+
+@pytest.mark.parametrize("code, units", [(1, "in"), (2, "ft")])
+def test_a_dxf_in_inches_or_feet_is_converted(tmp_path, code, units):
+    """A drawing saved in inches or feet ($INSUNITS 1 / 2) is read in its units (before, it
+    was read as metres and the user told to say "mm")."""
+    from sphillway.geometry.drawing import UNITS
+    _, profile, keys = _mm_profile()
+    path = _write([(x / UNITS[units], y / UNITS[units]) for x, y in profile], tmp_path / "mm.dxf", "dxf", units=code)
+    drawn = build_preset("spillway", profile=str(path), **keys)
+    assert drawn.parameters["riser_m"] == pytest.approx(mm.STEP_HEIGHT)
+
+
+def test_a_dxf_whose_units_contradict_profile_units_is_refused(tmp_path):
+    """A DXF in mm ($INSUNITS 4) given profile_units = "cm": refused naming both (before: a model
+    ten times too large, 31 m, built without a word)."""
+    _, profile, keys = _mm_profile()
+    path = _write([(1000 * x, 1000 * y) for x, y in profile], tmp_path / "mm.dxf", "dxf", units=4)
+    with pytest.raises(CaseError, match=r"profile_units = 'cm', but mm.dxf says it is drawn in mm \(\$INSUNITS = 4\)"):
+        build_preset("spillway", profile=str(path), profile_units="cm", **keys)
+    assert build_preset("spillway", profile=str(path), profile_units="mm", **keys).parameters["riser_m"] == \
+        pytest.approx(mm.STEP_HEIGHT)
+
+
+def test_crest_x_and_velocity_x_errors_name_their_key(tmp_path):
+    _, profile, keys = _mm_profile()
+    path = _write(profile, tmp_path / "mm.csv", "csv")
+    with pytest.raises(CaseError, match=r"^crest_x = 0.3 m puts the crest at the profile's point"):
+        build_preset("spillway", profile=str(path), **(keys | {"crest_x": 0.3}))
+    with pytest.raises(CaseError, match=r"^velocity_x = 99 m: allowed range along the analysed chute"):
+        build_preset("spillway", profile=str(path), **(keys | {"velocity_x": 99.0}))
+
+
+def test_resume_of_a_paddle_fed_spillway_checks_the_paddle_for_the_new_end(tmp_path, capsys):
+    """``resume --t-end 200`` of a paddle-fed ``spillway`` run: the paddle would travel past
+    three quarters of the reservoir by then, which ``run`` refuses; so does resume, before
+    any compute (before, it skipped the check)."""
+    from sphillway.cli import main
+    _, profile, keys = _mm_profile()
+    path = _write(profile, tmp_path / "mm.csv", "csv")
+    case = tmp_path / "case.toml"
+    case.write_text("[case]\npreset = \"spillway\"\n" + f"profile = {str(path)!r}\n".replace("'", '"')
+                    + "".join(f"{k} = {v!r}\n".replace("'", '"') for k, v in (keys | {"t_end": 0.01}).items()))
+    assert main(["run", str(case), "--out", str(tmp_path / "run"), "--no-snapshots"]) == 0
+    capsys.readouterr()
+    assert main(["resume", str(tmp_path / "run"), "--t-end", "200"]) == 2
+    err = capsys.readouterr().err
+    assert "resume to t_end = 200 s" in err and "the paddle pushing q would travel" in err

@@ -58,12 +58,12 @@ def compare_states(a, b, dx: float, rho0: float) -> dict:
 def compare_backends(build: Callable[[], object], steps: int, backends=("cpu", "cuda")) -> dict:
     """Build the case twice, run ``steps`` steps on each backend, compare; returns a dict
     with the differences, the simulated times and each backend's wall time."""
+    cases = [build() for _ in backends]  # built, so validated (the preset, dx), before the GPU is asked for
     if "cuda" in backends:
         from .backends.cuda_device import require_cuda
         require_cuda()  # before any compute
     out = {"steps": steps}
     sims = []
-    cases = [build() for _ in backends]  # built, so validated, before any compute
     for name, case in zip(backends, cases):
         sim, wall = run_steps(case, name, steps)
         sims.append(sim)

@@ -33,7 +33,9 @@ def _cpu_model() -> str:
 
 
 def run_benchmark(dx: float = 0.01, t_end: float = 0.25, threads=(1, 2), repeat: int = 2) -> dict:
-    Simulation(build_preset("dam-break", dx=0.05, t_end=0.002)).run()  # compile
+    build_preset("dam-break", dx=dx, t_end=t_end)  # the input checked before the warm-up
+    numba.set_num_threads(threads[0])
+    Simulation(build_preset("dam-break", dx=0.05, t_end=0.002)).run()  # compile, on the threads asked for
     best: dict[int, dict] = {}
     for k in range(repeat):
         for n in threads:

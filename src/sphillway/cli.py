@@ -53,9 +53,23 @@ def _checked(param: Param):
     return convert
 
 
+NAME_MAX = 255  # bytes in one file or folder name (Linux, macOS, Windows file systems)
+
+
 def _folder(text: str) -> Path:
+    """A folder name checked before any compute: not empty, valid UTF-8 (the files written
+    into it and the report's links must be able to name it), no part over NAME_MAX bytes."""
     if not text.strip():
         raise argparse.ArgumentTypeError("an empty folder name: give a folder")
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        shown = os.fsencode(text).decode("utf-8", "backslashreplace")
+        raise argparse.ArgumentTypeError(f"{shown!r} is not valid UTF-8: give a folder name in UTF-8") from None
+    for part in Path(text).parts:
+        if len(os.fsencode(part)) > NAME_MAX:
+            raise argparse.ArgumentTypeError(f"a folder name of {len(os.fsencode(part))} bytes ({part[:24]}...): "
+                                             f"allowed at most {NAME_MAX} bytes a name")
     return Path(text)
 
 
@@ -108,7 +122,7 @@ def _parser() -> argparse.ArgumentParser:
     new = sub.add_parser("new", help="print a preset as a commented TOML case file (--out: write it, with the "
                          "spillway preset's example profile, into a folder)")
     new.add_argument("preset")
-    new.add_argument("--out", type=Path, default=None, help="folder to write PRESET.toml (and profile.csv) into")
+    new.add_argument("--out", type=_folder, default=None, help="folder to write PRESET.toml (and profile.csv) into")
     for name, text in (("plot", "make every figure of a run folder from its saved output"),
                        ("report", "write a self-contained HTML report of a run folder")):
         cmd = sub.add_parser(name, help=text)
@@ -206,12 +220,24 @@ def _cmd_run(args) -> int:
         if not case.gauges:
             raise CaseError(f"--steady-stop needs a discharge gauge; case {case.name!r} has none "
                             f"(allowed for the spillway presets)")
+    if args.animate:
+        _check_animation(not args.no_snapshots, case.snapshot_interval, case.t_end)
     _set_threads(args.threads)
     out = args.out or Path("runs") / case.name
     sim = Simulation(case, out_dir=out, snapshots=not args.no_snapshots, backend=args.backend,
                      checkpoint_every=WallTimeInterval(args.checkpoint_every), steady_stop=steady,
                      overwrite=args.overwrite)
     return _finish_run(sim, out, args.animate)
+
+
+def _check_animation(snapshots: bool, interval: float, t_end: float, t_now: float = 0.0) -> None:
+    """``--animate`` refused before any compute when the run will not have two snapshots."""
+    if not snapshots:
+        raise CaseError("--animate needs the particle snapshots: leave out --no-snapshots")
+    if t_now == 0.0 and interval >= t_end:
+        raise CaseError(f"--animate: the snapshot interval ({interval:g} s) is not shorter than the run ({t_end:g} s): "
+                        f"one snapshot; an animation needs at least 2 (a longer run, or the spillway preset's "
+                        f"snapshot_every)")
 
 
 def _finish_run(sim, out: Path, animate: bool = False) -> int:
@@ -238,10 +264,13 @@ def _finish_run(sim, out: Path, animate: bool = False) -> int:
           f"{summary['wall_s']:.1f} s wall")
     print(f"results and figures in {out.resolve()}")
     if animate:
-        from .animation import write_animation
+        from .animation import AnimationError, write_animation
         from .analysis.run import model_scale
-        for path in write_animation(out, scale=model_scale(sim.case.parameters)):
-            print(f"animation: {path.resolve()}")
+        try:
+            for path in write_animation(out, scale=model_scale(sim.case.parameters)):
+                print(f"animation: {path.resolve()}")
+        except AnimationError as e:  # the results stand: the report is written all the same
+            print(f"sphillway: no animation: {e}", file=sys.stderr)
     from .report import write_report
     print(f"report: {write_report(out).resolve()}")
     return 0
@@ -252,11 +281,10 @@ def _scale(args) -> float:
     summary); without ``--scale`` the scale the run was set up at."""
     from .analysis.run import model_scale
     from .io.run_folder import RunFolder
-    from .scaling import FroudeScale
+    from .scaling import SCALE
     try:
-        if args.scale is not None:
-            FroudeScale(args.scale)
-    except ValueError as e:
+        SCALE.check(args.scale)
+    except CaseError as e:
         raise CaseError(f"--{e}") from None  # the option's name: --scale
     summary = RunFolder.open(args.out).summary()
     return model_scale(summary.get("parameters", {})) if args.scale is None else args.scale
@@ -293,6 +321,8 @@ def _cmd_resume(args) -> int:
     _set_threads(args.threads)
     every = None if args.checkpoint_every is None else WallTimeInterval(args.checkpoint_every)
     sim = Simulation.resume(args.out, t_end=args.t_end, backend=args.backend, checkpoint_every=every)
+    if args.animate:
+        _check_animation(sim.snapshot_output.enabled, sim.case.snapshot_interval, sim.t_end, sim.t)
     return _finish_run(sim, args.out, args.animate)
 
 
@@ -353,7 +383,11 @@ def _cmd_bench(args) -> int:
                 return 0
             raise
     else:
+        import numba
         from .benchmark import run_benchmark
+        most = numba.config.NUMBA_NUM_THREADS
+        if max(args.threads) > most:
+            raise CaseError(f"--threads {max(args.threads)}: allowed range 1 to {most} on this machine")
         results = run_benchmark(args.dx, args.t_end, args.threads, args.repeat)
     print(json.dumps(results, indent=2))
     return 0

@@ -49,9 +49,10 @@ class Param:
             kind = "a whole number" if self.integer else "a finite number"
             raise CaseError(f"{self.name} = {_shown(value)}: must be {kind} ({self.allowed()}{unit})")
         if self.integer and not isinstance(value, int):
-            raise CaseError(f"{self.name} = {value!r}: must be a whole number ({self.allowed()}{unit})")
+            whole = f" written without a decimal point ({int(value)})" if float(value).is_integer() else ""
+            raise CaseError(f"{self.name} = {value!r}: must be a whole number{whole} ({self.allowed()}{unit})")
         if not self.lo <= value <= self.hi:
-            raise CaseError(f"{self.name} = {value}{unit}: allowed range {self.lo:g} to {self.hi:g}{unit}")
+            raise CaseError(f"{self.name} = {number(value)}{unit}: allowed range {self.lo:g} to {self.hi:g}{unit}")
 
     def allowed(self) -> str:
         if self.allowed_text:
@@ -61,6 +62,15 @@ class Param:
         if isinstance(self.default, bool):
             return "true or false"
         return f"{self.lo:g} to {self.hi:g}"
+
+
+def number(value: float) -> str:
+    """A number for a message: 7 significant digits at most, so float noise
+    (0.018600000000000002) does not show (0.0186)."""
+    if not isinstance(value, float):
+        return str(value)
+    shown = repr(value)
+    return shown if len(shown) <= 12 else f"{value:.7g}"
 
 
 def _shown(value) -> str:

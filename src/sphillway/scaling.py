@@ -24,6 +24,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .inputs import Param
+
+#: the Froude length ratio prototype/model a case is drawn at or a report is read at: 1 (the
+#: model) to 1000 (a 1:1000 model of a dam a kilometre high would be 1 m)
+SCALE = Param("scale", 1.0, "-", "model scale 1:scale (Froude): the keys here are prototype values, the run is "
+              "at model scale", 1.0, 1000.0)
+
 EXPONENTS = {"length": 1.0, "velocity": 0.5, "time": 0.5, "unit_discharge": 1.5, "discharge": 2.5,
              "pressure": 1.0, "pressure_head": 1.0, "dimensionless": 0.0}
 

@@ -23,7 +23,12 @@ from .physics.xsph import XSPH
 
 
 #: the scheme's keys and their bounds, one definition for the API, case files and sweeps
-H_FACTOR = Param("h_factor", 1.3, "-", "smoothing length h = h_factor * dx (the paper: 1.3)", 0.5, 2.5)
+#: h_factor's lower bound: below 1 the kernel support 2h holds too few lattice neighbours for
+#: the SPH sums: the gradient of a linear field, kappa x the true one (Kernel.lattice_gradient_factor),
+#: is 0 / 20 / 54 / 76 / 91 % of it for Wendland at h = 0.5 / 0.6 / 0.7 / 0.8 / 0.9 dx and 98 % at
+#: 1.0 dx (cubic: 0 / 35 / 65 / 85 / 98 / 101 %): at 0.5 a dam-break column never spread
+H_FACTOR = Param("h_factor", 1.3, "-", "smoothing length h = h_factor * dx (the paper: 1.3; below 1 the kernel "
+                 "support holds too few neighbours)", 1.0, 2.5)
 CFL = Param("cfl", 0.2, "-", "Courant number of the variable time step", 0.01, 0.5)
 ALPHA = Param("alpha", 0.0, "-", "Monaghan artificial viscosity alpha (0 = off)", 0.0, 1.0)
 NU0 = Param("nu0", 1e-6, "m^2/s", "laminar kinematic viscosity, Lo & Shao 2002 (0 = off)", 0.0, 1.0)

@@ -210,6 +210,12 @@ def analyse(run_dir, scale: float = 1.0, write: bool = True, run: RunOutput | No
     than the run's own)."""
     fs = FroudeScale(scale)
     run = run or RunOutput(run_dir)
+    if not run.is_spillway and "riser_m" in run.parameters:
+        from ..io.run_folder import RunFolderError
+        missing = "no gauges.h5" if not run.gauges else "gauges.h5 without its discharge and chute gauges"
+        raise RunFolderError(f"{run.dir}: {missing}: a spillway run's key results (q, depths, dissipation, step "
+                             f"pressures) come from its gauges; it is written at every checkpoint and at the end, so "
+                             f"it was removed or the run stopped before it (resume the run to write it)")
     if run.is_spillway:
         result = with_prototype(spillway_analysis(run), fs)
     elif "front_x" in run.series:

@@ -72,11 +72,11 @@ def available_memory() -> int:
 def check_resolution(dx: float, smallest: float, what: str, min_particles: int = 10) -> None:
     """Reject dx <= 0 or dx too coarse for ``min_particles`` across ``smallest`` (m)."""
     if not np.isfinite(dx) or dx <= 0.0:
-        raise CaseError(f"dx = {dx} m: must be > 0 (allowed range 0 < dx <= {smallest / min_particles:g} m)")
+        raise CaseError(f"dx = {dx} m: must be > 0 (allowed range 0 < dx <= {smallest / min_particles:.4g} m)")
     if dx > smallest / min_particles:
         raise CaseError(
-            f"dx = {dx} m is too coarse: the {what} ({smallest} m) needs at least {min_particles} "
-            f"particles across; allowed range 0 < dx <= {smallest / min_particles:g} m")
+            f"dx = {dx} m is too coarse: the {what} ({smallest:.4g} m) needs at least {min_particles} "
+            f"particles across; allowed range 0 < dx <= {smallest / min_particles:.4g} m")
 
 
 def check_memory(n_estimate: float, dx: float) -> None:
@@ -90,6 +90,13 @@ def check_memory(n_estimate: float, dx: float) -> None:
             f"{have / 2**30:.1f} GiB are available; allowed range dx >= {dx_min:.3g} m on this machine")
 
 
+T_END_MAX = 1e6  # s: 11.6 days, beyond any flood hydrograph a model runs (its ETA would be years)
+
+
 def check_t_end(t_end: float) -> None:
-    if not np.isfinite(t_end) or t_end <= 0.0:
-        raise CaseError(f"t_end = {t_end} s: must be > 0 (allowed range 0 < t_end)")
+    """t_end (s) a finite number in 0 < t_end <= T_END_MAX."""
+    if isinstance(t_end, bool) or not isinstance(t_end, (int, float)) or not np.isfinite(t_end):
+        raise CaseError(f"t_end = {t_end} s: must be a finite number of seconds (allowed range 0 < t_end <= "
+                        f"{T_END_MAX:g} s)")
+    if not 0.0 < t_end <= T_END_MAX:
+        raise CaseError(f"t_end = {t_end:.7g} s: allowed range 0 < t_end <= {T_END_MAX:g} s")

@@ -134,7 +134,11 @@ def write_example(name: str, folder) -> list[Path]:
         if f.exists():
             raise CaseError(f"--out {folder}: {f.name} exists there; give another folder or remove it")
     files[folder / f"{name}.toml"] = case_template(name, values)
-    folder.mkdir(parents=True, exist_ok=True)
+    from ..io.run_folder import RunFolderError, check_folder_path
+    try:
+        check_folder_path(folder, "--out folder")
+    except RunFolderError as e:
+        raise CaseError(str(e)) from None
     for f, text in files.items():
         write_text_atomic(f, text)
     return list(files)
@@ -145,7 +149,7 @@ def load_case_file(path, scheme_overrides: dict | None = None, **overrides) -> C
     ``scheme_overrides`` ([scheme] keys) win."""
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(path.read_text(encoding="utf-8-sig"))
     except tomllib.TOMLDecodeError as e:
         raise CaseError(f"{path}: not valid TOML: {e}") from None
     except (OSError, UnicodeDecodeError) as e:

@@ -39,8 +39,9 @@ from dataclasses import replace
 from functools import partial
 from pathlib import Path
 
-from ..scaling import FroudeScale
+from ..scaling import SCALE, FroudeScale
 from ..geometry import join
+from ..inputs import number
 from ..geometry.drawing import ProfileError, find_steps, read_profile, uniform_run
 from ..gauges import Chute
 from ..scheme import Scheme
@@ -64,9 +65,8 @@ PARAMETERS = [
     Param("profile_layer", "", "-", "DXF: the layer of the profile polyline (empty: the drawing's only one)",
           allowed_text="a layer name or empty"),
     Param("profile_units", "auto", "-", "the drawing's units (auto: a DXF's $INSUNITS, else m)",
-          choices=("auto", "m", "cm", "mm")),
-    Param("scale", 1.0, "-", "model scale 1:scale (Froude): the keys here are prototype values, the run is "
-          "at model scale", 1.0, 1000.0),
+          choices=("auto", "m", "cm", "mm", "in", "ft")),
+    SCALE,
     Param("dx", None, LENGTH, "particle spacing (prototype when scale > 1); default a fifth of the step height",
           allowed_text="> 0, at least 2 particles a step height"),
     Param("t_end", 20.0, TIME, "end time of the run (prototype when scale > 1)", allowed_text="> 0"),
@@ -123,9 +123,17 @@ def build(profile: str = "", scheme: Scheme | None = None, **values) -> Case:
     _check_size(pts, name, fs)
     crest = _crest(pts, length("crest_x"))
     x_crest, crest_y = pts[crest]
-    floor_y, x_face = _reservoir(pts, crest, name, fs)
     head = weir_head(q, float(v["weir_cd"])) if v["prefill_head"] is None else length("prefill_head")
-    _check_water(pts, crest, crest_y + head, name, fs)
+    try:
+        floor_y, x_face = _reservoir(pts, crest, name, fs)
+        _check_water(pts, crest, crest_y + head, name, fs)
+    except CaseError as e:
+        if v["crest_x"] is None:
+            raise
+        raise CaseError(f"crest_x = {number(float(v['crest_x']))} m puts the crest at the profile's point "
+                        f"({fs.to_prototype(x_crest, 'length'):.4g}, {fs.to_prototype(crest_y, 'length'):.4g}) m: "
+                        f"{str(e).split(': ', 1)[-1]}; give the x of the crest the water passes over, or leave "
+                        f"crest_x out (the highest point)") from None
     chute = _chute(pts, x_crest, length("chute_start_x"), length("chute_end_x"), name, fs)
     dx = length("dx") if v["dx"] is not None else chute.riser / 5.0
     check_resolution(fs.to_prototype(dx, "length"), round(fs.to_prototype(chute.riser, "length"), 12), "step height",
@@ -144,6 +152,10 @@ def build(profile: str = "", scheme: Scheme | None = None, **values) -> Case:
                         f"first step ({fs.to_prototype(chute.edges[0][0], 'length'):.4g} m)")
     mid = chute.edges[chute.steps // 2][0]
     x_velocity = length("velocity_x") if v["velocity_x"] is not None else mid
+    if not chute.edges[0][0] <= x_velocity <= chute.edges[-1][0]:
+        raise CaseError(f"velocity_x = {fs.to_prototype(x_velocity, 'length'):.4g} m: allowed range along the analysed "
+                        f"chute, from its first step edge ({fs.to_prototype(chute.edges[0][0], 'length'):.4g} m) to "
+                        f"its last ({fs.to_prototype(chute.edges[-1][0], 'length'):.4g} m)")
     sp = Spillway(profile_pts, x_up, x_face, crest_y, x_gauge, x_outlet, chute,
                   velocity_sections=(round(x_velocity, 6),))
     drop = crest_y - chute.toe[1]
@@ -183,9 +195,15 @@ def _inflow(v: dict, fs: FroudeScale, pts, q: float, head: float, dx: float, t_e
         start = buffer_start(inlet.x_line, inlet.columns, dx)
         if start < pts[0][0]:
             most = x_face - pts[0][0] - (inlet.columns + 3) * dx
-            raise CaseError(f"approach_length = {fs.to_prototype(approach, 'length'):.4g} m: the inlet buffer would "
-                            f"start upstream of the drawn reservoir floor; allowed up to "
-                            f"{fs.to_prototype(most, 'length'):.4g} m (or draw a longer floor)")
+            allowed = f"allowed up to {fs.to_prototype(most, 'length'):.4g} m"
+            if v["approach_length"] is not None:
+                raise CaseError(f"approach_length = {fs.to_prototype(approach, 'length'):.4g} m: the inlet buffer "
+                                f"would start upstream of the drawn reservoir floor; {allowed} (or draw a longer floor)")
+            raise CaseError(f"the head over the crest, H = {fs.to_prototype(head, 'length'):.4g} m (from q = "
+                            f"{number(float(v['q']))} m^2/s and prefill_head), puts the inlet line at the default "
+                            f"approach_length = 4.5 H = {fs.to_prototype(approach, 'length'):.4g} m upstream of the "
+                            f"weir face, beyond the drawn reservoir floor: give a smaller q or prefill_head, set "
+                            f"approach_length ({allowed}), or draw a longer floor")
         return inlet, inlet.x_line, join([(start, floor_y)], [p for p in pts if p[0] > start]), inlet.x_line + 4.0 * dx
     else:
         x_up = length("paddle_x") if v["paddle_x"] is not None else pts[0][0] + 10.0 * dx
@@ -207,8 +225,9 @@ def _check_size(pts, name: str, fs: FroudeScale) -> None:
     size = max(max(xs) - min(xs), max(ys) - min(ys))
     if size > MODEL_SIZE_MAX:
         raise CaseError(f"{name}: the model would be {size:.4g} m across (the drawing {size * fs.ratio:.4g} units at "
-                        f"scale 1:{fs.ratio:g}): it looks like millimetres; give profile_units = \"mm\" (or the "
-                        f"scale); allowed up to {MODEL_SIZE_MAX:g} m at model scale")
+                        f"scale 1:{fs.ratio:g}): it looks drawn in other units than metres; give profile_units "
+                        f"(\"mm\", \"cm\", \"in\" or \"ft\") or the scale; allowed up to {MODEL_SIZE_MAX:g} m at "
+                        f"model scale")
 
 
 def _crest(pts, x_crest: float | None) -> int:

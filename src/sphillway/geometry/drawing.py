@@ -25,8 +25,8 @@ import numpy as np
 
 from ..inputs import read_number_table
 
-UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
-DXF_UNITS = {4: "mm", 5: "cm", 6: "m"}  # $INSUNITS codes
+UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft": 0.3048}  # metres a drawing unit
+DXF_UNITS = {1: "in", 2: "ft", 4: "mm", 5: "cm", 6: "m"}  # $INSUNITS codes (0: unitless)
 FORMATS = (".csv", ".toml", ".dxf")
 
 
@@ -66,7 +66,7 @@ def _read_csv(path: Path) -> list:
 
 def _read_toml(path: Path) -> list:
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(path.read_text(encoding="utf-8-sig"))
     except (tomllib.TOMLDecodeError, OSError, UnicodeDecodeError) as e:
         raise ProfileError(f"profile = {path.name!r}: not a readable TOML file: {e}") from None
     points = data.get("points")
@@ -99,7 +99,15 @@ def _read_dxf(path: Path, layer: str, units: str, tolerance: float) -> tuple[lis
         where = ", ".join(sorted({e.dxf.layer for e in polylines}))
         raise ProfileError(f"profile = {path.name!r}: {len(polylines)} polylines (layers {where}): give profile_layer "
                            f"with the layer of the wall profile, alone on it")
-    found = DXF_UNITS.get(doc.header.get("$INSUNITS", 0)) if units == "auto" else None
+    code = doc.header.get("$INSUNITS", 0)
+    drawn = DXF_UNITS.get(code)
+    if code and drawn is None:
+        raise ProfileError(f"profile = {path.name!r}: the drawing's units ($INSUNITS = {code}) are none of "
+                           f"{', '.join(UNITS)}: save it in one of them, or set $INSUNITS to 0 and give profile_units")
+    if units != "auto" and drawn is not None and drawn != units:
+        raise ProfileError(f"profile_units = {units!r}, but {path.name} says it is drawn in {drawn} ($INSUNITS = "
+                           f"{code}): leave profile_units = 'auto' (or give {drawn!r})")
+    found = drawn if units == "auto" else None
     factor = UNITS[found or ("m" if units == "auto" else units)]
     return flatten_polyline(polylines[0], tolerance / factor), found
 

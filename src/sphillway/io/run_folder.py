@@ -20,6 +20,7 @@ read as it is, with a warning that it cannot be checked.
 from __future__ import annotations
 
 import fnmatch
+import math
 import hashlib
 import json
 import logging
@@ -239,6 +240,11 @@ class RunFolder:
         for key in ("case", "status", "simulated_time_s"):
             if key not in summary:
                 raise RunFolderError(f"{file}: no {key!r}: not a sphillway run summary")
+        for key, kind, what in (("case", str, "a name"), ("status", str, "a word"),
+                                ("simulated_time_s", (int, float), "a finite number"), ("dx_m", (int, float), "a number")):
+            value = summary.get(key, 0.0)
+            if isinstance(value, bool) or not isinstance(value, kind) or (kind != str and not math.isfinite(value)):
+                raise RunFolderError(f"{file}: {key} = {value!r} is not {what}: the summary is damaged")
         return summary
 
     def summary_or_none(self) -> dict | None:

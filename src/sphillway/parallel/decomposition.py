@@ -9,9 +9,10 @@ bounds, and which particles cross them.
   gather brings); where the bounds could not balance (the inlet's slab below), when a rank
   holds 0.2 times the mean more than the bounds gave it. The flows move from the reservoir to the chute, so fixed bounds would leave the
   upstream ranks with the water's start and the downstream ranks idle.
-* **A slab is at least** ``MIN_SLAB_SUPPORTS`` = 4 kernel supports (2h) wide, more than the
-  halo, so a halo only reaches the adjacent ranks; more ranks than that allows is refused
-  before the run starts.
+* **A slab is at least** ``MIN_SLAB_SUPPORTS`` = 4 kernel supports (2h) wide, and at least
+  as wide as the halo (with mDBC the halo carries the ghosts' reach, ~28 dx), so a halo only
+  reaches the adjacent ranks; more ranks than that allows is refused before the run starts,
+  naming the most the case takes, and a rebalance that would break it keeps the old bounds.
 * **Halo**: a rank receives every particle within ``width`` of its slab (the neighbours'
   particles it needs). With ``width`` = two list radii the halo's inner half has all its own
   neighbours present, so its predictor state is exact and the corrector of the owned
@@ -41,12 +42,28 @@ class DecompositionError(CaseError):
     """The domain cannot be cut into this many slabs (bad input: too many ranks)."""
 
 
-def slab_bounds(x: np.ndarray, ranks: int, h: float, first_beyond: float | None = None) -> np.ndarray:
+def slab_bounds(x: np.ndarray, ranks: int, h: float, first_beyond: float | None = None,
+                halo: float = 0.0) -> np.ndarray:
     """The N + 1 bounds (-inf, b_1, ..., b_N-1, +inf) of ``ranks`` slabs at the count
     quantiles of ``x`` (m); with ``first_beyond`` (m), b_1 >= first_beyond + 2h and the other
     slabs share the particles beyond b_1 equally. :class:`DecompositionError` when a slab
-    would be narrower than MIN_SLAB_SUPPORTS x 2h."""
-    x = np.asarray(x, float)
+    would be narrower than MIN_SLAB_SUPPORTS x 2h or than the ``halo`` width (m), naming the
+    most ranks the case takes."""
+    bounds, narrow = _bounds(np.asarray(x, float), ranks, h, first_beyond, halo)
+    if narrow is None:
+        return bounds
+    width, narrowest = narrow
+    most = max((k for k in range(1, ranks) if _bounds(np.asarray(x, float), k, h, first_beyond, halo)[1] is None),
+               default=1)
+    what = (f"its halo ({narrowest:.3g} m, the reach a rank needs of its neighbours)" if halo > MIN_SLAB_SUPPORTS * 2.0 * h
+            else f"{MIN_SLAB_SUPPORTS} kernel supports ({narrowest:.3g} m)")
+    raise DecompositionError(f"{ranks} ranks: a slab would be {max(width, 0.0):.3g} m wide, under {what}; this "
+                             f"case at this dx takes at most {most} rank{'s' if most > 1 else ''} (mpirun -n {most}), "
+                             f"more with a finer dx")
+
+
+def _bounds(x: np.ndarray, ranks: int, h: float, first_beyond, halo: float):
+    """(bounds, None) or (bounds, (narrowest slab width, the width allowed)) of slab_bounds."""
     if ranks < 1:
         raise DecompositionError(f"ranks = {ranks}: allowed >= 1")
     inner = np.quantile(x, np.arange(1, ranks) / ranks) if ranks > 1 else np.zeros(0)
@@ -57,13 +74,11 @@ def slab_bounds(x: np.ndarray, ranks: int, h: float, first_beyond: float | None 
                                 if rest.size else np.full(ranks - 2, first)])
     edges = np.concatenate([[x.min()], inner, [x.max()]])
     widths = np.diff(edges)
-    narrowest = MIN_SLAB_SUPPORTS * 2.0 * h
+    narrowest = max(MIN_SLAB_SUPPORTS * 2.0 * h, halo)
+    bounds = np.concatenate([[-np.inf], inner, [np.inf]])
     if ranks > 1 and widths.min() < narrowest:
-        most = max(1, int((x.max() - x.min()) / narrowest))
-        raise DecompositionError(f"{ranks} ranks: a slab would be {max(widths.min(), 0.0):.3g} m wide, under "
-                                 f"{MIN_SLAB_SUPPORTS} kernel supports ({narrowest:.3g} m); allowed at most "
-                                 f"about {most} ranks for this case at this dx")
-    return np.concatenate([[-np.inf], inner, [np.inf]])
+        return bounds, (float(widths.min()), narrowest)
+    return bounds, None
 
 
 def owner(x: np.ndarray, bounds: np.ndarray) -> np.ndarray:

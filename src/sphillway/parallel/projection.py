@@ -66,7 +66,7 @@ class Slabs:
 def slabs_of(x: np.ndarray, ranks: int, h: float, halo_width: float, first_beyond: float | None = None) -> Slabs:
     """Cut the particles at ``x`` into ``ranks`` slabs as a run would; DecompositionError
     when they cannot be."""
-    bounds = slab_bounds(x, ranks, h, first_beyond)
+    bounds = slab_bounds(x, ranks, h, first_beyond, halo_width)
     who = owner(x, bounds)
     n_halo = 0
     for r in range(ranks):

@@ -14,7 +14,7 @@ from ..integrators import PredictorCorrector
 from ..model import Model
 from ..neighbours import SKIN
 from ..state import Particles
-from .decomposition import halo_for, migrants, needs_rebalance, owner, slab_bounds
+from .decomposition import DecompositionError, halo_for, migrants, needs_rebalance, owner, slab_bounds
 
 
 class RankStepper:
@@ -55,8 +55,9 @@ class RankStepper:
         self.device = f"CPU, {self.size} MPI ranks"
 
     def _slabs(self, x: np.ndarray) -> np.ndarray:
-        """Bounds for all ranks' particles at ``x``; notes the counts they give the ranks."""
-        bounds = slab_bounds(x, self.size, self.h, self._first_beyond)
+        """Bounds for all ranks' particles at ``x``, every slab at least a halo wide (a halo
+        only reaches the adjacent ranks); notes the counts they give the ranks."""
+        bounds = slab_bounds(x, self.size, self.h, self._first_beyond, self.halo_width)
         self._given = np.bincount(owner(x, bounds), minlength=self.size)
         return bounds
 
@@ -117,8 +118,11 @@ class RankStepper:
         self._count = sum(counts)
         t3 = clock()
         if needs_rebalance(counts, self._given):  # new bounds when the load has drifted (rare: one more gather)
-            self.bounds = self._slabs(np.concatenate(self.comm.allgather(own.x)))
-            self.rebalances += 1
+            try:
+                self.bounds = self._slabs(np.concatenate(self.comm.allgather(own.x)))
+                self.rebalances += 1
+            except DecompositionError:  # every rank the same: a slab would be narrower than the halo
+                self._given = np.asarray(counts)  # keep the bounds, and ask again only when the load drifts further
         t4 = clock()
         leaving = migrants(own.x, self.rank, self.bounds)
         arrived = self._exchange({r: own.take(idx) for r, idx in leaving.items()})

@@ -13,9 +13,10 @@ import logging
 import math
 from pathlib import Path
 
+from ..cases.case import T_END_MAX
 from ..io.checkpoint import NAME, write_checkpoint
 from ..io.hdf5 import write_state
-from ..io.run_folder import RunFolder, RunFolderError
+from ..io.run_folder import RunFolder, RunFolderError, check_folder_path
 from ..schedules import WallTimeInterval
 
 log = logging.getLogger(__name__)
@@ -63,10 +64,12 @@ def open_checkpoint(out_dir, t_end: float | None, options: dict):
     backend and checkpoint interval are kept unless ``options`` give others; a run stopped as
     steady is extended without its steady stop."""
     folder = RunFolder.open(out_dir)
+    check_folder_path(folder.path, "run folder")  # written to from the first checkpoint on: a read-only one refused now
     particles, state = folder.checkpoint()
     if not state.get("spec"):
         raise RunFolderError(f"the checkpoint in {out_dir} has no case spec: it cannot be rebuilt")
     t_end = resume_end(folder, state, t_end)
+    check_extension(state["spec"], t_end)
     options = dict(options)
     options.setdefault("backend", state.get("backend", "cpu"))
     if options.get("checkpoint_every") is None and state.get("checkpoint_every_s"):
@@ -79,6 +82,20 @@ def open_checkpoint(out_dir, t_end: float | None, options: dict):
         from ..analysis.steady_stop import SteadyStop
         options["steady_stop"] = SteadyStop(**state["steady_stop"])
     return folder, particles, state, t_end, options
+
+
+def check_extension(spec: dict, t_end: float) -> None:
+    """The case's own checks of its end time, asked again for a run extended to ``t_end``
+    (a paddle-fed ``spillway`` must not push its paddle into the weir by then): the case is
+    built anew with that end time, before anything is computed; RunFolderError if it refuses."""
+    if spec.get("options", {}).get("t_end") == t_end:
+        return
+    from ..cases import rebuild
+    from ..inputs import CaseError
+    try:
+        rebuild(spec | {"options": {**spec.get("options", {}), "t_end": t_end}})
+    except CaseError as e:
+        raise RunFolderError(f"resume to t_end = {t_end:g} s: {e}") from None
 
 
 def restore(sim, state: dict) -> None:
@@ -106,7 +123,12 @@ def resume_end(folder: RunFolder, state: dict, t_end: float | None) -> float:
             raise RunFolderError(f"the run in {folder.path} finished at t = {reached:.6g} s: give --t-end above "
                                  f"{reached:.6g} s to extend it")
         return state["t_end"]
-    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > reached * (1 + 1e-12)):
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end)):
+        raise RunFolderError(f"t_end = {t_end!r} s: must be a finite number of seconds above {reached:.6g} s, where "
+                             f"the run in {folder.path} stands")
+    if t_end > T_END_MAX:
+        raise RunFolderError(f"t_end = {t_end:.7g} s: allowed up to {T_END_MAX:g} s")
+    if not t_end > reached * (1 + 1e-12):
         raise RunFolderError(f"t_end = {t_end!r} s: allowed above {reached:.6g} s, where the run in {folder.path} "
                              f"stands (a result is only ever extended)")
     if summary is not None and summary["simulated_time_s"] > state["t"] * (1 + 1e-12):

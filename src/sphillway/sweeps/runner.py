@@ -24,7 +24,7 @@ import os
 import time
 from pathlib import Path
 
-from ..io.atomic import write_text_atomic
+from ..io.atomic import atomic_path, write_text_atomic
 
 from .spec import SweepSpec, Variant
 
@@ -56,6 +56,7 @@ def finished_row(out: Path) -> dict | None:
     return row_from_output(out, summary)
 
 
+SCHEDULER_TIMEOUT_S = 10.0  # s to wait for a --scheduler to answer
 SPEC_FILE = "sweep_spec.json"
 #: what a sweep writes beside its variants' run folders (all ``--overwrite`` may delete there)
 SWEEP_OUTPUTS = (SPEC_FILE, "sweep.csv", "sweep.html", "sweep_comparison.png", "sweep_sessions.json", "*.tmp[0-9]*")
@@ -186,7 +187,7 @@ def record_session(out_dir: Path, wall_s: float, rows: dict) -> list[dict]:
 
 def write_table(path: Path, variants: list[Variant], rows: dict) -> None:
     keys = sorted({k for v in variants for k in v.options})
-    with open(path, "w", newline="") as f:
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=["variant", *keys, *COLUMNS[1:]], extrasaction="ignore")
         w.writeheader()
         for v in variants:
@@ -204,7 +205,14 @@ def _cluster(scheduler: str | None, workers: int | None):
     from dask.distributed import Client, LocalCluster
     logging.getLogger("distributed").setLevel(logging.WARNING)
     if scheduler:
-        return Client(scheduler), None
+        try:
+            return Client(scheduler, timeout=SCHEDULER_TIMEOUT_S), None
+        except (OSError, ValueError, TypeError, TimeoutError) as e:
+            from ..inputs import CaseError
+            raise CaseError(f"--scheduler {scheduler!r}: no Dask scheduler answered there within "
+                            f"{SCHEDULER_TIMEOUT_S:g} s ({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}); "
+                            f"give its address (e.g. tcp://10.0.0.5:8786), or leave --scheduler out for a "
+                            f"local cluster") from None
     n = workers or os.cpu_count() or 1
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                            silence_logs=logging.WARNING)
@@ -218,7 +226,15 @@ def run_sweep(spec: SweepSpec, out_dir, scheduler: str | None = None, workers: i
     (checked by :func:`prepare_sweep_folder`); returns {variant: row}."""
     from dask.distributed import wait
     variants = variants or spec.variants()  # validates every variant before any compute
-    out_dir = prepare_sweep_folder(out_dir, spec, variants, overwrite)
+    client = cluster = None
+    if scheduler:  # an address that answers, before any file of the sweep is written
+        client, cluster = _cluster(scheduler, workers)
+    try:
+        out_dir = prepare_sweep_folder(out_dir, spec, variants, overwrite)
+    except BaseException:
+        if client is not None:
+            client.close()
+        raise
     rows, todo = {}, []
     for v in variants:
         row = finished_row(out_dir / v.name)
@@ -228,8 +244,11 @@ def run_sweep(spec: SweepSpec, out_dir, scheduler: str | None = None, workers: i
         else:
             todo.append(v)
     write_table(out_dir / "sweep.csv", variants, rows)
+    if not todo and client is not None:
+        client.close()
     if todo:
-        client, cluster = _cluster(scheduler, workers)
+        if client is None:
+            client, cluster = _cluster(scheduler, workers)
         try:
             n_workers = max(len(client.scheduler_info()["workers"]), 1)
             log.info("sweep: %d runs (%d done before) on %d Dask workers (%s)", len(todo), len(rows), n_workers,

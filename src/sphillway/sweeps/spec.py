@@ -81,7 +81,7 @@ class SweepSpec:
     def load(cls, path) -> "SweepSpec":
         path = Path(path)
         try:
-            data = tomllib.loads(path.read_text())
+            data = tomllib.loads(path.read_text(encoding="utf-8-sig"))
         except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
             raise CaseError(f"{path}: cannot read the sweep file: {e}") from None
         for section, table in data.items():
@@ -144,8 +144,8 @@ class SweepSpec:
                 raise CaseError(f"variant {name} ({label}): {e}") from None
             out.append(Variant(name, options, case.spec))
         seen = {}
-        for v in out:
-            twin = seen.setdefault(case_digest(v.spec), v)
+        for v in out:  # numbers compared as numbers: c0 = 50 and c0 = 50.0 are one case
+            twin = seen.setdefault(case_digest(_as_floats(v.spec)), v)
             if twin is not v:
                 raise CaseError(f"variants {twin.name} and {v.name} are the same case: remove one (a sweep runs "
                                 f"each case once)")
@@ -153,6 +153,16 @@ class SweepSpec:
 
     def steady_settings(self) -> dict | None:
         return {"tolerance": self.steady_tolerance, "window": self.steady_window} if self.steady_stop else None
+
+
+def _as_floats(obj):
+    """``obj`` with every int (not bool) a float, in its lists and dicts: the form in which two
+    specs that differ only in how a number was written compare equal."""
+    if isinstance(obj, dict):
+        return {k: _as_floats(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_as_floats(v) for v in obj]
+    return float(obj) if isinstance(obj, int) and not isinstance(obj, bool) else obj
 
 
 EXAMPLES = {
