@@ -5,7 +5,9 @@ The simulator (tests/cuda_sim_checks.py) checks what the kernels compute; this c
 the real CUDA target compiles them: the scalar physics turned into device functions, the
 tuples, atomics and shared memory. A CudaStepper is driven through two steps (one with the
 Shepard filter) with host arrays standing in for device arrays; each kernel launch is
-compiled for compute capability ``CC`` instead of run. Prints JSON: kernel -> PTX lines.
+compiled for compute capability ``CC`` instead of run. Prints JSON: kernel -> {lines, entry
+(a ``.visible .entry`` kernel), params (the entry's parameters), arguments (the launch's),
+returns (a ``ret;`` in its body)}.
 
     python tests/cuda_ptx_checks.py            # needs numba-cuda[cu12] (libnvvm), no GPU
 """
@@ -52,7 +54,7 @@ class CompileInsteadOfLaunch:
     """kernel[grid, block](*args) compiles the kernel for the arguments' types (and checks
     that every array argument is a device array)."""
 
-    compiled: dict[str, int] = {}
+    compiled: dict[str, dict] = {}
 
     def __init__(self, kernel, name):
         self.kernel, self.name = kernel, name
@@ -65,7 +67,11 @@ class CompileInsteadOfLaunch:
             types = tuple(typeof(np.asarray(a)) if isinstance(a, np.ndarray) else typeof(a) for a in args)
             if self.name not in self.compiled:
                 ptx, _ = cuda.compile_ptx(self.kernel.py_func, types, cc=CC)
-                self.compiled[self.name] = ptx.count("\n")
+                body = ptx.split(".entry", 1)[-1]
+                self.compiled[self.name] = {"lines": ptx.count("\n"), "entry": ".visible .entry" in ptx,
+                                            "params": body.split(")", 1)[0].count(".param"),
+                                            "arguments": len(args),
+                                            "returns": "ret;" in body}
         return launch
 
 

@@ -128,13 +128,13 @@ def resume_matches(out: Path) -> dict:
     return {"bitwise_equal": bool(same), "backend": again.backend, "t": [whole.t, again.t]}
 
 
-def transfers_per_step(steps: int = 3) -> dict:
+def transfers_per_step(build=None, steps: int = 3) -> dict:
     """Host <-> device copies during the steps of ``Simulation.run`` that write no output:
     the status read and the moving walls' velocities only (the simulator's device arrays
     are counted from the end of step 1 to the end of step 1 + steps)."""
     from numba.cuda.simulator.cudadrv import devicearray as fake
-    sim = Simulation(tiny_case(SCHEMES["all_terms"]), snapshots=False, backend="cuda",
-                     progress_seconds=1e9)
+    case = tiny_case(SCHEMES["all_terms"]) if build is None else build()
+    sim = Simulation(case, snapshots=False, backend="cuda", progress_seconds=1e9)
     counts = {"to_host": 0, "to_device": 0}
     counting = {"on": False}
     to_host, to_device = fake.FakeCUDAArray.copy_to_host, fake.FakeCUDAArray.copy_to_device
@@ -175,12 +175,13 @@ def main() -> int:
     out = {"schemes": {}}
     for name, scheme in SCHEMES.items():
         out["schemes"][name] = compare_backends(lambda s=scheme: tiny_case(s), steps=5)
-    sim = Simulation(tiny_case(SCHEMES["mdbc"]), snapshots=False, backend="cuda", progress_seconds=1e9)
-    sim.run(stop_step=5)
-    p = sim.particles
-    walls = (p.kind == WALL) & (p.y < 0.0) & (p.x > 0.05) & (p.x < 0.25)  # under the water
-    bottom = (p.kind == FLUID) & (p.y < DX) & (p.x > 0.05) & (p.x < 0.25)  # the fluid's lowest row
-    out["mdbc_floor_over_bottom_row"] = float(np.mean(p.rho[walls]) / np.mean(p.rho[bottom]))
+    for backend, key in (("cuda", "mdbc_floor_over_bottom_row"), ("cpu", "mdbc_floor_over_bottom_row_cpu")):
+        sim = Simulation(tiny_case(SCHEMES["mdbc"]), snapshots=False, backend=backend, progress_seconds=1e9)
+        sim.run(stop_step=5)
+        p = sim.particles
+        walls = (p.kind == WALL) & (p.y < 0.0) & (p.x > 0.05) & (p.x < 0.25)  # under the water
+        bottom = (p.kind == FLUID) & (p.y < DX) & (p.x > 0.05) & (p.x < 0.25)  # the fluid's lowest row
+        out[key] = float(np.mean(p.rho[walls]) / np.mean(p.rho[bottom]))
     out["inlet"] = compare_backends(tiny_channel, steps=12)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -189,6 +190,7 @@ def main() -> int:
         out["dt_collapse"] = spoiled_run(lambda p: None, tmp / "dt", dt_floor=1.0)
         out["resume"] = resume_matches(tmp / "resume")
     out["transfers_per_step"] = transfers_per_step()
+    out["transfers_per_step_inlet"] = transfers_per_step(tiny_channel)
     from sphillway.benchmark import run_gpu_benchmark
     out["bench"] = run_gpu_benchmark(sizes=(250,), steps=2, spillway_dx=None)
     json.dump(out, sys.stdout)

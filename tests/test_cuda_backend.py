@@ -55,6 +55,8 @@ def test_cuda_mdbc_walls_take_the_fluid_density(simulated):
     density rising with depth continued into the wall; a DBC wall stays near rho0, below
     that row): the extrapolation ran on the device."""
     assert simulated["mdbc_floor_over_bottom_row"] > 1.0
+    assert simulated["mdbc_floor_over_bottom_row"] == pytest.approx(simulated["mdbc_floor_over_bottom_row_cpu"],
+                                                                     rel=1e-12)
 
 
 def test_cuda_inlet_matches_cpu_backend(simulated):
@@ -89,9 +91,19 @@ def test_a_step_moves_only_its_status_and_the_paddle_velocity(simulated):
     assert simulated["transfers_per_step"] == {"to_host": 1.0, "to_device": 1.0}
 
 
+def test_an_inlet_step_is_counted_with_its_copy_of_the_state(simulated):
+    """The inlet's update runs on the host (docs/gpu.md): an inlet step reads the status and
+    every row of the state down (the float and integer blocks, row by row) and writes the two
+    blocks back. The count sees it (before, only a paddle case was counted, so the per-step
+    copy went unseen); issue 29's device-side inlet must bring it to the status alone."""
+    from sphillway.backends import cuda_kernels as K
+    assert simulated["transfers_per_step_inlet"] == {"to_host": 1.0 + K.FLOAT_ROWS + K.INT_ROWS, "to_device": 2.0}
+
+
 def test_gpu_benchmark_runs_on_the_simulator(simulated):
     row = simulated["bench"]["dam_break"][0]
-    assert row["steps"] == 2 and row["particles"] > 250 and row["particle_steps_per_s"] > 0
+    assert row["steps"] == 2 and row["particles"] > 250
+    assert row["particle_steps_per_s"] == pytest.approx(row["particles"] * row["steps"] / row["wall_s"], rel=1e-3)
 
 
 def _gpu_here() -> bool:
@@ -165,4 +177,6 @@ def test_every_kernel_compiles_for_the_gpu():
                 "gather", "shepard", "particle_terms", "mdbc"} | {f"{stage}[{scheme}]" for stage in ("predictor", "corrector")
                                        for scheme in ("all_terms", "validated_cubic", "delta_sph", "mdbc")}
     assert set(compiled) == expected
-    assert all(lines > 50 for lines in compiled.values())
+    for name, ptx in compiled.items():  # a kernel compiled whole: an entry point taking every launch argument
+        # (a device array is several PTX parameters: data pointer, shape, strides...)
+        assert ptx["entry"] and ptx["returns"] and ptx["params"] >= ptx["arguments"], (name, ptx)

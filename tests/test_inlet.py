@@ -187,17 +187,43 @@ def test_buffer_narrower_than_the_kernel_support_is_refused():
 
 
 def test_discharge_gauge_follows_new_particles():
-    """Particles the inlet creates get new ids above every earlier one; the gauge counts their
-    crossings too."""
-    sim = Simulation(build_preset("channel", dx=0.025, t_end=1.0))
+    """Particles the inlet creates get new ids, unique and above every earlier one, numbered
+    up to next_pid; and the gauge counts their crossings: its net mass through the section,
+    sum q_mass dt rho0 over the samples, equals the fluid mass found downstream of the
+    section at the end minus at the start plus what the outlet removed (the balance closes to
+    round-off only if the new particles' crossings are counted: by t = 4 s most of the water
+    passing the mid-channel section was fed by the inlet). (Before: ``pid.max() >=
+    next_pid - 1`` and a finite q.)"""
+    case = build_preset("channel", dx=0.025, t_end=4.0)
+    first = case.particles.pid.max()
+    gauge = next(g for g in case.gauges if g.name == "discharge")
+    sim = Simulation(case)
+    start = sim.particles.copy()
     sim.run()
-    assert sim.particles.pid.max() >= sim.case.inlet.next_pid - 1
-    q = np.asarray(sim.gauges.samples["discharge"]["q_mass"], float)
-    assert np.isfinite(q[1:]).all()
+    p = sim.particles
+    assert np.unique(p.pid).size == p.n and p.pid.max() < sim.case.inlet.next_pid
+    new = p.pid > first
+    assert new.sum() > 0.3 * np.count_nonzero(p.kind == 0)
+    downstream = lambda q: math.fsum(q.m[(q.kind == 0) & (q.x > gauge.x0)])
+    rec = sim.gauges.samples["discharge"]
+    t, qm = np.asarray(rec["t"], float), np.asarray(rec["q_mass"], float)
+    assert t[0] == 0.0 and t[-1] == pytest.approx(4.0)
+    crossed = math.fsum(qm[1:] * np.diff(t)) * case.eos.rho0
+    removed = math.fsum(r["mass_kg_per_m"] for r in sim.outflow_rows)
+    assert crossed == pytest.approx(downstream(p) - downstream(start) + removed, rel=1e-9)
+    assert np.any(new & (p.kind == 0) & (p.x > gauge.x0))  # fed particles past the section
 
 
-def test_inlet_error_is_a_value_error():
-    assert issubclass(InletError, ValueError)
+def test_an_inlet_input_error_is_one_line_on_the_command_line(tmp_path, capsys):
+    """A bad hydrograph through ``sphillway run``: exit 2, one ``sphillway: error:`` line naming
+    the key, nothing computed. (Before: a test of the exception's base class.)"""
+    from sphillway.cli import main
+    (tmp_path / "q.csv").write_text("t,q\n0,0.02\n0,0.03\n")
+    rc = main(["run", "channel", "--hydrograph", str(tmp_path / "q.csv"), "--out", str(tmp_path / "run")])
+    err = capsys.readouterr().err
+    lines = [line for line in err.splitlines() if line.startswith("sphillway: error:")]
+    assert rc == 2 and len(lines) == 1 and "hydrograph" in lines[0] and "times must increase" in lines[0]
+    assert not (tmp_path / "run").exists()
 
 
 def test_power_law_profile_carries_q_in_the_shape_of_open_channel_flow():

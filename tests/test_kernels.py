@@ -38,18 +38,28 @@ def test_gradient_matches_derivative(name):
 
 
 @pytest.mark.parametrize("name", sorted(KERNELS))
-def test_lattice_partition_of_unity(name):
-    """sum_b dx^2 W_ab = 1 and sum_b dx^2 grad W_ab = 0 in the interior of a square lattice."""
+@pytest.mark.parametrize("at", [(0.0, 0.0), (0.37, 0.21), (0.5, 0.5)])
+def test_lattice_partition_of_unity_and_the_gradient_of_a_linear_field(name, at):
+    """At a lattice point and between lattice points (no symmetry to cancel a wrong term):
+    sum_b dx^2 W(r - r_b) = 1 within 2 %, and the SPH gradient of f = 3 + 2x - 5y,
+    sum_b dx^2 (f_b - f(r)) F (r - r_b), is (2, -5) within 5 % (measured: Wendland 1.9-4.0 %,
+    cubic 0.5-2.3 % off; a gradient of the wrong sign or scale fails). (Before: the sum of
+    the gradients at a lattice point, zero by symmetry for any kernel.)"""
     k = KERNELS[name]
     dx = 0.01
     h = 1.3 * dx
-    idx = np.arange(-4, 5)
-    xx, yy = np.meshgrid(idx * dx, idx * dx)
-    r = np.hypot(xx, yy).ravel()
+    idx = np.arange(-6, 7)
+    xx, yy = (a.ravel() for a in np.meshgrid(idx * dx, idx * dx))
+    px, py = at[0] * dx, at[1] * dx
+    rx, ry = px - xx, py - yy
+    r = np.hypot(rx, ry)
     w = sum(k.value(ri / h, h) for ri in r) * dx * dx
-    gx = sum(k.grad_factor(ri / h, h) * xi for ri, xi in zip(r, xx.ravel())) * dx * dx
+    f = 3.0 + 2.0 * xx - 5.0 * yy
+    df = f - (3.0 + 2.0 * px - 5.0 * py)
+    factor = np.array([k.grad_factor(ri / h, h) for ri in r])
+    gx, gy = np.sum(df * factor * rx) * dx * dx, np.sum(df * factor * ry) * dx * dx
     assert w == pytest.approx(1.0, abs=0.02)
-    assert abs(gx) < 1e-9
+    assert gx == pytest.approx(2.0, rel=0.05) and gy == pytest.approx(-5.0, rel=0.05)
 
 
 @pytest.mark.parametrize("name", sorted(KERNELS))

@@ -45,8 +45,20 @@ def test_paddle_speed_and_target_discharge(mm):
     q = math.sqrt(9.81 * 0.0716 ** 3)
     par = mm.parameters
     assert par["q_target_m2_per_s"] == pytest.approx(q) == pytest.approx(0.0601, abs=1e-4)
-    assert par["paddle_speed_m_per_s"] == pytest.approx(q / par["upstream_depth_m"])
-    assert mm.motions[0].velocity(10.0)[0] == pytest.approx(par["paddle_speed_m_per_s"])
+    # the paddle pushes q through the water column it holds, measured from the particles
+    # themselves (its top layer + dx/2 above the reservoir floor, the wall line): the motion's
+    # speed times that depth is q, within half a layer (before: the builder's two outputs
+    # compared with each other)
+    p, dx = mm.particles, mm.dx
+    fluid = p.kind == FLUID
+    x0 = par["x_paddle_m"]
+    column = fluid & (p.x > x0) & (p.x < x0 + 5 * dx)
+    xs, ys = mm.floor_profile()
+    floor = float(np.interp(x0 + 2.5 * dx, xs, ys))
+    depth = p.y[column].max() + 0.5 * dx - floor
+    speed = mm.motions[0].velocity(10.0)[0]
+    assert speed * depth == pytest.approx(q, rel=0.5 * dx / depth)
+    assert mm.motions[0].velocity(0.25)[0] == pytest.approx(0.5 * speed)  # half-way up the 0.5 s ramp
     q_case = build_preset("meireles-matos", dx=0.025, q=0.05)
     assert q_case.parameters["hc_m"] == pytest.approx((0.05 ** 2 / 9.81) ** (1 / 3))
 

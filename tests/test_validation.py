@@ -82,9 +82,11 @@ def test_dam_break_front_against_koshizuka_oka():
 
     Bounds: WCSPH codes (ours, DualSPHysics, PySPH) match the experiment within ~1 % at
     T < 0.4 and run 10-20 % ahead by T ~ 2-2.7 (DESIGN §6; the experiment's gate opening
-    and bed friction slow the real front). At dx = 0.02 m we assert |dev| <= 3 % at
-    T = 0.38, dev between -5 % and +25 % up to T = 2.72, and a front never ahead of
-    Ritter's inviscid dry-bed solution."""
+    and bed friction slow the real front). At dx = 0.02 m we assert |dev| <= 2 % at
+    T = 0.38, 5-15 % ahead at T = 0.77-1.54, 10-23 % ahead at T = 1.94-2.72 (the peers'
+    10-20 % and 3 points for dx 0.02), and a front never ahead of Ritter's inviscid dry-bed
+    solution. Measured 2026-12-18: -0.6, 8.2, 11.7, 10.4, 14.0, 17.6, 21.1 %. (Before: one
+    band of -5 to +25 % for every T.)"""
     case = build_preset("dam-break", dx=0.02, t_end=0.62)
     sim = Simulation(case)
     sim.run()
@@ -92,8 +94,11 @@ def test_dam_break_front_against_koshizuka_oka():
     front = np.array([r["front_x"] for r in sim.series_rows])
     T, dev = front_deviation(t, front, 1.0)
     assert T.max() > 2.7
-    assert abs(dev[0]) <= 0.03, dev
-    assert np.all(dev >= -0.05) and np.all(dev <= 0.25), dev
+    assert abs(dev[0]) <= 0.02, dev
+    middle, late = (T > 0.5) & (T < 1.7), T >= 1.7
+    assert middle.sum() == 3 and late.sum() == 3
+    assert np.all((dev[middle] >= 0.05) & (dev[middle] <= 0.15)), dev
+    assert np.all((dev[late] >= 0.10) & (dev[late] <= 0.23)), dev
     assert np.all(front - 1.0 <= ritter_front(t, 2.0) + 0.02)
 
 
