@@ -91,7 +91,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--alpha", type=float, help="artificial viscosity alpha (0 to 1); default: the preset's")
     run.add_argument("--out", type=_folder, default=None, help="output folder, new or empty (default runs/CASE)")
     run.add_argument("--overwrite", action="store_true",
-                     help="replace the run already in --out (the folder is emptied first)")
+                     help="replace the run already in --out (its files are deleted first; a folder "
+                          "holding anything sphillway did not write is refused)")
     run.add_argument("--threads", type=_positive_int, default=None, help="threads (default: all cores; under mpirun one a rank)")
     run.add_argument("--backend", choices=BACKENDS, default=None,
                      help="where the time step runs: cpu (default) or cuda (one NVIDIA GPU, numba-cuda)")
@@ -142,7 +143,8 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--out", type=_folder, required=True,
                        help="output folder (one sub-folder a run): new, empty, or this sweep's to continue it")
     sweep.add_argument("--overwrite", action="store_true",
-                       help="replace another sweep already in --out (the folder is emptied first)")
+                       help="replace another sweep already in --out (its files are deleted first; a "
+                            "folder holding anything sphillway did not write is refused)")
     sweep.add_argument("--scheduler", help="address of a running Dask scheduler (default: a LocalCluster here)")
     sweep.add_argument("--workers", type=_positive_int, help="LocalCluster workers (default: one per core)")
     new_sweep = sub.add_parser("new-sweep", help="print a commented example sweep file")

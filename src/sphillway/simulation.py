@@ -53,7 +53,7 @@ class Simulation:
                  checkpoint_every=None, steady_stop=None, backend: str | None = None,
                  overwrite: bool = False, folder: RunFolder | None = None, comm=None):
         """``out_dir`` must be new or empty, or hold a run and ``overwrite`` be given (it is
-        emptied; :mod:`sphillway.io.run_folder`); ``folder`` is the opened folder of a
+        deleted, never a file sphillway did not write; :mod:`sphillway.io.run_folder`); ``folder`` is the opened folder of a
         resumed run (:meth:`resume`). ``steady_stop``: a
         :class:`~sphillway.analysis.steady_stop.SteadyStop` criterion, or None;
         ``checkpoint_every``: a schedule (default every 120 wall seconds). ``comm``: the MPI

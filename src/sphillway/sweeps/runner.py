@@ -6,7 +6,8 @@ worker, one numba thread per run; with ``scheduler`` an existing cluster
 
 * the sweep's folder must be new, empty, or hold this same sweep (the same variants and
   steady stop, recorded in ``sweep_spec.json``), which is then continued; another sweep's
-  folder is refused unless ``overwrite`` (it is emptied first);
+  folder is refused unless ``overwrite`` (its files are deleted first, and a folder
+  holding anything a sweep does not write is refused);
 * a variant whose folder holds a finished ``summary.json`` is skipped (its row is read);
 * a variant whose folder holds a ``checkpoint.h5`` resumes from it: after an interrupted
   sweep, and when Dask re-runs the task of a worker that died mid-run on another worker;
