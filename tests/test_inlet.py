@@ -199,9 +199,13 @@ def test_discharge_gauge_follows_new_particles():
     gauge = next(g for g in case.gauges if g.name == "discharge")
     sim = Simulation(case)
     start = sim.particles.copy()
+    from sphillway.schedules import IterationInterval
+    duplicated = []  # steps after which two particles shared an id
+    sim.add_callback(IterationInterval(1), lambda s: np.unique(s.particles.pid).size == s.particles.n
+                     or duplicated.append(s.step))
     sim.run()
     p = sim.particles
-    assert np.unique(p.pid).size == p.n and p.pid.max() < sim.case.inlet.next_pid
+    assert not duplicated and p.pid.max() < sim.case.inlet.next_pid
     new = p.pid > first
     assert new.sum() > 0.3 * np.count_nonzero(p.kind == 0)
     downstream = lambda q: math.fsum(q.m[(q.kind == 0) & (q.x > gauge.x0)])
