@@ -289,3 +289,13 @@ def test_resume_of_a_paddle_fed_spillway_checks_the_paddle_for_the_new_end(tmp_p
     assert main(["resume", str(tmp_path / "run"), "--t-end", "200"]) == 2
     err = capsys.readouterr().err
     assert "resume to t_end = 200 s" in err and "the paddle pushing q would travel" in err
+
+
+def test_a_head_too_large_for_the_drawn_floor_names_the_head_not_approach_length(tmp_path):
+    """prefill_head = 50 m on the example: the default approach_length (4.5 heads) cannot fit
+    the drawn floor; the message names the head and where it comes from, not a key the user
+    never set (before: "approach_length = 225 m: ...")."""
+    from sphillway.cases.own_spillway import EXAMPLE_PROFILE
+    with pytest.raises(CaseError, match=r"^the head over the crest, H = 50 m .*prefill_head.*default "
+                                        r"approach_length = 4.5 H = 225 m"):
+        build_preset("spillway", profile=str(EXAMPLE_PROFILE), q=0.04, prefill_head=50.0, t_end=1.0)
