@@ -32,7 +32,10 @@ CASES = {"dam-break": ("dam-break", dict(dx=0.05, t_end=10.0), 300),
          "periodic": ("poiseuille", dict(t_end=10.0), 300),
          # mDBC walls (the paddle's too) with density diffusion: the halo carries the ghosts' reach
          "mdbc": ("meireles-matos", dict(dx=0.025, t_end=10.0, scheme=Scheme.standard(0.02).with_(
-             boundary="mdbc", diffusion=DensityDiffusion(0.1))), 300)}
+             boundary="mdbc", diffusion=DensityDiffusion(0.1))), 300),
+         # one force evaluation a step: the rates each particle keeps travel with it between ranks
+         "pec": ("meireles-matos", dict(dx=0.025, t_end=10.0, inflow="inlet",
+                                        scheme=Scheme.standard(0.05).with_(integrator="pec")), 1500)}
 
 
 def drive(stepper, case, steps: int):

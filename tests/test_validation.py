@@ -15,11 +15,14 @@ SETTLE_S = 1.0  # start of the averaging window (s)
 VOLUME_TOLERANCE = 1e-3  # relative; measured -0.019 % after 3 s at dx = 0.02 m
 
 
-@pytest.fixture(scope="module")
-def tank():
-    """Hydrostatic tank, dx = 0.02 m, to t = 3 s; the fluid pressure is sampled every
-    0.05 s after SETTLE_S, in horizontal layers one dx thick."""
-    case = build_preset("hydrostatic-tank", dx=0.02, t_end=3.0)
+@pytest.fixture(scope="module", params=["predictor-corrector", "pec"])
+def tank(request):
+    """Hydrostatic tank, dx = 0.02 m, to t = 3 s, with each integrator; the fluid pressure is
+    sampled every 0.05 s after SETTLE_S, in horizontal layers one dx thick."""
+    from sphillway.cases.hydrostatic_tank import ALPHA
+    from sphillway.scheme import Scheme
+    case = build_preset("hydrostatic-tank", dx=0.02, t_end=3.0,
+                        scheme=Scheme.standard(ALPHA).with_(integrator=request.param))
     sim = Simulation(case)
     samples = []
 

@@ -1,10 +1,24 @@
-"""Time integration. The integrator knows only ``model.rates(t)``.
+"""Time integration. The integrator knows only ``model.rates(t)``; the scheme key
+``integrator`` chooses it (:data:`INTEGRATORS`).
 
-Predictor-corrector (Monaghan 1989; SPHysics), two force evaluations a step:
+Predictor-corrector (Monaghan 1989; SPHysics; ``"predictor-corrector"``, the default), two
+force evaluations a step:
 
     phi^{n+1/2} = phi^n + dt/2 F(phi^n)                      (predictor)
     phi^{n+1/2} = phi^n + dt/2 F(phi^{n+1/2})                (corrector)
     phi^{n+1}   = 2 phi^{n+1/2} - phi^n = phi^n + dt F(phi^{n+1/2})
+
+Predict-evaluate-correct (``"pec"``; PySPH's PECIntegrator for WCSPH), one force evaluation
+a step: the predictor steps with the rates of the previous step's evaluation, F* =
+F(phi^{n-1/2}), kept with each particle (``Particles.rate_*``), instead of a new F(phi^n):
+
+    phi^{n+1/2} = phi^n + dt/2 F(phi^{n-1/2})                (predictor, no evaluation)
+    phi^{n+1}   = phi^n + dt F(phi^{n+1/2})                  (evaluate, correct)
+
+The corrector is the midpoint rule as above; the predicted half state differs from the
+predictor-corrector's by O(dt^2), so the step's error stays O(dt^3) (second order). The
+first step, with no rates kept yet (all zero: gravity makes them non-zero after any
+evaluation), evaluates F(phi^n) as the predictor-corrector does.
 
 for phi = (r, u, rho); positions move with the XSPH-corrected velocity. Wall particles
 update only their density (clamped to >= rho0; with mDBC from the value extrapolated at the
@@ -73,6 +87,11 @@ class PredictorCorrector:
     def __init__(self):
         self._saved = None
 
+    def _predictor_rates(self, model, t: float):
+        """The rates the predictor steps with: F(phi^n), evaluated now."""
+        r = model.rates(t)
+        return r.ax, r.ay, r.drho, r.xu, r.xv
+
     def step(self, model, t: float, dt: float):
         """Advance ``model`` from t to t + dt; returns the rates of the corrector evaluation
         (the caller's next dt comes from them)."""
@@ -82,9 +101,9 @@ class PredictorCorrector:
             self._saved = [np.empty(n) for _ in range(5)]
         x_n, y_n, u_n, v_n, rho_n = self._saved
         save_state(p.x, p.y, p.u, p.v, p.rho, x_n, y_n, u_n, v_n, rho_n)
-        r = model.rates(t)
+        ax, ay, drho, xu, xv = self._predictor_rates(model, t)
         wu, wv = model.wall_velocities(t + 0.5 * dt)
-        advance(x_n, y_n, u_n, v_n, rho_n, u_n, v_n, r.ax, r.ay, r.drho, r.xu, r.xv, p.kind, p.group,
+        advance(x_n, y_n, u_n, v_n, rho_n, u_n, v_n, ax, ay, drho, xu, xv, p.kind, p.group,
                 wu, wv, wu, wv, 0.5 * dt, model.eos.rho0, p.x, p.y, p.u, p.v, p.rho)
         r = model.rates(t + 0.5 * dt)
         wu1, wv1 = model.wall_velocities(t + dt)
@@ -93,3 +112,43 @@ class PredictorCorrector:
         if model.scheme.boundary == "mdbc":
             advance_dbc_density(p.kind, p.dbc_rho, r.drho, dt, model.eos.rho0)
         return r
+
+
+@njit(parallel=True, cache=True)
+def keep_rates(ax, ay, drho, xu, xv, rate_ax, rate_ay, rate_drho, rate_xu, rate_xv):
+    """Copy an evaluation's rates into the particles' ``rate_*`` fields."""
+    for i in prange(ax.shape[0]):
+        rate_ax[i] = ax[i]
+        rate_ay[i] = ay[i]
+        rate_drho[i] = drho[i]
+        rate_xu[i] = xu[i]
+        rate_xv[i] = xv[i]
+
+
+class PredictEvaluateCorrect(PredictorCorrector):
+    """One force evaluation a step (the module docstring): the predictor steps with the rates
+    the particles keep from the previous step's evaluation."""
+
+    name = "pec"
+    evaluations_per_step = 1
+
+    def _predictor_rates(self, model, t: float):
+        p = model.particles
+        if not np.any(p.rate_ay):  # nothing kept yet (the first step): evaluate, as the predictor-corrector does
+            return super()._predictor_rates(model, t)
+        return p.rate_ax, p.rate_ay, p.rate_drho, p.rate_xu, p.rate_xv
+
+    def step(self, model, t: float, dt: float):
+        r = super().step(model, t, dt)
+        p = model.particles
+        keep_rates(r.ax, r.ay, r.drho, r.xu, r.xv, p.rate_ax, p.rate_ay, p.rate_drho, p.rate_xu, p.rate_xv)
+        return r
+
+
+#: the scheme's ``integrator`` choices
+INTEGRATORS = {c.name: c for c in (PredictorCorrector, PredictEvaluateCorrect)}
+
+
+def make_integrator(name: str):
+    """The integrator the scheme key ``integrator`` names."""
+    return INTEGRATORS[name]()

@@ -35,6 +35,10 @@ NU0 = Param("nu0", 1e-6, "m^2/s", "laminar kinematic viscosity, Lo & Shao 2002 (
 XSPH_EPS = Param("xsph_eps", 0.5, "-", "XSPH velocity correction epsilon (0 = off)", 0.0, 1.0)
 DELTA = Param("delta", 0.0, "-", "density diffusion (delta-SPH, Molteni & Colagrossi 2009) coefficient; "
               "DualSPHysics: 0.1 (0 = off)", 0.0, 1.0)
+#: the time integrators (sphillway.integrators.INTEGRATORS): two force evaluations a step, or one
+INTEGRATOR = Param("integrator", "predictor-corrector", "-", "time integrator: predictor-corrector (Monaghan "
+                   "1989, two force evaluations a step) or pec (predict-evaluate-correct, one a step: the "
+                   "predictor steps with the previous step's rates)", choices=("predictor-corrector", "pec"))
 SHEPARD_EVERY = Param("shepard_every", 30, "steps", "Shepard density filter period (0 = off)", 0, 10000,
                       integer=True)
 
@@ -53,6 +57,7 @@ class Scheme:
     correction: KernelCorrection | None = field(default_factory=KernelCorrection)
     diffusion: DensityDiffusion | None = None  # delta-SPH (physics.diffusion); off in the paper's scheme
     boundary: str = "dbc"  # wall particles: "dbc" (the paper's) or "mdbc" (boundaries.mdbc)
+    integrator: str = "predictor-corrector"  # INTEGRATOR's choices (sphillway.integrators)
 
     def __post_init__(self):
         H_FACTOR.check(self.h_factor)
@@ -65,6 +70,7 @@ class Scheme:
             XSPH_EPS.check(self.xsph.eps)
         if self.diffusion is not None:
             DELTA.check(self.diffusion.delta)
+        INTEGRATOR.check(self.integrator)
         if self.boundary not in BOUNDARIES:
             raise ValueError(f"boundary = {self.boundary!r}: allowed {' or '.join(map(repr, BOUNDARIES))}")
         if self.shepard is not None:
@@ -111,8 +117,10 @@ class Scheme:
                 "xsph": XSPH, "shepard": ShepardFilter, "correction": KernelCorrection,
                 "diffusion": DensityDiffusion}
         kw = {k: (None if d.get(k) is None else c(**d[k])) for k, c in opts.items()}
+        integrator = d.get("integrator", INTEGRATOR.default)
+        integrator = integrator if integrator in INTEGRATOR.choices else INTEGRATOR.default  # older: a description
         return cls(kernel=cls.kernel_named(d["kernel"]), h_factor=d["h_factor"], cfl=d["cfl"],
-                   gravity=d["gravity"], boundary=d.get("boundary", "dbc"), **kw)
+                   gravity=d["gravity"], boundary=d.get("boundary", "dbc"), integrator=integrator, **kw)
 
     def describe(self) -> dict:
         """The scheme as plain values (for summary.json)."""
@@ -123,5 +131,5 @@ class Scheme:
             "artificial": opt(self.artificial), "xsph": opt(self.xsph),
             "shepard": opt(self.shepard), "correction": opt(self.correction), "diffusion": opt(self.diffusion),
             "boundary": self.boundary,
-            "integrator": "predictor-corrector (Monaghan 1989)",
+            "integrator": self.integrator,
         }

@@ -11,7 +11,7 @@ cross the inlet line.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 from numba import njit, prange
@@ -44,6 +44,11 @@ class Particles:
     dynamic boundary extrapolates its density (:mod:`sphillway.boundaries.mdbc`); it moves
     with the particle. 0 for fluid. ``dbc_rho``: with mDBC, the density a wall particle has as
     a dynamic boundary particle (its continuity, clamped), the floor of its mDBC density.
+    ``rate_ax, rate_ay, rate_drho, rate_xu, rate_xv``: the rates (m/s^2, kg/m^3/s, m/s) of the
+    last force evaluation of the step before, kept with the particle through the reorder,
+    the inlet, the outlet and MPI migration: the one-evaluation integrator's predictor
+    (:class:`sphillway.integrators.PredictEvaluateCorrect`) steps with them. Zero until a
+    step has set them.
     """
 
     x: np.ndarray
@@ -61,6 +66,18 @@ class Particles:
     ghost_dx: np.ndarray
     ghost_dy: np.ndarray
     dbc_rho: np.ndarray
+    rate_ax: np.ndarray = field(default=None)
+    rate_ay: np.ndarray = field(default=None)
+    rate_drho: np.ndarray = field(default=None)
+    rate_xu: np.ndarray = field(default=None)
+    rate_xv: np.ndarray = field(default=None)
+
+    RATE_FIELDS = ("rate_ax", "rate_ay", "rate_drho", "rate_xu", "rate_xv")
+
+    def __post_init__(self):
+        for k in self.RATE_FIELDS:
+            if getattr(self, k) is None:
+                setattr(self, k, np.zeros(len(self.x)))
 
     @classmethod
     def create(cls, x, y, rho, m, kind, group=None, u=None, v=None, ghost=None) -> "Particles":

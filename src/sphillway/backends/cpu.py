@@ -11,7 +11,7 @@ import numba
 
 from ..boundaries.bounds import Boundaries
 from ..checks import InstabilityError, check_state, floor_lookup
-from ..integrators import PredictorCorrector
+from ..integrators import make_integrator
 from ..model import Model
 from ..physics.eos import TaitEOS
 from ..scheme import Scheme
@@ -29,7 +29,7 @@ class CpuStepper:
     def __init__(self, particles: Particles, scheme: Scheme, eos: TaitEOS, dx: float, boundaries: Boundaries):
         self.scheme, self.eos, self.dx, self.bounds = scheme, eos, dx, boundaries
         self.model = Model(particles, scheme, eos, dx, boundaries.motions, boundaries.period_y)
-        self.integrator = PredictorCorrector()
+        self.integrator = make_integrator(scheme.integrator)
         self._floor = floor_lookup(boundaries, dx)
 
     @property

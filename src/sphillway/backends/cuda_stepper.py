@@ -68,6 +68,10 @@ class CudaStepper:
     name = "cuda"
 
     def __init__(self, particles: Particles, scheme: Scheme, eos: TaitEOS, dx: float, boundaries: Boundaries):
+        if scheme.integrator != "predictor-corrector":
+            from . import BackendError
+            raise BackendError(f"integrator = {scheme.integrator!r} on the cuda backend: allowed 'predictor-corrector' "
+                               f"(the one-evaluation integrator runs on the cpu backend and MPI)")
         self.cuda = require_cuda()
         self.device = device_name()
         self.scheme, self.eos, self.dx, self.bounds = scheme, eos, dx, boundaries

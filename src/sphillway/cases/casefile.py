@@ -33,7 +33,7 @@ from ..physics.filters import ShepardFilter
 from ..physics.sps import SPSTurbulence
 from ..physics.viscosity import ArtificialViscosity, LaminarViscosity
 from ..physics.xsph import XSPH
-from ..scheme import ALPHA, CFL, DELTA, H_FACTOR, NU0, SHEPARD_EVERY, XSPH_EPS, Scheme
+from ..scheme import ALPHA, CFL, DELTA, H_FACTOR, INTEGRATOR, NU0, SHEPARD_EVERY, XSPH_EPS, Scheme
 from . import PRESET_PARAMETERS, PRESET_SCHEME, build_preset
 from .case import Case, CaseError
 from .params import Param, check_params, unknown_key
@@ -58,6 +58,7 @@ def scheme_parameters(base: Scheme) -> list[Param]:
               "Colagrossi 2009)"),
         Param("boundary", base.boundary, "-", "wall particles: dbc (dynamic boundary, the paper's) or mdbc "
               "(density extrapolated from the fluid at a ghost point, English et al. 2022)", choices=BOUNDARIES),
+        replace(INTEGRATOR, default=base.integrator),
     ]
 
 
@@ -84,7 +85,7 @@ def scheme_from_values(values: dict, base: Scheme) -> Scheme:
         shepard=ShepardFilter(int(v["shepard_every"])) if v["shepard_every"] > 0 else None,
         correction=KernelCorrection() if v["kernel_correction"] else None,
         diffusion=DensityDiffusion(float(v["delta"]), bool(v["delta_hydrostatic"])) if v["delta"] > 0 else None,
-        boundary=str(v["boundary"]),
+        boundary=str(v["boundary"]), integrator=str(v["integrator"]),
     )
 
 

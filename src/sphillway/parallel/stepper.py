@@ -10,7 +10,7 @@ import numpy as np
 
 from ..backends.cpu import after_step, next_dt
 from ..checks import InstabilityError, floor_lookup
-from ..integrators import PredictorCorrector
+from ..integrators import make_integrator
 from ..model import Model
 from ..neighbours import SKIN
 from ..state import Particles
@@ -50,7 +50,7 @@ class RankStepper:
         self.own = particles.take(np.nonzero(owner(particles.x, self.bounds) == self.rank)[0])
         self._count = particles.n
         self.model = Model(self.own, scheme, eos, dx, boundaries.motions, boundaries.period_y)
-        self.integrator = PredictorCorrector()
+        self.integrator = make_integrator(scheme.integrator)
         self._floor = floor_lookup(boundaries, dx)
         self.device = f"CPU, {self.size} MPI ranks"
 
