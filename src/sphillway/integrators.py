@@ -68,14 +68,15 @@ def advance(x_n, y_n, u_n, v_n, rho_n, pu, pv, ax, ay, drho, xu, xv, kind, group
 
 
 @njit(parallel=True, cache=True)
-def save_state(x, y, u, v, rho, x_n, y_n, u_n, v_n, rho_n):
-    """Copy the state at the start of the step (phi^n)."""
-    for i in prange(x.shape[0]):
-        x_n[i] = x[i]
-        y_n[i] = y[i]
-        u_n[i] = u[i]
-        v_n[i] = v[i]
-        rho_n[i] = rho[i]
+def copy_five(a, b, c, d, e, to_a, to_b, to_c, to_d, to_e):
+    """to_a[:] = a, ... for five arrays in one parallel pass: the state at the start of the
+    step (phi^n), or an evaluation's rates into the particles' ``rate_*`` fields."""
+    for i in prange(a.shape[0]):
+        to_a[i] = a[i]
+        to_b[i] = b[i]
+        to_c[i] = c[i]
+        to_d[i] = d[i]
+        to_e[i] = e[i]
 
 
 class PredictorCorrector:
@@ -100,7 +101,7 @@ class PredictorCorrector:
         if self._saved is None or self._saved[0].shape[0] != n:
             self._saved = [np.empty(n) for _ in range(5)]
         x_n, y_n, u_n, v_n, rho_n = self._saved
-        save_state(p.x, p.y, p.u, p.v, p.rho, x_n, y_n, u_n, v_n, rho_n)
+        copy_five(p.x, p.y, p.u, p.v, p.rho, x_n, y_n, u_n, v_n, rho_n)
         ax, ay, drho, xu, xv = self._predictor_rates(model, t)
         wu, wv = model.wall_velocities(t + 0.5 * dt)
         advance(x_n, y_n, u_n, v_n, rho_n, u_n, v_n, ax, ay, drho, xu, xv, p.kind, p.group,
@@ -112,17 +113,6 @@ class PredictorCorrector:
         if model.scheme.boundary == "mdbc":
             advance_dbc_density(p.kind, p.dbc_rho, r.drho, dt, model.eos.rho0)
         return r
-
-
-@njit(parallel=True, cache=True)
-def keep_rates(ax, ay, drho, xu, xv, rate_ax, rate_ay, rate_drho, rate_xu, rate_xv):
-    """Copy an evaluation's rates into the particles' ``rate_*`` fields."""
-    for i in prange(ax.shape[0]):
-        rate_ax[i] = ax[i]
-        rate_ay[i] = ay[i]
-        rate_drho[i] = drho[i]
-        rate_xu[i] = xu[i]
-        rate_xv[i] = xv[i]
 
 
 class PredictEvaluateCorrect(PredictorCorrector):
@@ -141,7 +131,7 @@ class PredictEvaluateCorrect(PredictorCorrector):
     def step(self, model, t: float, dt: float):
         r = super().step(model, t, dt)
         p = model.particles
-        keep_rates(r.ax, r.ay, r.drho, r.xu, r.xv, p.rate_ax, p.rate_ay, p.rate_drho, p.rate_xu, p.rate_xv)
+        copy_five(r.ax, r.ay, r.drho, r.xu, r.xv, p.rate_ax, p.rate_ay, p.rate_drho, p.rate_xu, p.rate_xv)
         return r
 
 
