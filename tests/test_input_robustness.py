@@ -255,6 +255,8 @@ def test_a_steady_stopped_run_extended_runs_on_to_the_new_end(tmp_path):
     with h5py.File(tmp_path / "checkpoint.h5", "r+") as f:  # as if the steady stop had fired at its end
         state = json.loads(f.attrs["state"])
         f.attrs["state"] = json.dumps(state | {"stop": {"reason": "steady"}, "steady_stop": SteadyStop().settings()})
+        from sphillway.io.hdf5 import CHECKSUM, content_digest
+        f.attrs[CHECKSUM] = content_digest(f)  # as sphillway writes it (an edit alone is refused as damage)
     more = Simulation.resume(tmp_path, t_end=0.015)
     assert more.steady_stop is None
     assert more.run()["simulated_time_s"] == pytest.approx(0.015)

@@ -23,7 +23,7 @@ MPIRUN = shutil.which("mpirun", path=str(Path(sys.executable).parent)) or shutil
 
 @pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
 @pytest.mark.parametrize("case, moving, ranks", [("dam-break", 1.0, 2), ("spillway", 0.5, 2), ("inlet", 0.5, 2),
-                                                 ("periodic", 0.02, 2), ("mdbc", 0.5, 2), ("dam-break", 1.0, 3),
+                                                 ("periodic", 0.02, 2), ("mdbc", 0.5, 2), ("spillway", 0.5, 3),
                                                  ("mdbc", 0.5, 3), ("mdbc", 0.5, 4), ("pec", 0.5, 2)])
 def test_ranks_step_as_one_process_does(case, moving, ranks):
     """The dam break, the push-paddle spillway (its paddle a wall group moving through
@@ -35,7 +35,8 @@ def test_ranks_step_as_one_process_does(case, moving, ranks):
     The spillway with mDBC walls (their densities from the fluid at ghosts up to 7 dx away:
     the halo widened by two ghost reaches, ~28 dx, every slab at least that wide) and
     delta-SPH, on 2, 3 and 4 ranks (measured 2026-12-18: 3 ranks 7.1e-14 dx, 1.4e-13, 7.9e-14
-    rho0; 4 ranks 1.1e-13 dx, 1.4e-13, 5.5e-14), and the dam break on 3."""
+    rho0; 4 ranks 1.1e-13 dx, 1.4e-13, 5.5e-14), and the push-paddle spillway on 3 (the dam
+    break at dx 0.05 m takes 2 ranks at most: the slab rule)."""
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     done = subprocess.run([MPIRUN, "-n", str(ranks), sys.executable, str(HERE / "mpi_checks.py"), case], env=env,
                           capture_output=True, text=True, timeout=600)
