@@ -121,15 +121,28 @@ def test_sweep_overwrite_keeps_the_users_files(tmp_path, capsys):
 
 @pytest.mark.parametrize("where", [0.1, 0.7, 0.9])
 def test_a_checkpoint_with_zeroed_bytes_is_refused_not_resumed(tmp_path, capsys, where):
-    """512 zero bytes at 10 / 70 / 90 % of checkpoint.h5: resume refuses it (its checksum, or
-    HDF5's own structure check) in one line; before, it resumed from a different state."""
+    """512 zero bytes at 10 / 70 / 90 % of checkpoint.h5: where they change what the file holds,
+    resume refuses it (its checksum, or HDF5's own structure check) in one line; before, it
+    resumed from a different state. Where they fall on bytes HDF5 does not read (free space:
+    the content, checksum included, reads the same), resume goes on, from the same state."""
+    from sphillway.io.hdf5 import content_digest
     out = tmp_path / "run"
     assert run_cli(capsys, "run", "dam-break", *SHORT, "--out", out, "--no-snapshots")[0] == 0
+    with h5py.File(out / "checkpoint.h5", "r") as f:
+        before = content_digest(f)
     data = bytearray((out / "checkpoint.h5").read_bytes())
     at = int(where * len(data))
     data[at:at + 512] = bytes(512)
     (out / "checkpoint.h5").write_bytes(bytes(data))
-    refused(capsys, "resume", out, "--t-end", "0.02", names=["checkpoint.h5"])
+    try:
+        with h5py.File(out / "checkpoint.h5", "r") as f:
+            intact = content_digest(f) == before and f.attrs["sha256"] == before
+    except Exception:  # noqa: BLE001 - any failure to read it back: the content changed
+        intact = False
+    if intact:
+        assert run_cli(capsys, "resume", out, "--t-end", "0.02")[0] == 0
+    else:
+        refused(capsys, "resume", out, "--t-end", "0.02", names=["checkpoint.h5"])
 
 
 def test_resume_refuses_a_folder_whose_files_disagree(tmp_path, capsys):
