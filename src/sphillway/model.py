@@ -67,8 +67,7 @@ class Model:
         and neighbour lists (reordering particles), then apply the Shepard filter if this step
         is one of its steps, then (mDBC) set the wall densities from the fluid at their ghost
         points (:mod:`sphillway.boundaries.mdbc`)."""
-        self._step_start = self.particles.copy()
-        self.neighbours.update(self.particles)
+        self._step_start = self._unchanged_by(self.neighbours.update)
         self._bounds = chunk_bounds(self.particles.n, self.neighbours.span, numba.get_num_threads())
         self._scratch()
         if self._shepard is not None and self.scheme.shepard.due(step):
@@ -79,6 +78,22 @@ class Model:
             p = self.particles
             self._wall_densities(p.x, p.y, p.m, p.rho, p.kind, p.ghost_dx, p.ghost_dy, p.dbc_rho,
                                  *self.neighbours.grid, self.h)
+
+    def _unchanged_by(self, update) -> Particles:
+        """Run ``update(particles)`` (the neighbour search) and return the state as it was
+        before, without copying what need not be: the reorder replaces every array by a
+        new one (``Particles.permute``), so the old arrays are the state before the step;
+        only an array still shared afterwards (none while every step reorders) and y of a
+        periodic domain (wrapped in place before the reorder) are copied."""
+        p = self.particles
+        before = Particles(**p.arrays())
+        if self.neighbours.period:
+            before.y = p.y.copy()
+        update(p)
+        for k, a in p.arrays().items():
+            if a is getattr(before, k):
+                setattr(before, k, a.copy())
+        return before
 
     def step_start(self) -> Particles:
         """A copy of the whole state (every field, ids included) as it stood before the step in

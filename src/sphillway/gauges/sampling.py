@@ -15,6 +15,7 @@ they are reported as NaN (the point is in air, or inside a wall).
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 from numba import njit, prange
@@ -25,9 +26,12 @@ from ..state import FLUID
 MIN_FILL = 0.3
 
 
-def _make_kernel_average(value):
-    """The compiled average for the kernel function ``value(q, h)``."""
-    @njit(parallel=True, cache=False)
+@lru_cache(maxsize=None)
+def _make_kernel_average(kernel: str):
+    """The compiled average for the kernel named ``kernel`` (compiled once a process)."""
+    value = KERNELS[kernel].value
+
+    @njit(parallel=True)
     def average(qx, qy, x, y, vol, values, h, min_fill):
         nq = qx.shape[0]
         nv = values.shape[0]
@@ -55,9 +59,6 @@ def _make_kernel_average(value):
     return average
 
 
-_AVERAGES: dict[str, object] = {}
-
-
 def kernel_average(points_x, points_y, p, fields: list[np.ndarray], h: float, kernel: str = "wendland",
                    min_fill: float = MIN_FILL) -> tuple[np.ndarray, np.ndarray]:
     """Normalised kernel averages of ``fields`` (arrays over all particles) at the points,
@@ -66,8 +67,6 @@ def kernel_average(points_x, points_y, p, fields: list[np.ndarray], h: float, ke
     Returns (averages with one row per field, filled fraction S per point). Only fluid
     particles within the points' bounding box widened by 2h are visited.
     """
-    if kernel not in _AVERAGES:
-        _AVERAGES[kernel] = _make_kernel_average(KERNELS[kernel].value)
     qx = np.ascontiguousarray(points_x, float)
     qy = np.ascontiguousarray(points_y, float)
     reach = SUPPORT * h
@@ -75,7 +74,7 @@ def kernel_average(points_x, points_y, p, fields: list[np.ndarray], h: float, ke
             & (p.y > qy.min() - reach) & (p.y < qy.max() + reach))
     vol = p.m[near] / p.rho[near]
     values = np.ascontiguousarray(np.vstack([f[near] for f in fields])) if fields else np.zeros((0, vol.size))
-    return _AVERAGES[kernel](qx, qy, p.x[near], p.y[near], vol, values, h, min_fill)
+    return _make_kernel_average(kernel)(qx, qy, p.x[near], p.y[near], vol, values, h, min_fill)
 
 
 def column_top(heights: np.ndarray, dx: float) -> float:

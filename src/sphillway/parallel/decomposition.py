@@ -53,13 +53,25 @@ def slab_bounds(x: np.ndarray, ranks: int, h: float, first_beyond: float | None 
     if narrow is None:
         return bounds
     width, narrowest = narrow
-    most = max((k for k in range(1, ranks) if _bounds(np.asarray(x, float), k, h, first_beyond, halo)[1] is None),
-               default=1)
+    most = most_ranks(x, h, ranks - 1, first_beyond, halo)
     what = (f"its halo ({narrowest:.3g} m, the reach a rank needs of its neighbours)" if halo > MIN_SLAB_SUPPORTS * 2.0 * h
             else f"{MIN_SLAB_SUPPORTS} kernel supports ({narrowest:.3g} m)")
     raise DecompositionError(f"{ranks} ranks: a slab would be {max(width, 0.0):.3g} m wide, under {what}; this "
                              f"case at this dx takes at most {most} rank{'s' if most > 1 else ''} (mpirun -n {most}), "
                              f"more with a finer dx")
+
+
+def most_ranks(x: np.ndarray, h: float, up_to: int, first_beyond: float | None = None, halo: float = 0.0) -> int:
+    """The largest rank count <= ``up_to`` the slab rule allows for these particles (at least 1)."""
+    x = np.asarray(x, float)
+    lo, hi = 1, max(up_to, 1)
+    while lo < hi:  # feasibility is monotone in the rank count
+        mid = (lo + hi + 1) // 2
+        if _bounds(x, mid, h, first_beyond, halo)[1] is None:
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
 
 
 def _bounds(x: np.ndarray, ranks: int, h: float, first_beyond, halo: float):

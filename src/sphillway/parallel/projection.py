@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .decomposition import DecompositionError, halo_for, owner, slab_bounds
+from .decomposition import halo_for, most_ranks, owner, slab_bounds
 
 # typical interconnects: (latency s, bandwidth bytes/s) as an MPI program sees them
 INTERCONNECTS = {"InfiniBand HDR": (2e-6, 12e9), "10 Gb Ethernet": (30e-6, 1.1e9)}
@@ -73,19 +73,6 @@ def slabs_of(x: np.ndarray, ranks: int, h: float, halo_width: float, first_beyon
         for idx in halo_for(x[who == r], r, bounds, halo_width).values():
             n_halo = max(n_halo, idx.size)
     return Slabs(ranks, int(np.bincount(who, minlength=ranks).max()), n_halo)
-
-
-def most_ranks(x: np.ndarray, h: float, up_to: int, first_beyond: float | None = None) -> int:
-    """The largest rank count <= ``up_to`` the slab rule allows for these particles."""
-    lo, hi = 1, up_to
-    while lo < hi:  # feasibility is monotone in the rank count
-        mid = (lo + hi + 1) // 2
-        try:
-            slab_bounds(x, mid, h, first_beyond)
-            lo = mid
-        except DecompositionError:
-            hi = mid - 1
-    return lo
 
 
 def step_seconds(costs: MeasuredCosts, slabs: Slabs, threads: int, latency: float, bandwidth: float) -> dict:
