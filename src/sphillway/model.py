@@ -37,15 +37,18 @@ class Rates:
 
 class Model:
     def __init__(self, particles: Particles, scheme: Scheme, eos: TaitEOS, dx: float,
-                 motions: list[Motion] | None = None, period_y: tuple[float, float] | None = None):
-        """``period_y``: (y0, L) of a domain periodic in y (:mod:`sphillway.neighbours`)."""
+                 motions: list[Motion] | None = None, period_y: tuple[float, float] | None = None,
+                 list_margin: float = 0.0):
+        """``period_y``: (y0, L) of a domain periodic in y; ``list_margin`` (in units of h):
+        how far a particle may move before the neighbour list is rebuilt, 0: every step
+        (:mod:`sphillway.neighbours`)."""
         self.particles = particles
         self.scheme = scheme
         self.eos = eos
         self.dx = dx
         self.h = scheme.smoothing_length(dx)
         self.motions = list(motions or [])
-        self.neighbours = NeighbourList(self.h, period_y=period_y)
+        self.neighbours = NeighbourList(self.h, period_y=period_y, margin=list_margin * self.h)
         period = period_y[1] if period_y is not None else 0.0
         self._rates_pass = make_rates(scheme.kernel, scheme.laminar, scheme.sps,
                                       scheme.artificial, scheme.xsph, scheme.correction, period, scheme.diffusion)
@@ -62,12 +65,15 @@ class Model:
             self._scratch_n = n
         return self._rates
 
-    def prepare_step(self, step: int) -> None:
-        """Keep the state as the previous step left it (:meth:`step_start`), rebuild the cell
-        and neighbour lists (reordering particles), then apply the Shepard filter if this step
-        is one of its steps, then (mDBC) set the wall densities from the fluid at their ghost
-        points (:mod:`sphillway.boundaries.mdbc`)."""
-        self._step_start = self._unchanged_by(self.neighbours.update)
+    def prepare_step(self, step: int, dt: float = 0.0) -> None:
+        """Keep the state as the previous step left it (:meth:`step_start`), make the cell
+        and neighbour lists valid for a step of ``dt`` (rebuilt, reordering the particles,
+        when a particle may leave the list's margin), then apply the Shepard filter if this
+        step is one of its steps, then (mDBC) set the wall densities from the fluid at their
+        ghost points (:mod:`sphillway.boundaries.mdbc`)."""
+        last = self._rates if self._scratch_n == self.particles.n else None
+        accel = (None, None) if last is None else (last.ax, last.ay)
+        self._step_start = self._unchanged_by(lambda p: self.neighbours.update(p, dt, *accel))
         self._bounds = chunk_bounds(self.particles.n, self.neighbours.span, numba.get_num_threads())
         self._scratch()
         if self._shepard is not None and self.scheme.shepard.due(step):
@@ -81,17 +87,18 @@ class Model:
 
     def _unchanged_by(self, update) -> Particles:
         """Run ``update(particles)`` (the neighbour search) and return the state as it was
-        before, without copying what need not be: the reorder replaces every array by a
+        before, without copying what need not be: a reorder replaces every array by a
         new one (``Particles.permute``), so the old arrays are the state before the step;
-        only an array still shared afterwards (none while every step reorders) and y of a
-        periodic domain (wrapped in place before the reorder) are copied."""
+        only an array still shared afterwards (all, on a step that keeps the list) that the
+        step writes in place, and y of a periodic domain (wrapped in place before the
+        reorder), are copied."""
         p = self.particles
         before = Particles(**p.arrays())
         if self.neighbours.period:
             before.y = p.y.copy()
         update(p)
         for k, a in p.arrays().items():
-            if a is getattr(before, k):
+            if a is getattr(before, k) and k not in Particles.UNCHANGED_IN_STEP:
                 setattr(before, k, a.copy())
         return before
 
@@ -107,7 +114,7 @@ class Model:
         p = self.particles
         r = self._scratch()
         self._rates_pass(p.x, p.y, p.u, p.v, p.rho, p.m, p.kind, p.sxx, p.sxy, p.syy,
-                         *self.neighbours.lists, self._bounds, self.h, self.dx, self.eos.c0,
+                         *self.neighbours.lists, self._bounds, self.neighbours.pair_radius, self.h, self.dx, self.eos.c0,
                          self.eos.rho0, self.eos.b, self.scheme.gravity, self._work,
                          r.ax, r.ay, r.drho, r.xu, r.xv, r.signal)
         return r

@@ -5,9 +5,25 @@ Cells are squares of side ``radius`` >= 2h laid over the particles' bounding box
 counting sort (O(N)) gives the cell order; every particle array is permuted into it, so the
 particles of a cell are contiguous. Because j > i, the pairs of particle i lie in its own
 cell and the next one along the row (one contiguous index range), and in the three cells of
-the next row (another). The list radius is 2h (1 + skin): the skin keeps the list valid for
-the predicted half-step positions; the kernels are zero beyond 2h. Pairs of two wall
-particles are not listed: dynamic boundary particles interact with fluid only.
+the next row (another). Pairs of two wall particles are not listed: dynamic boundary
+particles interact with fluid only.
+
+Two radii. The *pair radius* 2h (1 + SKIN) is what every pair loop calls a neighbour at the
+current positions (the kernels are zero beyond 2h; the time step's signal term counts pairs
+to there). The *list radius* is the pair radius + 2 ``margin``: a list built at positions
+r0 (kept with the particles, ``Particles.list_x, list_y``) holds every pair within the pair
+radius as long as no particle has moved more than ``margin`` from its r0 (two particles
+closing in on each other change their distance by at most 2 margin; Verlet 1967's skin).
+So the list and the cell order are kept over several steps and rebuilt (the particles
+reordered) only when a particle may pass its margin within the coming step,
+
+    |r_a - r0_a| + dt (2 |u_a| + dt |a_a|) > margin   for any a,
+
+(the step moves a by dt |u_a + dt/2 a_a + XSPH|; the factor 2 covers the XSPH correction,
+at most |u_a| with eps <= 1), or when the particle set changed (the inlet, the outlet, a
+periodic wrap moves y by the period). margin = 0: rebuilt every step (the MPI ranks, whose
+particle set changes every step). A list is rebuilt from the kept r0 exactly as it was (the
+particles are still in its cell order): a resumed run continues bitwise.
 
 The list also reports its *span*, max (j - i): pair loops that scatter into j split the
 particles into chunks at least a span long and run alternate chunks in parallel, so no two
@@ -31,7 +47,8 @@ from .state import WALL, Particles
 
 log = logging.getLogger(__name__)
 
-SKIN = 0.08  # list radius = 2h (1 + SKIN)
+SKIN = 0.08  # pair radius = 2h (1 + SKIN)
+LIST_MARGIN = 0.15  # the CPU backend's list margin, in units of h (measured: BENCHMARKS.md)
 
 
 @njit(cache=True)
@@ -146,6 +163,23 @@ def wrap_periodic(y, y0, period):
             y[i] -= period
 
 
+@njit(parallel=True, cache=True, fastmath=True)
+def passes_margin(x, y, x0, y0, u, v, ax, ay, dt, margin):
+    """Whether a particle may end the coming step more than ``margin`` from (x0, y0):
+    max_a |r_a - r0_a| + dt (2 max_a |u_a| + dt max_a |a_a|) > margin, an upper bound of the
+    module docstring's test, from three maxima (no root per particle)."""
+    moved2 = 0.0
+    speed2 = 0.0
+    accel2 = 0.0
+    for i in prange(x.shape[0]):
+        ex = x[i] - x0[i]
+        ey = y[i] - y0[i]
+        moved2 = max(moved2, ex * ex + ey * ey)
+        speed2 = max(speed2, u[i] * u[i] + v[i] * v[i])
+        accel2 = max(accel2, ax[i] * ax[i] + ay[i] * ay[i])
+    return math.sqrt(moved2) + dt * (2.0 * math.sqrt(speed2) + dt * math.sqrt(accel2)) > margin
+
+
 def chunk_bounds(n: int, span: int, threads: int) -> np.ndarray:
     """Boundaries of 2 x threads equal chunks (fewer if a chunk would be shorter than the
     span), so that a chunk scatters only into itself and the next chunk."""
@@ -154,17 +188,22 @@ def chunk_bounds(n: int, span: int, threads: int) -> np.ndarray:
 
 
 class NeighbourList:
-    """Cell list + half neighbour list, rebuilt once per step and used by every term.
+    """Cell list + half neighbour list, shared by every term of a step and kept over steps
+    while the particles stay within ``margin`` (m) of where it was built (module docstring).
 
-    ``update(particles)`` reorders the particles by cell (in place) and fills ``nbl``
-    (n x width, int32 indices j > i), ``nbc`` (counts) and ``span``; ``grid`` keeps the cell
-    list (cell starts, ncx, ncy, origin x and y, cell width, row height) for searches around
-    points that are not particles (the mDBC ghosts).
+    ``update(particles, dt, ax, ay)`` rebuilds when needed (reordering the particles by cell,
+    in place) and fills ``nbl`` (n x width, int32 indices j > i), ``nbc`` (counts) and
+    ``span``; ``grid`` keeps the cell list (cell starts, ncx, ncy, origin x and y, cell width,
+    row height) for searches around points that are not particles (the mDBC ghosts).
+    ``builds`` and ``updates`` count the rebuilds and the steps.
     """
 
-    def __init__(self, h: float, skin: float = SKIN, width: int = 24, period_y: tuple[float, float] | None = None):
+    def __init__(self, h: float, skin: float = SKIN, width: int = 24, period_y: tuple[float, float] | None = None,
+                 margin: float = 0.0):
         self.h = h
-        self.radius = 2.0 * h * (1.0 + skin)
+        self.pair_radius = 2.0 * h * (1.0 + skin)
+        self.margin = margin
+        self.radius = self.pair_radius + 2.0 * margin
         self.y0, self.period = period_y if period_y is not None else (0.0, 0.0)
         if self.period and self.period < 3.0 * self.radius:
             raise ValueError(f"periodic length {self.period:g} m: allowed >= 3 neighbour-list radii "
@@ -174,22 +213,51 @@ class NeighbourList:
         self.nbc = np.empty(0, np.int32)
         self.span = 0
         self.n = 0
+        self.builds = 0
+        self.updates = 0
+        self._built_for = None  # the list_x array of the particle set the list was built for
 
-    def update(self, p: Particles) -> None:
-        if self.period:
-            wrap_periodic(p.y, self.y0, self.period)
-        order, cell_start, ncx, ncy, xmin, ymin, row_h = cell_order(p.x, p.y, self.radius, self.y0, self.period)
-        p.permute(order)
+    def update(self, p: Particles, dt: float = 0.0, ax=None, ay=None) -> bool:
+        """Make the list valid for the step of length ``dt`` about to start (``ax, ay``: the
+        particles' last accelerations, none: zero); returns whether it was rebuilt."""
+        self.updates += 1
+        kept = p.list_x is self._built_for
+        resumed = self._built_for is None and p.n and np.isfinite(p.list_x).all() and np.isfinite(p.list_y).all()
+        if self.margin > 0.0 and (kept or resumed):
+            a = (np.zeros(p.n), np.zeros(p.n)) if ax is None else (ax, ay)
+            if not passes_margin(p.x, p.y, p.list_x, p.list_y, p.u, p.v, *a, dt, self.margin):
+                if kept:
+                    return False
+                if self._fill(p, p.list_x, p.list_y, reorder=False):  # a resumed state: its list as it was
+                    return True
+        self._fill(p, p.x, p.y, reorder=True)
+        return True
+
+    def _fill(self, p: Particles, x, y, reorder: bool) -> bool:
+        """Cell order and list at positions (x, y); ``reorder``: permute the particles into
+        the cell order, else (x, y) must already be in it (returns False if they are not)."""
+        if self.period and reorder:
+            wrap_periodic(y, self.y0, self.period)
+        order, cell_start, ncx, ncy, xmin, ymin, row_h = cell_order(x, y, self.radius, self.y0, self.period)
+        if reorder:
+            p.permute(order)
+            if self.margin > 0.0:
+                p.list_x, p.list_y = p.x.copy(), p.y.copy()
+            x, y = p.x, p.y
+        elif not np.array_equal(order, np.arange(p.n)):
+            return False
+        self._built_for = p.list_x
+        self.builds += 1
         self.grid = (cell_start, ncx, ncy, xmin, ymin, self.radius, row_h)
         self.n = p.n
         if self.nbl.shape[0] < p.n:
             self.nbl = np.empty((p.n, self.width), np.int32)
             self.nbc = np.empty(p.n, np.int32)
         while True:
-            most, self.span = fill_half_list(p.x, p.y, p.kind, cell_start, ncx, ncy, xmin, ymin,
+            most, self.span = fill_half_list(x, y, p.kind, cell_start, ncx, ncy, xmin, ymin,
                                              self.radius, row_h, self.period, self.radius, self.nbl, self.nbc)
             if most <= self.width:
-                return
+                return True
             self.width = int(most * 1.25) + 1
             log.debug("neighbour list widened to %d", self.width)
             self.nbl = np.empty((p.n, self.width), np.int32)

@@ -1,6 +1,7 @@
 """The CPU backend: numba-parallel loops over a half neighbour list (the default).
 
-One time step: cell list and neighbour list (particles reordered by cell), the Shepard
+One time step: cell list and neighbour list (kept while the particles stay within its
+margin, else rebuilt with the particles reordered by cell), the Shepard
 filter on its steps, the predictor-corrector (:mod:`sphillway.integrators`), the next dt
 from the corrector's rates, the inlet's buffer update, outflow removal, and the instability
 checks.
@@ -15,7 +16,7 @@ from ..integrators import make_integrator
 from ..model import Model
 from ..physics.eos import TaitEOS
 from ..scheme import Scheme
-from ..neighbours import wrap_periodic
+from ..neighbours import LIST_MARGIN, wrap_periodic
 from ..state import Particles
 from ..timestep import limiting_particle, stable_dt
 
@@ -28,7 +29,7 @@ class CpuStepper:
 
     def __init__(self, particles: Particles, scheme: Scheme, eos: TaitEOS, dx: float, boundaries: Boundaries):
         self.scheme, self.eos, self.dx, self.bounds = scheme, eos, dx, boundaries
-        self.model = Model(particles, scheme, eos, dx, boundaries.motions, boundaries.period_y)
+        self.model = Model(particles, scheme, eos, dx, boundaries.motions, boundaries.period_y, LIST_MARGIN)
         self.integrator = make_integrator(scheme.integrator)
         self._floor = floor_lookup(boundaries, dx)
 
@@ -49,7 +50,7 @@ class CpuStepper:
         """Advance from t to t + dt; return (next dt, fluid particles removed at the outlet,
         their mass in kg/m). Raises :class:`InstabilityError` at ``t_new``."""
         m = self.model
-        m.prepare_step(step)
+        m.prepare_step(step, dt)
         r = self.integrator.step(m, t, dt)
         dt_next, collapsed = next_dt(r, m.particles, m.h, self.eos.c0, self.scheme.cfl, dt_floor, t_new)
         if collapsed is not None:

@@ -289,6 +289,11 @@ class Inlet:
     def _row_of(self, y: np.ndarray) -> np.ndarray:
         return np.rint((y - self.bed) / self.dx - self.bed_gap).astype(int)
 
+    def _row_index(self, y: np.ndarray) -> np.ndarray:
+        """:meth:`_row_of` clamped to the rows there are (np.minimum/np.maximum: np.clip's
+        overhead was a tenth of the update at a few hundred buffer particles)."""
+        return np.minimum(np.maximum(self._row_of(y), 0), self.shift.size - 1)
+
     def _speeds(self, t: float) -> np.ndarray:
         """Each row's speed: q(t) / (n dx) for a uniform profile; with ``profile = "fluid"``
         u_k = q(t) s_k / (dx sum_k s_k), s the filtered fluid profile (uniform while the
@@ -352,9 +357,10 @@ class Inlet:
         Row k's phase ``shift_k`` (in dx) says where its columns are: column j at
         x_line - (j + 1) dx + shift_k dx. Columns reaching the line (j < floor(shift_k))
         become fluid; the rest are snapped to the lattice, so the buffer never drifts."""
+        rows_before = self.rows()
         self.shift += self.row_u * dt / self.dx
         ib = np.flatnonzero(p.kind == BUFFER)
-        k = np.clip(self._row_of(p.y[ib]), 0, self.shift.size - 1)
+        k = self._row_index(p.y[ib])
         j = np.rint((self.x_line + self.shift[k] * self.dx - p.x[ib]) / self.dx - 1.0)
         whole = np.floor(self.shift)
         crossed = j < whole[k]
@@ -391,11 +397,14 @@ class Inlet:
             buffer = p.kind == BUFFER
         self.row_u = self._speeds(t)
         self.shift[self.rows():] = 0.5  # rows above the level start again on the lattice
-        mx, my = self._missing(p.x[buffer], p.y[buffer])
+        # a lattice point is empty only after a column crossed, a particle left or the rows
+        # changed: otherwise every point still has its particle (snapped above)
+        complete = not (crossed.any() or drop.any() or self.rows() != rows_before)
+        mx, my = (np.zeros(0), np.zeros(0)) if complete else self._missing(p.x[buffer], p.y[buffer])
         if mx.size:
             p.append(self._new_particles(mx, my))
             buffer = p.kind == BUFFER
-        p.u[buffer] = self.row_u[np.clip(self._row_of(p.y[buffer]), 0, self.shift.size - 1)]
+        p.u[buffer] = self.row_u[self._row_index(p.y[buffer])]
         p.v[buffer] = 0.0
         if self.density == "hydrostatic":
             p.rho[buffer] = self._hydrostatic(p.y[buffer])

@@ -95,7 +95,7 @@ class RankStepper:
         m.particles = Particles.concatenate([own] + halo) if halo else own
         self.halo_received += sum(q.n for q in halo)
         t1 = clock()
-        m.prepare_step(step)
+        m.prepare_step(step, dt)  # the particle set is new every step: the list is rebuilt
         r = self.integrator.step(m, t, dt)
         mine = np.isin(m.particles.pid, owned_pids)
         own = m.particles.take(np.nonzero(mine)[0])

@@ -48,14 +48,15 @@ def pair_contribution(f, w, dx, dy, du, dv, rho_a, rho_b, prho2_a, prho2_b, txx,
     r2 = dx * dx + dy * dy
     udotr = du * dx + dv * dy
     inv_rr = 1.0 / (r2 + eta2)
+    inv_rho_sum = 1.0 / (rho_a + rho_b)
     cf = continuity_pair(f, udotr)
     k = pressure_pair(prho2_a, prho2_b, wall_pair)
     if use_art:
-        k += artificial_pair(udotr, inv_rr, rho_a, rho_b, alpha, c0, h)
+        k += artificial_pair(udotr, inv_rr, inv_rho_sum, alpha, c0, h)
     px = -k * f * dx
     py = -k * f * dy
     if use_lam:
-        lam = laminar_pair(f, r2, inv_rr, rho_a, rho_b, nu0)
+        lam = laminar_pair(f, r2, inv_rr, inv_rho_sum, nu0)
         px += lam * du
         py += lam * dv
     gxx = 0.0
@@ -69,7 +70,7 @@ def pair_contribution(f, w, dx, dy, du, dv, rho_a, rho_b, prho2_a, prho2_b, txx,
         gxy = -f * du * dy
         gyx = -f * dv * dx
         gyy = -f * dv * dy
-    xw = xsph_pair(w, rho_a, rho_b) if use_xsph and fluid_pair else 0.0
+    xw = xsph_pair(w, inv_rho_sum) if use_xsph and fluid_pair else 0.0
     mu = abs(h * udotr * inv_rr)
     return cf, px, py, xw, mu, gxx, gxy, gyx, gyy
 

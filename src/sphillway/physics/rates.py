@@ -52,12 +52,13 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float
     use_w = use_xsph or use_corr  # the kernel value is needed
 
     @njit(parallel=True, fastmath=True)
-    def rates(x, y, u, v, rho, m, kind, sxx, sxy, syy, nbl, nbc, bounds,
+    def rates(x, y, u, v, rho, m, kind, sxx, sxy, syy, nbl, nbc, bounds, pair_radius,
               h, dl, c0, rho0, b, gravity, work,
               ax, ay, drho, xu, xv, signal):
         n = x.shape[0]
         inv_h = 1.0 / h
         eta2 = 0.01 * h * h
+        r2pair = pair_radius * pair_radius
         w0 = w_of(0.0, h)
         dhc = delta * h * c0  # the diffusion's delta h c0
         prho2 = work[0]
@@ -116,7 +117,10 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float
                         fj = isf[j]
                         dx = xi - x[j]
                         dy = minimum_image(yi - y[j], period)  # period: a compile-time constant
-                        q = math.sqrt(dx * dx + dy * dy) * inv_h
+                        r2 = dx * dx + dy * dy
+                        if r2 >= r2pair:  # listed within the list's margin, not a neighbour now
+                            continue
+                        q = math.sqrt(r2) * inv_h
                         f = f_of(q, h)
                         w = w_of(q, h) if use_w else 0.0
                         du = ui - u[j]
@@ -129,7 +133,7 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float
                         dr += mj * cf
                         drho[j] += mi * cf
                         if use_diff and fi * fj != 0.0:  # one weight, a difference for each side
-                            dw = dhc * diffusion_weight(f, dx * dx + dy * dy, eta2)
+                            dw = dhc * diffusion_weight(f, r2, eta2)
                             dr += dw * vol[j] * diffusion_difference(rhoi, rho[j], dy, rho0, b, gravity, hydro)
                             drho[j] += dw * voli * diffusion_difference(rho[j], rhoi, -dy, rho0, b, gravity, hydro)
                         fx += mj * px

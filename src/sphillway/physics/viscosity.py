@@ -20,10 +20,11 @@ class LaminarViscosity:
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def laminar_pair(f, r2, inv_r2eta, rho_a, rho_b, nu0):
-    """L_ab = 4 nu0 (r_ab . grad W) / ((rho_a + rho_b)(r^2 + eta^2)), r . grad W = f r^2;
+def laminar_pair(f, r2, inv_r2eta, inv_rho_sum, nu0):
+    """L_ab = 4 nu0 (r_ab . grad W) / ((rho_a + rho_b)(r^2 + eta^2)), r . grad W = f r^2,
+    ``inv_rho_sum`` = 1 / (rho_a + rho_b) (the pair's three terms share one division);
     a gets m_b L u_ab, b gets m_a L u_ba."""
-    return 4.0 * nu0 * f * r2 * inv_r2eta / (rho_a + rho_b)
+    return 4.0 * nu0 * f * r2 * inv_r2eta * inv_rho_sum
 
 
 @dataclass(frozen=True)
@@ -41,7 +42,8 @@ class ArtificialViscosity:
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def artificial_pair(udotr, inv_r2eta, rho_a, rho_b, alpha, c0, h):
-    """Pi_ab (m^5/(kg s^2)), added to K_ab of the pressure term; zero for separating pairs."""
+def artificial_pair(udotr, inv_r2eta, inv_rho_sum, alpha, c0, h):
+    """Pi_ab (m^5/(kg s^2)), added to K_ab of the pressure term; zero for separating pairs.
+    ``inv_rho_sum`` = 1 / (rho_a + rho_b) = 1 / (2 rho_ab_mean)."""
     mu = h * min(udotr, 0.0) * inv_r2eta
-    return -alpha * c0 * mu / (0.5 * (rho_a + rho_b))
+    return -2.0 * alpha * c0 * mu * inv_rho_sum

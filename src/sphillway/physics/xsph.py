@@ -18,6 +18,7 @@ class XSPH:
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def xsph_pair(w, rho_a, rho_b):
-    """X_ab = W_ab / rho_ab; a gets eps m_b X u_ba, b gets eps m_a X u_ab."""
-    return w / (0.5 * (rho_a + rho_b))
+def xsph_pair(w, inv_rho_sum):
+    """X_ab = W_ab / rho_ab = 2 W_ab / (rho_a + rho_b) (``inv_rho_sum`` = 1 / (rho_a + rho_b));
+    a gets eps m_b X u_ba, b gets eps m_a X u_ab."""
+    return 2.0 * w * inv_rho_sum
