@@ -37,7 +37,7 @@ CASES = (
     ("channel", lambda: build_preset("channel", dx=0.02), 4.0),
     ("meireles-matos inlet", lambda: build_preset("meireles-matos", dx=0.02, inflow="inlet"), 5.0),
     ("meireles-matos paddle", lambda: build_preset("meireles-matos", dx=0.02), 3.0),
-    ("dahua-45", lambda: build_preset("dahua-45", dx=0.03), 5.0),
+    ("dahua-45", lambda: build_preset("dahua-45", dx=0.03), 3.0),
     ("dam30 (spillway)", lambda: load_case_file(ROOT / "examples/dam30/dam30.toml", dx=0.4), 20.0),
 )
 RUNS = (("predictor-corrector", 0.2), ("predictor-corrector", 0.3), ("pec", 0.2), ("pec", 0.25), ("pec", 0.3))
@@ -70,6 +70,7 @@ def main() -> None:
     ap.add_argument("--out", default=str(ROOT / "benchmarks/stable_cfl.jsonl"))
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--cases", nargs="*", help="the labels to run (default all), in this order")
+    ap.add_argument("--runs", nargs="*", help="integrator:CFL pairs to run (default: all of RUNS)")
     args = ap.parse_args()
     numba.set_num_threads(args.threads)
     out = Path(args.out)
@@ -78,11 +79,14 @@ def main() -> None:
         done = {(r["case"], r["integrator"], r["cfl"]) for r in map(json.loads, out.read_text().splitlines())}
     chosen = {c[0]: c for c in CASES}
     for label, make, t_end in [chosen[k] for k in args.cases] if args.cases else CASES:
-        for integrator, cfl in RUNS:
+        runs = [(r.split(":")[0], float(r.split(":")[1])) for r in args.runs] if args.runs else RUNS
+        for integrator, cfl in runs:
             if (label, integrator, cfl) in done:
                 continue
             row = one(label, make, t_end, integrator, cfl)
             print(json.dumps(row), flush=True)
+            if row["status"] == "interrupted":  # stopped by a signal: no result, run again next time
+                return
             with out.open("a") as f:
                 f.write(json.dumps(row) + "\n")
 

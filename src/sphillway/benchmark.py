@@ -1,5 +1,7 @@
-"""The dam-break benchmark: CPU-microseconds per particle-step with 1 and 2 threads, and
-on a GPU (:func:`run_gpu_benchmark`) particle-steps per second at several sizes.
+"""The dam-break benchmark: CPU-microseconds per particle-step and CPU-milliseconds per
+particle per simulated second with 1 and 2 threads, today's time stepping against the one
+before issue 26 (:data:`VERSIONS`), and on a GPU (:func:`run_gpu_benchmark`) particle-steps
+per second at several sizes.
 
 CPU time / (particles x steps) and the wall time of the steps, the JIT-compiling first
 step excluded. The thread counts
@@ -9,9 +11,11 @@ the speed-up is the ratio of the best wall times measured in this one process.
 """
 from __future__ import annotations
 
+import contextlib
 import datetime
 import logging
 import platform
+from dataclasses import replace
 
 import numba
 
@@ -32,33 +36,71 @@ def _cpu_model() -> str:
     return platform.processor() or platform.machine()
 
 
+#: what the CPU benchmark compares, interleaved in one run: the time stepping before issue 26
+#: (the predictor-corrector at CFL 0.2, the neighbour list rebuilt every step) and today's
+#: defaults (the preset's scheme, the list kept within its margin)
+VERSIONS = {"before": {"integrator": "predictor-corrector", "cfl": 0.2, "list_margin": 0.0},
+            "now": {}}
+
+
+@contextlib.contextmanager
+def _list_margin(margin: float | None):
+    """The CPU stepper's neighbour-list margin (in h) for the runs inside; None: the default."""
+    from .backends import cpu
+    kept = cpu.LIST_MARGIN
+    cpu.LIST_MARGIN = kept if margin is None else margin
+    try:
+        yield
+    finally:
+        cpu.LIST_MARGIN = kept
+
+
+def _dam_break(dx: float, t_end: float, version: dict):
+    case = build_preset("dam-break", dx=dx, t_end=t_end)
+    changes = {k: v for k, v in version.items() if k != "list_margin"}
+    return replace(case, scheme=case.scheme.with_(**changes)) if changes else case
+
+
 def run_benchmark(dx: float = 0.01, t_end: float = 0.25, threads=(1, 2), repeat: int = 2) -> dict:
+    """Each (version, thread count) of :data:`VERSIONS` runs the dam break once a repeat,
+    interleaved; the best of the repeats is kept. ``speedup_wall``: the wall time of one
+    thread over this one (same version); ``less_cpu_than_before``: the before version's CPU
+    per particle per simulated second over this one's (same thread count)."""
     build_preset("dam-break", dx=dx, t_end=t_end)  # the input checked before the warm-up
     numba.set_num_threads(threads[0])
-    Simulation(build_preset("dam-break", dx=0.05, t_end=0.002)).run()  # compile, on the threads asked for
-    best: dict[int, dict] = {}
+    for version in VERSIONS.values():  # compile both, on the threads asked for
+        with _list_margin(version.get("list_margin")):
+            Simulation(_dam_break(0.05, 0.002, version)).run()
+    best: dict[tuple, dict] = {}
     for k in range(repeat):
-        for n in threads:
-            numba.set_num_threads(n)
-            sim = Simulation(build_preset("dam-break", dx=dx, t_end=t_end),
-                             progress_seconds=30.0)
-            s = sim.run()
-            row = {"threads": n, "particles": s["particles"], "steps": s["steps"],
-                   "wall_s": round(s["step_wall_s"], 2), "cpu_s": round(s["cpu_s"], 2),
-                   "cpu_us_per_particle_step": round(s["cpu_us_per_particle_step"], 4),
-                   "wall_us_per_particle_step": round(s["wall_us_per_particle_step"], 4),
-                   "cpu_ms_per_particle_per_simulated_s": round(s["cpu_ms_per_particle_per_simulated_s"], 3)}
-            log.info("repeat %d, %d thread(s): %.4f CPU-us per particle-step, %.1f s wall",
-                     k + 1, n, row["cpu_us_per_particle_step"], row["wall_s"])
-            if n not in best or row["wall_s"] < best[n]["wall_s"]:
-                best[n] = row
-    rows = [best[n] for n in threads]
+        for name, version in VERSIONS.items():
+            for n in threads:
+                numba.set_num_threads(n)
+                case = _dam_break(dx, t_end, version)
+                with _list_margin(version.get("list_margin")):
+                    sim = Simulation(case, progress_seconds=30.0)
+                    s = sim.run()
+                row = {"version": name, "integrator": case.scheme.integrator, "cfl": case.scheme.cfl,
+                       "list_builds_per_step": round(sim.stepper.model.neighbours.builds / max(s["steps"], 1), 3),
+                       "threads": n, "particles": s["particles"], "steps": s["steps"],
+                       "wall_s": round(s["step_wall_s"], 2), "cpu_s": round(s["cpu_s"], 2),
+                       "cpu_us_per_particle_step": round(s["cpu_us_per_particle_step"], 4),
+                       "wall_us_per_particle_step": round(s["wall_us_per_particle_step"], 4),
+                       "cpu_ms_per_particle_per_simulated_s": round(s["cpu_ms_per_particle_per_simulated_s"], 3)}
+                log.info("repeat %d, %s, %d thread(s): %.4f CPU-us per particle-step, %.2f CPU-ms per particle "
+                         "per simulated s, %.1f s wall", k + 1, name, n, row["cpu_us_per_particle_step"],
+                         row["cpu_ms_per_particle_per_simulated_s"], row["wall_s"])
+                if (name, n) not in best or row["wall_s"] < best[name, n]["wall_s"]:
+                    best[name, n] = row
+    rows = [best[name, n] for name in VERSIONS for n in threads]
     for r in rows:
-        r["speedup_wall"] = round(rows[0]["wall_s"] / r["wall_s"], 3)
+        r["speedup_wall"] = round(best[r["version"], threads[0]]["wall_s"] / r["wall_s"], 3)
+        r["less_cpu_than_before"] = round(best["before", r["threads"]]["cpu_ms_per_particle_per_simulated_s"]
+                                          / r["cpu_ms_per_particle_per_simulated_s"], 3)
     return {"case": f"dam-break dx={dx} m t_end={t_end} s", "date": datetime.date.today().isoformat(),
             "machine": f"{_cpu_model()}, {numba.config.NUMBA_NUM_THREADS} cores",
             "numba": numba.__version__, "threading_layer": numba.threading_layer(),
-            "repeats": repeat, "runs": rows}
+            "repeats": repeat, "versions": VERSIONS, "runs": rows}
 
 
 DAM_BREAK_COLUMN_AREA = 2.0  # m^2 of water in the dam-break preset (1 m x 2 m)

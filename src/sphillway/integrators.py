@@ -1,15 +1,15 @@
 """Time integration. The integrator knows only ``model.rates(t)``; the scheme key
 ``integrator`` chooses it (:data:`INTEGRATORS`).
 
-Predictor-corrector (Monaghan 1989; SPHysics; ``"predictor-corrector"``, the default), two
-force evaluations a step:
+Predictor-corrector (Monaghan 1989; SPHysics; ``"predictor-corrector"``, the default until
+issue 26), two force evaluations a step:
 
     phi^{n+1/2} = phi^n + dt/2 F(phi^n)                      (predictor)
     phi^{n+1/2} = phi^n + dt/2 F(phi^{n+1/2})                (corrector)
     phi^{n+1}   = 2 phi^{n+1/2} - phi^n = phi^n + dt F(phi^{n+1/2})
 
-Predict-evaluate-correct (``"pec"``; PySPH's PECIntegrator for WCSPH), one force evaluation
-a step: the predictor steps with the rates of the previous step's evaluation, F* =
+Predict-evaluate-correct (``"pec"``, the default; PySPH's PECIntegrator for WCSPH), one force
+evaluation a step: the predictor steps with the rates of the previous step's evaluation, F* =
 F(phi^{n-1/2}), kept with each particle (``Particles.rate_*``), instead of a new F(phi^n):
 
     phi^{n+1/2} = phi^n + dt/2 F(phi^{n-1/2})                (predictor, no evaluation)
@@ -25,6 +25,23 @@ update only their density (clamped to >= rho0; with mDBC from the value extrapol
 step's start, :mod:`sphillway.boundaries.mdbc`) and, if they have a prescribed motion, their
 position with that motion's velocity at the stage time. Inlet buffer particles discard
 their rates: they keep the velocity and density the inlet gave them and move with it.
+
+Stability, the reason pec runs at a smaller CFL than its one evaluation would allow: for an
+undamped oscillation phi' = i omega phi (an acoustic mode of weakly-compressible SPH,
+z = omega dt), the predictor-corrector multiplies phi by 1 + iz - z^2/2 a step,
+|g|^2 = 1 + z^4/4; pec, a two-step method, by the larger root of
+lambda^2 - (1 + 3iz/2) lambda + iz/2 = 0 (pec's two lines with F = i omega phi). Both grow, and the scheme's dissipation (artificial viscosity, the
+Shepard filter) must absorb it:
+
+    z            0.2     0.3     0.4     0.5     0.6     0.8
+    |g| PC       1.0002  1.0010  1.0032  1.0078  1.0161  1.0500
+    |g| pec      1.0004  1.0024  1.0090  1.0267  1.0681  1.2550
+
+pec at a given z grows about as the predictor-corrector does at 1.3-1.5 z. Measured on the
+dam break (dx 0.02 m to t = 1 s, past the impact on the far wall; benchmarks/stable_cfl.py):
+pec at CFL 0.3 spreads the fluid density to 947-1101 kg/m^3 after the impact (the
+predictor-corrector at 0.2: 999-1006, at 0.3: 999-1027), pec at 0.2 keeps 996-1006, at
+0.25 993-1025. So pec runs at the predictor-corrector's CFL 0.2, with half its evaluations.
 """
 from __future__ import annotations
 

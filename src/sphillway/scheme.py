@@ -36,9 +36,9 @@ XSPH_EPS = Param("xsph_eps", 0.5, "-", "XSPH velocity correction epsilon (0 = of
 DELTA = Param("delta", 0.0, "-", "density diffusion (delta-SPH, Molteni & Colagrossi 2009) coefficient; "
               "DualSPHysics: 0.1 (0 = off)", 0.0, 1.0)
 #: the time integrators (sphillway.integrators.INTEGRATORS): two force evaluations a step, or one
-INTEGRATOR = Param("integrator", "predictor-corrector", "-", "time integrator: predictor-corrector (Monaghan "
-                   "1989, two force evaluations a step) or pec (predict-evaluate-correct, one a step: the "
-                   "predictor steps with the previous step's rates)", choices=("predictor-corrector", "pec"))
+INTEGRATOR = Param("integrator", "pec", "-", "time integrator: pec (predict-evaluate-correct, one force "
+                   "evaluation a step: the predictor steps with the previous step's rates) or predictor-corrector "
+                   "(Monaghan 1989, two a step)", choices=("pec", "predictor-corrector"))
 SHEPARD_EVERY = Param("shepard_every", 30, "steps", "Shepard density filter period (0 = off)", 0, 10000,
                       integer=True)
 
@@ -57,7 +57,7 @@ class Scheme:
     correction: KernelCorrection | None = field(default_factory=KernelCorrection)
     diffusion: DensityDiffusion | None = None  # delta-SPH (physics.diffusion); off in the paper's scheme
     boundary: str = "dbc"  # wall particles: "dbc" (the paper's) or "mdbc" (boundaries.mdbc)
-    integrator: str = "predictor-corrector"  # INTEGRATOR's choices (sphillway.integrators)
+    integrator: str = "pec"  # INTEGRATOR's choices (sphillway.integrators; measured: BENCHMARKS.md)
 
     def __post_init__(self):
         H_FACTOR.check(self.h_factor)
@@ -117,8 +117,10 @@ class Scheme:
                 "xsph": XSPH, "shepard": ShepardFilter, "correction": KernelCorrection,
                 "diffusion": DensityDiffusion}
         kw = {k: (None if d.get(k) is None else c(**d[k])) for k, c in opts.items()}
-        integrator = d.get("integrator", INTEGRATOR.default)
-        integrator = integrator if integrator in INTEGRATOR.choices else INTEGRATOR.default  # older: a description
+        # a run described before the key existed (or with a description for a value) ran the
+        # predictor-corrector, the only integrator there was: it resumes with it
+        integrator = d.get("integrator", "predictor-corrector")
+        integrator = integrator if integrator in INTEGRATOR.choices else "predictor-corrector"
         return cls(kernel=cls.kernel_named(d["kernel"]), h_factor=d["h_factor"], cfl=d["cfl"],
                    gravity=d["gravity"], boundary=d.get("boundary", "dbc"), integrator=integrator, **kw)
 

@@ -1,7 +1,8 @@
 """CUDA kernels of one time step: cell sort, Shepard filter, predictor and corrector.
 
-Data layout on the device: a float block ``F`` (12 x capacity, rows :data:`X` ... :data:`DBC_RHO`,
-the same fields as :attr:`Particles.FLOAT_FIELDS`) and an int32 block ``I`` (rows
+Data layout on the device: a float block ``F`` (17 x capacity, rows :data:`X` ... :data:`DBC_RHO`,
+the fields of :attr:`Particles.FLOAT_FIELDS`, then :data:`RATE_AX` ... :data:`RATE_XV`, those of
+:attr:`Particles.RATE_FIELDS`) and an int32 block ``I`` (rows
 :data:`KIND`, :data:`GROUP`, :data:`PID`, :data:`GONE`). Three float blocks hold the state at
 the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F2).
 
@@ -15,9 +16,9 @@ the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F
   cell after the grid and are dropped.
 * **Pair loops gather**: thread a sums over the particles of the 3 x 3 cells around its own
   (three contiguous index ranges, one a row), so no two threads write the same particle and
-  no atomics are needed. A pair counts when its start-of-step distance is below the list
-  radius and it is not wall-wall: the pairs of the CPU backend's half list, each now visited
-  from both sides. The pair terms are the CPU backend's scalar functions compiled for the
+  no atomics are needed. A pair counts when its distance at the stage's positions is below
+  the pair radius 2h (1 + skin) and it is not wall-wall: the pairs the CPU backend's half
+  list passes to its pair terms, each now visited from both sides. The pair terms are the CPU backend's scalar functions compiled for the
   device (:func:`sphillway.backends.cuda_device.device_function`), composed exactly as in
   :mod:`sphillway.physics.rates`.
 * **mDBC** (``boundary = "mdbc"``, :mod:`sphillway.boundaries.mdbc`): after the cell sort
@@ -36,6 +37,10 @@ the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F
   reduces dt (block minimum in shared memory, one atomic a block), marks fluid in the outlet
   and finds bad particles (:func:`sphillway.checks.bad_code`), into a small status array the
   host reads once a step.
+* **pec** (``integrator = "pec"``): the predictor is :func:`kept_predictor_kernel`, no
+  interactions, stepping with the rates the previous corrector kept in the rate rows (the
+  first step, with none kept, runs the evaluating predictor); the corrector is the same
+  stage, writing its rates into the rate rows.
 """
 from __future__ import annotations
 
@@ -64,8 +69,9 @@ from ..timestep import particle_dt
 from .cuda_device import device_function
 
 X, Y, U, V, RHO, M, SXX, SXY, SYY, GHOST_DX, GHOST_DY, DBC_RHO = range(12)
+RATE_AX, RATE_AY, RATE_DRHO, RATE_XU, RATE_XV = range(12, 17)  # the rates pec's predictor steps with
 KIND, GROUP, PID, GONE = range(4)
-FLOAT_ROWS = 12
+FLOAT_ROWS = 17
 INT_ROWS = 4
 BLOCK = 128  # threads per block of the particle kernels
 SCAN_BLOCK = 256  # threads per block (and elements per block) of the scan
@@ -295,8 +301,37 @@ def particle_terms_kernel():
 
 
 @lru_cache(maxsize=None)
+def kept_predictor_kernel():
+    """pec's predictor (:class:`sphillway.integrators.PredictEvaluateCorrect`), no evaluation:
+    ``out = base + c * (the rates kept in base's rate rows)`` through the CPU's
+    :func:`~sphillway.integrators.particle_update` (moving walls displaced by c times, and
+    taking, their midpoint velocity); every other row passes through."""
+    update = device_function(particle_update)
+
+    @cuda.jit
+    def kept_predictor(n, base, out, ints, c, rho0, motion):
+        i = cuda.grid(1)
+        if i < n:
+            g = ints[GROUP, i]
+            gm = max(g, 0)
+            nx, ny, nu, nv, nrho = update(ints[KIND, i], g >= 0, c, base[X, i], base[Y, i], base[U, i], base[V, i],
+                                          base[RHO, i], base[U, i], base[V, i], base[RATE_AX, i], base[RATE_AY, i],
+                                          base[RATE_DRHO, i], base[RATE_XU, i], base[RATE_XV, i], motion[MID_U, gm],
+                                          motion[MID_V, gm], motion[MID_U, gm], motion[MID_V, gm], rho0)
+            out[X, i] = nx
+            out[Y, i] = ny
+            out[U, i] = nu
+            out[V, i] = nv
+            out[RHO, i] = nrho
+            for r in range(M, FLOAT_ROWS):
+                out[r, i] = base[r, i]
+
+    return kept_predictor
+
+
+@lru_cache(maxsize=None)
 def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, corrector: bool,
-                 mdbc: bool = False):
+                 mdbc: bool = False, keep_rates: bool = False):
     """One predictor-corrector stage for one choice of kernel and optional terms (compiled
     in or out, as :func:`sphillway.physics.rates.make_rates` does).
 
@@ -307,7 +342,8 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
     ``out = base + c * rates``, the new SPS stress and, in the corrector, the status.
     Moving walls are displaced by c times their midpoint velocity and take the velocity of
     the stage's end time (``motion``, 4 x groups); with ``mdbc`` the corrector advances the
-    walls' DBC densities (:mod:`sphillway.boundaries.mdbc`)."""
+    walls' DBC densities (:mod:`sphillway.boundaries.mdbc`); with ``keep_rates`` (pec) the
+    corrector writes its rates into the rate rows, else they pass through."""
     w_of = device_function(kernel.value)
     f_of = device_function(kernel.grad_factor)
     pair_terms = device_function(pair_contribution)
@@ -373,12 +409,10 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
                     fluid_j = ints[KIND, j] != WALL  # fluid or inlet buffer
                     if j == i or not (acts_i or fluid_j):
                         continue
-                    lx = bxi - base[X, j]
-                    ly = byi - base[Y, j]
-                    if lx * lx + ly * ly >= r2max:
-                        continue
                     dx = xi - cur[X, j]
                     dy = yi - cur[Y, j]
+                    if dx * dx + dy * dy >= r2max:  # beyond the pair radius now, as on the CPU
+                        continue
                     q = math.sqrt(dx * dx + dy * dy) * inv_h
                     f = f_of(q, h)
                     du = ui - cur[U, j]
@@ -442,6 +476,15 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
             if mdbc and corrector and kind == WALL:  # the wall's DBC density over the step (boundaries.mdbc)
                 dbc = clamped(dbc + c * dr, rho0)
             out[DBC_RHO, i] = dbc
+            if keep_rates and corrector:  # the rates of the step's one evaluation, for the next predictor
+                out[RATE_AX, i] = fx
+                out[RATE_AY, i] = fy
+                out[RATE_DRHO, i] = dr
+                out[RATE_XU, i] = xs_u
+                out[RATE_XV, i] = xs_v
+            else:
+                for r in range(RATE_AX, FLOAT_ROWS):
+                    out[r, i] = base[r, i]
             if corrector:
                 lim = dt_limit(fx, fy, vmax, fluid_i, h, c0)
                 limit[i] = lim

@@ -3,7 +3,8 @@
 Per step, all on the device (kernels in :mod:`sphillway.backends.cuda_kernels`): the cell
 sort (7 small kernels: keys, a 3-kernel scan, place, per-cell order, gather), the Shepard
 filter on its steps, with mDBC the wall densities, the predictor and the corrector (one kernel each: interactions,
-update, and in the corrector dt, outflow marking and the instability checks). The host
+update, and in the corrector dt, outflow marking and the instability checks; with ``integrator = "pec"`` the
+predictor steps with the rates the last corrector kept, without interactions). The host
 then reads a 4-number status (dt, particles removed and their mass, first bad particle)
 and, when there are moving walls, sends their velocities (one 4 x groups array). Nothing
 else crosses the bus unless an output, a gauge or a checkpoint asks for :attr:`particles`.
@@ -35,6 +36,7 @@ from . import cuda_kernels as K
 from .cuda_device import device_name, require_cuda
 
 log = logging.getLogger(__name__)
+DEVICE_FIELDS = Particles.FLOAT_FIELDS + Particles.RATE_FIELDS  # the float block's rows (cuda_kernels)
 
 
 class CellGrid:
@@ -68,10 +70,6 @@ class CudaStepper:
     name = "cuda"
 
     def __init__(self, particles: Particles, scheme: Scheme, eos: TaitEOS, dx: float, boundaries: Boundaries):
-        if scheme.integrator != "predictor-corrector":
-            from . import BackendError
-            raise BackendError(f"integrator = {scheme.integrator!r} on the cuda backend: allowed 'predictor-corrector' "
-                               f"(the one-evaluation integrator runs on the cpu backend and MPI)")
         self.cuda = require_cuda()
         self.device = device_name()
         self.scheme, self.eos, self.dx, self.bounds = scheme, eos, dx, boundaries
@@ -85,8 +83,10 @@ class CudaStepper:
         self._particle_terms = K.particle_terms_kernel()
         mdbc = scheme.boundary == "mdbc"
         self._mdbc = K.mdbc_kernel(scheme.kernel) if mdbc else None
+        self._pec = scheme.integrator == "pec"
         self._predictor = K.stage_kernel(*terms, False, mdbc)
-        self._corrector = K.stage_kernel(*terms, True, mdbc)
+        self._corrector = K.stage_kernel(*terms, True, mdbc, self._pec)
+        self._kept_predictor = K.kept_predictor_kernel() if self._pec else None
         dev = self.cuda.to_device
         box = boundaries.domain
         self._box = (box.xmin, box.xmax, box.ymin, box.ymax)
@@ -121,7 +121,7 @@ class CudaStepper:
     @particles.setter
     def particles(self, p: Particles) -> None:
         """Upload a particle state (the next step starts from it)."""
-        F = np.stack([getattr(p, k) for k in Particles.FLOAT_FIELDS]).astype(np.float64)
+        F = np.stack([getattr(p, k) for k in DEVICE_FIELDS]).astype(np.float64)
         ints = np.zeros((K.INT_ROWS, p.n), np.int32)
         ints[K.KIND], ints[K.GROUP], ints[K.PID] = p.kind, p.group, p.pid
         if getattr(self, "_capacity", -1) != p.n:
@@ -138,6 +138,7 @@ class CudaStepper:
         self.n = p.n
         self._removed = 0
         self._host = p
+        self._rates_kept = bool(np.any(p.rate_ay))  # pec: rates to step the predictor with
 
     @property
     def count(self) -> int:
@@ -192,10 +193,14 @@ class CudaStepper:
                    self._status, self._limit, self._box, self._outlet, *self._floor_dev)
         if self._mdbc is not None:
             self._mdbc[nb, K.BLOCK](n, self.F0, self.I, self._start, *g.args(), self.h)
-        self._particle_terms[nb, K.BLOCK](n, self.F0, eos.rho0, eos.b, self._terms)
-        self._predictor[nb, K.BLOCK](n, self.F0, self.F0, self._terms, self.F1, *common, 0.5 * dt, *physics)
+        if self._pec and self._rates_kept:
+            self._kept_predictor[nb, K.BLOCK](n, self.F0, self.F1, self.I, 0.5 * dt, eos.rho0, self._motion)
+        else:
+            self._particle_terms[nb, K.BLOCK](n, self.F0, eos.rho0, eos.b, self._terms)
+            self._predictor[nb, K.BLOCK](n, self.F0, self.F0, self._terms, self.F1, *common, 0.5 * dt, *physics)
         self._particle_terms[nb, K.BLOCK](n, self.F1, eos.rho0, eos.b, self._terms)
         self._corrector[nb, K.BLOCK](n, self.F0, self.F1, self._terms, self.F2, *common, dt, *physics)
+        self._rates_kept = self._pec
         status = self._status.copy_to_host()
         dt_next = scheme.cfl * status[K.DT]
         if dt_next < dt_floor:
@@ -232,6 +237,6 @@ def _download(block, n: int) -> np.ndarray:
 
 
 def _particles(F: np.ndarray, ints: np.ndarray) -> Particles:
-    fields = {k: np.ascontiguousarray(F[r]) for r, k in enumerate(Particles.FLOAT_FIELDS)}
+    fields = {k: np.ascontiguousarray(F[r]) for r, k in enumerate(DEVICE_FIELDS)}
     return Particles(kind=ints[K.KIND].astype(np.int8), group=ints[K.GROUP].astype(np.int32),
                      pid=ints[K.PID].astype(np.int64), **fields)
