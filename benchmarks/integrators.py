@@ -11,17 +11,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 
 import numba
 import numpy as np
 
 from sphillway.cases import build_preset
 from sphillway.cases.dam_break import ALPHA
-from sphillway.checks import InstabilityError
 from sphillway.reference import front_deviation
 from sphillway.scheme import Scheme
 from sphillway.simulation import Simulation
+from stable_cfl import timed_run  # (this folder)
 
 PAIRS = (("predictor-corrector", 0.2), ("pec", 0.2), ("pec", 0.3), ("predictor-corrector", 0.3))
 
@@ -30,12 +29,7 @@ def one(integrator: str, cfl: float, dx: float, t_end: float) -> dict:
     scheme = Scheme.standard(ALPHA).with_(integrator=integrator, cfl=cfl)
     sim = Simulation(build_preset("dam-break", dx=dx, t_end=t_end, scheme=scheme), progress_seconds=1e9,
                      snapshots=False)
-    c0 = time.process_time()
-    try:
-        status = sim.run()["status"]
-    except InstabilityError as e:
-        status = f"unstable: {e}"
-    cpu = time.process_time() - c0
+    status, cpu = timed_run(sim)
     t = np.array([r["t"] for r in sim.series_rows])
     _, dev = front_deviation(t, np.array([r["front_x"] for r in sim.series_rows]), 1.0)
     p = sim.particles

@@ -43,16 +43,21 @@ CASES = (
 RUNS = (("predictor-corrector", 0.2), ("predictor-corrector", 0.3), ("pec", 0.2), ("pec", 0.25), ("pec", 0.3))
 
 
-def one(label: str, make, t_end: float, integrator: str, cfl: float) -> dict:
-    case = make()
-    case = replace(case, scheme=case.scheme.with_(integrator=integrator, cfl=cfl), t_end=t_end)
-    sim = Simulation(case, progress_seconds=1e9, snapshots=False)
+def timed_run(sim: Simulation) -> tuple[str, float]:
+    """Run ``sim`` to its end: (its status, or what made it unstable; the CPU seconds)."""
     c0 = time.process_time()
     try:
         status = sim.run()["status"]
     except InstabilityError as e:
         status = f"unstable: {e}"
-    cpu = time.process_time() - c0
+    return status, time.process_time() - c0
+
+
+def one(label: str, make, t_end: float, integrator: str, cfl: float) -> dict:
+    case = make()
+    case = replace(case, scheme=case.scheme.with_(integrator=integrator, cfl=cfl), t_end=t_end)
+    sim = Simulation(case, progress_seconds=1e9, snapshots=False)
+    status, cpu = timed_run(sim)
     p = sim.particles
     fluid = p.kind == 0
     watch = sim.flow_watch.summary()

@@ -305,12 +305,18 @@ def kept_predictor_kernel():
     """pec's predictor (:class:`sphillway.integrators.PredictEvaluateCorrect`), no evaluation:
     ``out = base + c * (the rates kept in base's rate rows)`` through the CPU's
     :func:`~sphillway.integrators.particle_update` (moving walls displaced by c times, and
-    taking, their midpoint velocity); every other row passes through."""
+    taking, their midpoint velocity); every other row passes through. Like the evaluating
+    predictor, it resets the status the corrector reduces into."""
     update = device_function(particle_update)
 
     @cuda.jit
-    def kept_predictor(n, base, out, ints, c, rho0, motion):
+    def kept_predictor(n, base, out, ints, c, rho0, motion, status):
         i = cuda.grid(1)
+        if i == 0:
+            status[DT] = 1e30
+            status[REMOVED] = 0.0
+            status[REMOVED_MASS] = 0.0
+            status[BAD] = 1e30
         if i < n:
             g = ints[GROUP, i]
             gm = max(g, 0)

@@ -194,7 +194,8 @@ class CudaStepper:
         if self._mdbc is not None:
             self._mdbc[nb, K.BLOCK](n, self.F0, self.I, self._start, *g.args(), self.h)
         if self._pec and self._rates_kept:
-            self._kept_predictor[nb, K.BLOCK](n, self.F0, self.F1, self.I, 0.5 * dt, eos.rho0, self._motion)
+            self._kept_predictor[nb, K.BLOCK](n, self.F0, self.F1, self.I, 0.5 * dt, eos.rho0, self._motion,
+                                              self._status)
         else:
             self._particle_terms[nb, K.BLOCK](n, self.F0, eos.rho0, eos.b, self._terms)
             self._predictor[nb, K.BLOCK](n, self.F0, self.F0, self._terms, self.F1, *common, 0.5 * dt, *physics)
