@@ -18,8 +18,8 @@ DX = 0.02
 
 @pytest.fixture(scope="module")
 def channel_run():
-    """The coarse channel, 6 s: flat bed, inlet, free overfall."""
-    sim = Simulation(build_preset("channel", dx=DX, t_end=6.0))
+    """The coarse channel, 8 s: flat bed, inlet, free overfall."""
+    sim = Simulation(build_preset("channel", dx=DX, t_end=8.0))
     summary = sim.run()
     return sim, summary
 
@@ -59,10 +59,11 @@ def test_no_pile_up_or_gap_at_the_line(channel_run):
 
 
 def test_discharge_downstream_follows_the_inlet(channel_run):
-    """q through the mid-channel section over t = 4-6 s, from the mass crossings, against the
+    """q through the mid-channel section over t = 4-8 s, from the mass crossings, against the
     imposed q: within 3 % (the channel has drained its initial storage by then; 1 s block
-    means scatter by +-1.5 % at this coarse dx; the 1 % acceptance is the dx 0.01 run in
-    docs/validation)."""
+    means scatter by +-3.5 % at this coarse dx: 1.029, 1.035, 1.008, 1.001 q over t = 4-8 s
+    with pec, 1.042, 1.015 over 4-6 s with the predictor-corrector, so the window is 4 s
+    long; the 1 % acceptance is the dx 0.01 run in docs/validation)."""
     sim, _ = channel_run
     g = sim.gauges.samples["discharge"]
     t, qm = np.asarray(g["t"]), np.asarray(g["q_mass"], float)

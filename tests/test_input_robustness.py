@@ -392,11 +392,15 @@ def test_a_sweep_on_a_scheduler_that_does_not_answer_is_a_message_and_writes_not
     assert not (tmp_path / "sw").exists()
 
 
-def test_bench_checks_its_input_before_the_warm_up(capsys):
-    t0 = time.perf_counter()
-    refused(capsys, "bench", "--dx", "0", names=["dx"])
+def test_bench_checks_its_input_before_the_warm_up(capsys, monkeypatch):
+    from sphillway.simulation import Simulation
+
+    def warm_up(self, *a, **k):
+        raise AssertionError("a simulation ran before the input was checked")
+
+    monkeypatch.setattr(Simulation, "run", warm_up)
+    refused(capsys, "bench", "--dx", "0", "--threads", "1", names=["dx"])
     refused(capsys, "bench", "--threads", "9999", names=["--threads", "9999"])
-    assert time.perf_counter() - t0 < 20.0  # no warm-up run (it takes longer)
 
 
 def test_compare_backends_names_an_unknown_preset_first(capsys):
