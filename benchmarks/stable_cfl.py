@@ -72,7 +72,7 @@ def one(label: str, make, t_end: float, integrator: str, cfl: float) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--out", default=str(ROOT / "benchmarks/stable_cfl.jsonl"))
+    ap.add_argument("--out", default=str(ROOT / "benchmarks/stable_cfl.jsonl"), help="rows are appended; benchmarks/stable_cfl_2026-12-18.jsonl holds BENCHMARKS.md's")
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--cases", nargs="*", help="the labels to run (default all), in this order")
     ap.add_argument("--runs", nargs="*", help="integrator:CFL pairs to run (default: all of RUNS)")

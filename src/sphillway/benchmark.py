@@ -80,6 +80,10 @@ def run_benchmark(dx: float = 0.01, t_end: float = 0.25, threads=(1, 2), repeat:
                 with _list_margin(version.get("list_margin")):
                     sim = Simulation(case, progress_seconds=30.0)
                     s = sim.run()
+                if s["status"] != "finished":  # stopped by a signal: a shorter run is not the benchmark
+                    log.warning("benchmark stopped (%s at t = %.4g s): the rows so far are the complete runs",
+                                s["status"], s["simulated_time_s"])
+                    return _results(dx, t_end, threads, repeat, best, complete=False)
                 row = {"version": name, "integrator": case.scheme.integrator, "cfl": case.scheme.cfl,
                        "list_builds_per_step": round(sim.stepper.model.neighbours.builds / max(s["steps"], 1), 3),
                        "threads": n, "particles": s["particles"], "steps": s["steps"],
@@ -92,15 +96,23 @@ def run_benchmark(dx: float = 0.01, t_end: float = 0.25, threads=(1, 2), repeat:
                          row["cpu_ms_per_particle_per_simulated_s"], row["wall_s"])
                 if (name, n) not in best or row["wall_s"] < best[name, n]["wall_s"]:
                     best[name, n] = row
-    rows = [best[name, n] for name in VERSIONS for n in threads]
+    return _results(dx, t_end, threads, repeat, best)
+
+
+def _results(dx, t_end, threads, repeat, best: dict, complete: bool = True) -> dict:
+    """The benchmark's JSON: the best complete run of each (version, threads), with the
+    ratios where both sides were measured."""
+    rows = [best[name, n] for name in VERSIONS for n in threads if (name, n) in best]
     for r in rows:
-        r["speedup_wall"] = round(best[r["version"], threads[0]]["wall_s"] / r["wall_s"], 3)
-        r["less_cpu_than_before"] = round(best["before", r["threads"]]["cpu_ms_per_particle_per_simulated_s"]
-                                          / r["cpu_ms_per_particle_per_simulated_s"], 3)
+        one = best.get((r["version"], threads[0]))
+        before = best.get(("before", r["threads"]))
+        r["speedup_wall"] = round(one["wall_s"] / r["wall_s"], 3) if one else None
+        r["less_cpu_than_before"] = (round(before["cpu_ms_per_particle_per_simulated_s"]
+                                           / r["cpu_ms_per_particle_per_simulated_s"], 3) if before else None)
     return {"case": f"dam-break dx={dx} m t_end={t_end} s", "date": datetime.date.today().isoformat(),
             "machine": f"{_cpu_model()}, {numba.config.NUMBA_NUM_THREADS} cores",
             "numba": numba.__version__, "threading_layer": numba.threading_layer(),
-            "repeats": repeat, "versions": VERSIONS, "runs": rows}
+            "repeats": repeat, "complete": complete, "versions": VERSIONS, "runs": rows}
 
 
 DAM_BREAK_COLUMN_AREA = 2.0  # m^2 of water in the dam-break preset (1 m x 2 m)
