@@ -30,8 +30,8 @@ Stability, the reason pec runs at a smaller CFL than its one evaluation would al
 undamped oscillation phi' = i omega phi (an acoustic mode of weakly-compressible SPH,
 z = omega dt), the predictor-corrector multiplies phi by 1 + iz - z^2/2 a step,
 |g|^2 = 1 + z^4/4; pec, a two-step method, by the larger root of
-lambda^2 - (1 + 3iz/2) lambda + iz/2 = 0 (pec's two lines with F = i omega phi). Both grow, and the scheme's dissipation (artificial viscosity, the
-Shepard filter) must absorb it:
+lambda^2 - (1 + 3iz/2) lambda + iz/2 = 0 (pec's two lines with F = i omega phi). Both grow,
+and the scheme's dissipation (artificial viscosity, the Shepard filter) must absorb it:
 
     z            0.2     0.3     0.4     0.5     0.6     0.8
     |g| PC       1.0002  1.0010  1.0032  1.0078  1.0161  1.0500

@@ -114,8 +114,8 @@ class Model:
         p = self.particles
         r = self._scratch()
         self._rates_pass(p.x, p.y, p.u, p.v, p.rho, p.m, p.kind, p.sxx, p.sxy, p.syy,
-                         *self.neighbours.lists, self._bounds, self.neighbours.pair_radius, self.h, self.dx, self.eos.c0,
-                         self.eos.rho0, self.eos.b, self.scheme.gravity, self._work,
+                         *self.neighbours.lists, self._bounds, self.neighbours.pair_radius, self.h, self.dx,
+                         self.eos.c0, self.eos.rho0, self.eos.b, self.scheme.gravity, self._work,
                          r.ax, r.ay, r.drho, r.xu, r.xv, r.signal)
         return r
 

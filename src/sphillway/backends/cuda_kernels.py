@@ -300,6 +300,15 @@ def particle_terms_kernel():
     return particle_terms
 
 
+@cuda.jit(device=True)
+def reset_status(status):
+    """A step's status before its corrector reduces into it (a predictor's thread 0 calls it)."""
+    status[DT] = 1e30
+    status[REMOVED] = 0.0
+    status[REMOVED_MASS] = 0.0
+    status[BAD] = 1e30
+
+
 @lru_cache(maxsize=None)
 def kept_predictor_kernel():
     """pec's predictor (:class:`sphillway.integrators.PredictEvaluateCorrect`), no evaluation:
@@ -313,10 +322,7 @@ def kept_predictor_kernel():
     def kept_predictor(n, base, out, ints, c, rho0, motion, status):
         i = cuda.grid(1)
         if i == 0:
-            status[DT] = 1e30
-            status[REMOVED] = 0.0
-            status[REMOVED_MASS] = 0.0
-            status[BAD] = 1e30
+            reset_status(status)
         if i < n:
             g = ints[GROUP, i]
             gm = max(g, 0)
@@ -373,10 +379,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
               depth):
         i = cuda.grid(1)
         if not corrector and i == 0:
-            status[DT] = 1e30
-            status[REMOVED] = 0.0
-            status[REMOVED_MASS] = 0.0
-            status[BAD] = 1e30
+            reset_status(status)
         lim = 1e30
         if i < n:
             inv_h = 1.0 / h
