@@ -102,6 +102,8 @@ def main() -> int:
         stepper._corrector = CompileInsteadOfLaunch(stepper._corrector, f"corrector[{label}]")
         if stepper._kept_predictor is not None:  # (pec: launched from the second step, the rates kept)
             stepper._kept_predictor = CompileInsteadOfLaunch(stepper._kept_predictor, "kept_predictor")
+        if stepper._status_reset is not None:  # (ab3: its one stage reduces into a status reset by itself)
+            stepper._status_reset = CompileInsteadOfLaunch(stepper._status_reset, "status_reset")
         stepper._status[:] = [1.0, 0.0, 0.0, 1e30]  # what a launch would leave: a good step
         stepper.step(2, 0.0, 1e-4, 1e-4, 0.0)  # step 2: the Shepard filter's step
         try:

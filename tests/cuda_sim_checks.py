@@ -68,9 +68,12 @@ SCHEMES = {
     "delta_sph": Scheme.standard(0.02).with_(shepard=None, diffusion=DensityDiffusion(0.1)),
     # mDBC walls (the moving one too) with density diffusion and the Shepard filter
     "mdbc": Scheme.standard(0.02).with_(boundary="mdbc", shepard=ShepardFilter(2), diffusion=DensityDiffusion(0.1)),
-    # the schemes above run pec (one force evaluation a step: from step 2 the predictor steps
-    # with the kept rates); the predictor-corrector's two evaluations
+    # the schemes above run ab3 (the default: one stage a step, two rate histories); the
+    # predictor-corrector's two evaluations, and pec's (from step 2 the predictor steps with the
+    # kept rates) with mDBC's DBC densities
     "predictor_corrector": Scheme.standard(0.02).with_(integrator="predictor-corrector", shepard=ShepardFilter(2)),
+    "pec": Scheme.standard(0.02).with_(integrator="pec", boundary="mdbc", shepard=ShepardFilter(2),
+                                       diffusion=DensityDiffusion(0.1)),
 }
 
 

@@ -35,7 +35,10 @@ CASES = {"dam-break": ("dam-break", dict(dx=0.05, t_end=10.0), 300),
              boundary="mdbc", diffusion=DensityDiffusion(0.1))), 300),
          # one force evaluation a step: the rates each particle keeps travel with it between ranks
          "pec": ("meireles-matos", dict(dx=0.025, t_end=10.0, inflow="inlet",
-                                        scheme=Scheme.standard(0.05).with_(integrator="pec")), 1500)}
+                                        scheme=Scheme.standard(0.05).with_(integrator="pec")), 1500),
+         # third-order Adams-Bashforth: two rate histories travel with the particles
+         "ab3": ("meireles-matos", dict(dx=0.025, t_end=10.0, inflow="inlet",
+                                        scheme=Scheme.standard(0.05).with_(integrator="ab3", cfl=0.4)), 1500)}
 
 
 def drive(stepper, case, steps: int):

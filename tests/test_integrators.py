@@ -1,13 +1,15 @@
 """The time integrators (scheme key ``integrator``): the predictor-corrector (two force
-evaluations a step) and predict-evaluate-correct (one), against closed forms: a particle in
-free fall, a still tank's equilibrium; both resume bitwise and run on MPI ranks."""
+evaluations a step), predict-evaluate-correct and third-order Adams-Bashforth (one each),
+against closed forms: a particle in free fall, a still tank's equilibrium, the
+Adams-Bashforth weights' exactness, an acoustic mode's amplification; all resume bitwise and
+run on MPI ranks."""
 import math
 
 import numpy as np
 import pytest
 
 from sphillway.cases import build_preset
-from sphillway.integrators import INTEGRATORS, make_integrator
+from sphillway.integrators import INTEGRATORS, adams_bashforth_weights, make_integrator
 from sphillway.model import Model
 from sphillway.physics.eos import TaitEOS
 from sphillway.scheme import INTEGRATOR, Scheme
@@ -19,6 +21,7 @@ from sphillway.state import FLUID, Particles
 def test_the_scheme_key_names_every_integrator():
     assert set(INTEGRATOR.choices) == set(INTEGRATORS)
     assert make_integrator("pec").evaluations_per_step == 1
+    assert make_integrator("ab3").evaluations_per_step == 1
     assert make_integrator("predictor-corrector").evaluations_per_step == 2
     with pytest.raises(ValueError, match="integrator = 'rk4'"):
         Scheme(integrator="rk4")
@@ -44,12 +47,79 @@ def test_a_lone_particle_falls_as_the_closed_form(name):
     assert model.particles.u[0] == pytest.approx(0.4, rel=1e-13)
 
 
-def _tank_layers(name: str, dx: float, t_end: float):
-    """The hydrostatic tank with integrator ``name``: (final fluid speeds, the layer pressures
+def test_the_adams_bashforth_weights_integrate_a_quadratic_exactly():
+    """sum_k w_k f(t_k) = the integral of f over [t_n, t_n + dt] for f = 1, tau, tau^2 (tau =
+    t - t_n, nodes at 0, -a, -b), for steps that vary by up to 2x; at a constant step the
+    textbook 23/12, -16/12, 5/12; with one previous step AB2's weights integrate a line exactly."""
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        dt, a, c = rng.uniform(0.5e-4, 1e-4, 3)
+        w = adams_bashforth_weights(dt, [c, a])  # newest last: a is the step just taken
+        nodes = np.array([0.0, -a, -(a + c)])
+        for power in range(3):
+            exact = dt ** (power + 1) / (power + 1)
+            assert np.dot(w, nodes ** power) == pytest.approx(exact, rel=1e-9, abs=1e-22)
+        w2 = adams_bashforth_weights(dt, [a])
+        assert w2[2] == 0.0
+        for power in range(2):
+            assert np.dot(w2, nodes ** power) == pytest.approx(dt ** (power + 1) / (power + 1), rel=1e-9, abs=1e-22)
+    assert np.allclose(adams_bashforth_weights(2.0, [2.0, 2.0]), np.array([23.0, -16.0, 5.0]) / 6.0, rtol=1e-14)
+    assert adams_bashforth_weights(2.0, []) == (2.0, 0.0, 0.0)
+
+
+def _acoustic_growth(name: str, z: float, steps: int = 400) -> float:
+    """The mean amplification a step of phi' = i omega phi (an undamped acoustic mode, z =
+    omega dt) by the integrator ``name`` run through its own step() on a stand-in model whose
+    rates are that oscillation's: v' = -omega rho', rho' = omega v (the fluid particle's
+    vertical acceleration and density rate; omega = 1 s^-1, dt = z s)."""
+    class Oscillator:
+        """One fluid particle; rates(t): ay = -omega (rho - rho0), drho = omega v."""
+
+        def __init__(self):
+            self.particles = Particles.create([0.0], [0.0], [1001.0], [1.0], [FLUID])
+            self.scheme = Scheme.standard(0.0)
+            self.eos = TaitEOS(c0=20.0)
+            self._r = None
+
+        def rates(self, t):
+            from sphillway.model import Rates
+            p = self.particles
+            z1 = np.zeros(1)
+            self._r = Rates(ax=z1.copy(), ay=-(p.rho - 1000.0), drho=p.v.copy(), xu=z1.copy(), xv=z1.copy(),
+                            signal=z1.copy())
+            return self._r
+
+        def wall_velocities(self, t):
+            return np.zeros(0), np.zeros(0)
+
+    model, integrator = Oscillator(), make_integrator(name)
+    amplitude = lambda: math.hypot(model.particles.v[0], model.particles.rho[0] - 1000.0)
+    for k in range(20):  # past any start-up steps
+        integrator.step(model, k * z, z)
+    start = amplitude()
+    for k in range(steps):
+        integrator.step(model, (20 + k) * z, z)
+    return (amplitude() / start) ** (1.0 / steps)
+
+
+@pytest.mark.parametrize("z, ab3, pec, pc", [(0.2, 0.99941, 1.00043, 1.00020), (0.4, 0.99083, 1.00899, 1.00319),
+                                             (0.6, 0.94961, 1.06808, 1.01607)])
+def test_an_acoustic_mode_decays_with_ab3_and_grows_with_the_others(z, ab3, pec, pc):
+    """The amplification a step of an undamped oscillation (the module docstring's table: the
+    largest root of each scheme's characteristic polynomial): ab3 damps it up to z = omega dt
+    = 0.72, pec (AB2's polynomial) and the predictor-corrector (|1 + iz - z^2/2|) let it grow.
+    Measured through each integrator's own step()."""
+    assert _acoustic_growth("ab3", z) == pytest.approx(ab3, abs=2e-4)
+    assert _acoustic_growth("pec", z) == pytest.approx(pec, abs=2e-3)
+    assert _acoustic_growth("predictor-corrector", z) == pytest.approx(pc, abs=1e-4)
+
+
+def _tank_layers(name: str, dx: float, t_end: float, cfl: float = 0.2):
+    """The hydrostatic tank with integrator ``name`` at ``cfl``: (final fluid speeds, the layer pressures
     averaged over t = 1 s to t_end as in test_validation's tank, rho0 g (H - y) of the layers)."""
     from sphillway.cases.hydrostatic_tank import ALPHA
     from sphillway.schedules import TimeInterval
-    case = build_preset("hydrostatic-tank", dx=dx, t_end=t_end, scheme=Scheme.standard(ALPHA).with_(integrator=name))
+    case = build_preset("hydrostatic-tank", dx=dx, t_end=t_end, scheme=Scheme.standard(ALPHA).with_(integrator=name, cfl=cfl))
     sim = Simulation(case, progress_seconds=1e9, snapshots=False)
     depth, width = case.parameters["water_depth_m"], case.parameters["tank_width_m"]
     layers = int(round(depth / dx)) - 3  # the top three left out
@@ -71,29 +141,40 @@ def _tank_layers(name: str, dx: float, t_end: float):
             case.eos.rho0 * 9.81 * (depth - sums[1] / sums[2]), depth)
 
 
-def test_pec_holds_a_still_tank_as_the_predictor_corrector_does():
-    """The hydrostatic tank (dx 0.04 m, 4 s, ~7,000 steps): with one evaluation a step the water
-    stays at rest (speeds under 2 % of sqrt(g H)) and every layer's time-averaged pressure is
-    the predictor-corrector's within 0.5 % of rho0 g H, a sixth of the 3 % the closed form is
-    held to (measured 2026-12-18: 0.34 %, while both stand 2-10 % below rho0 g (H - y) at
-    this coarse dx; the closed form within 3 % is test_validation's at dx 0.02 m, run with
-    both integrators)."""
-    pc = _tank_layers("predictor-corrector", 0.04, 4.0)
-    pec = _tank_layers("pec", 0.04, 4.0)
-    depth = pec[3]
-    assert pec[0].max() < 0.02 * math.sqrt(9.81 * depth)
-    assert np.max(np.abs(pec[1] - pc[1])) < 0.005 * 1000.0 * 9.81 * depth, np.round(pec[1] - pc[1], 1)
+@pytest.fixture(scope="module")
+def predictor_corrector_tank():
+    return _tank_layers("predictor-corrector", 0.04, 4.0)
 
 
-def test_pec_resumes_bitwise(tmp_path, one_thread):
-    scheme = Scheme.standard(0.02).with_(integrator="pec")
+@pytest.mark.parametrize("name, cfl", [("pec", 0.2), ("ab3", 0.4)])
+def test_one_evaluation_holds_a_still_tank_as_the_predictor_corrector_does(predictor_corrector_tank, name, cfl):
+    """The hydrostatic tank (dx 0.04 m, 4 s, ~7,000 steps at CFL 0.2): with one evaluation a
+    step (ab3 at twice the step) the water stays at rest (speeds under 2 % of sqrt(g H)) and no
+    layer's time-averaged pressure is further from rho0 g (H - y) than the predictor-corrector's
+    by more than 0.5 % of rho0 g H, a sixth of the 3 % the closed form is held to at dx 0.02 m
+    (test_validation, every integrator). Measured 2026-12-18: at this coarse dx all stand 2-8 %
+    below the closed form; pec's layers exceed the predictor-corrector's deviation by at most
+    0.34 %, ab3's by 0.29 % (its bottom layer 4 % nearer the closed form)."""
+    pc = predictor_corrector_tank
+    one = _tank_layers(name, 0.04, 4.0, cfl)
+    depth = one[3]
+    assert one[0].max() < 0.02 * math.sqrt(9.81 * depth)
+    excess = np.abs(one[1] - one[2]) - np.abs(pc[1] - pc[2])
+    assert np.max(excess) < 0.005 * 1000.0 * 9.81 * depth, np.round(excess, 1)
+
+
+@pytest.mark.parametrize("name", ["pec", "ab3"])
+def test_one_evaluation_resumes_bitwise(tmp_path, one_thread, name):
+    """Paused at step 137 (checkpoints every 25 steps) and resumed: the same state as one run,
+    bit for bit (ab3 continues with the kept rates and the checkpoint's step sizes)."""
+    scheme = Scheme.standard(0.02).with_(integrator=name)
     ref = Simulation(build_preset("dam-break", dx=0.05, t_end=0.1, scheme=scheme))
     ref.run()
     a = Simulation(build_preset("dam-break", dx=0.05, t_end=0.1, scheme=scheme), out_dir=tmp_path,
                    checkpoint_every=IterationInterval(25))
     assert a.run(stop_step=137)["status"] == "paused"
     b = Simulation.resume(tmp_path)
-    assert b.case.scheme.integrator == "pec"
+    assert b.case.scheme.integrator == name
     b.run()
     order_b, order_r = np.argsort(b.particles.pid), np.argsort(ref.particles.pid)
     for k, arr in ref.particles.arrays().items():

@@ -15,7 +15,7 @@ SETTLE_S = 1.0  # start of the averaging window (s)
 VOLUME_TOLERANCE = 1e-3  # relative; measured -0.019 % after 3 s at dx = 0.02 m
 
 
-@pytest.fixture(scope="module", params=["predictor-corrector", "pec"])
+@pytest.fixture(scope="module", params=["predictor-corrector", "pec", "ab3"])
 def tank(request):
     """Hydrostatic tank, dx = 0.02 m, to t = 3 s, with each integrator; the fluid pressure is
     sampled every 0.05 s after SETTLE_S, in horizontal layers one dx thick."""

@@ -20,6 +20,24 @@ predictor-corrector's by O(dt^2), so the step's error stays O(dt^3) (second orde
 first step, with no rates kept yet (all zero: gravity makes them non-zero after any
 evaluation), evaluates F(phi^n) as the predictor-corrector does.
 
+Third-order Adams-Bashforth (``"ab3"``), one force evaluation a step, at the step's start:
+velocity and density step with the rates of this evaluation and the two before it, kept with
+each particle (``Particles.rate_*`` and ``rate2_*``), weighted for a variable step (the
+integral over [t_n, t_n + dt] of the quadratic through F^n, F^{n-1}, F^{n-2} at t_n,
+t_n - a, t_n - b, with a = dt_{n-1}, b = dt_{n-1} + dt_{n-2}):
+
+    w0 = (dt^3/3 + (a + b) dt^2/2 + a b dt) / (a b)
+    w1 = -(dt^3/3 + b dt^2/2) / (a (b - a))
+    w2 = (dt^3/3 + a dt^2/2) / (b (b - a))          (23/12, -16/12, 5/12 dt at a constant step)
+    (u, rho)^{n+1} = (u, rho)^n + w0 F^n + w1 F^{n-1} + w2 F^{n-2}
+    r^{n+1}        = r^n + dt ((u^n + u^{n+1}) / 2 + u_xsph^n)      (trapezoid, the new velocity)
+
+The positions by the trapezoid need no history and, with any weights that integrate a
+constant, move exactly under a constant force (free fall). The first step, with no kept
+evaluation, is Euler's (w = dt, 0, 0), the second AB2's (w0 = dt + dt^2/(2a), w1 = -dt^2/(2a)):
+a local error O(dt^2) once, then third order; a resumed run continues with the history it
+kept and the step sizes of its checkpoint.
+
 for phi = (r, u, rho); positions move with the XSPH-corrected velocity. Wall particles
 update only their density (clamped to >= rho0; with mDBC from the value extrapolated at the
 step's start, :mod:`sphillway.boundaries.mdbc`) and, if they have a prescribed motion, their
@@ -37,7 +55,12 @@ and the scheme's dissipation (artificial viscosity, the Shepard filter) must abs
     |g| PC       1.0002  1.0010  1.0032  1.0078  1.0161  1.0500
     |g| pec      1.0004  1.0024  1.0090  1.0267  1.0681  1.2550
 
-pec at a given z grows about as the predictor-corrector does at 1.3-1.5 z. Measured on the
+pec at a given z grows about as the predictor-corrector does at 1.3-1.5 z. ab3 does not
+grow on the imaginary axis up to z = 0.72 (AB3's stability region contains it there): it
+damps, |g| = 0.9994, 0.9971, 0.9908, 0.9772, 0.9496 at z = 0.2 ... 0.6 (the roots of
+lambda^3 - (1 + 23iz/12) lambda^2 + 16iz/12 lambda - 5iz/12 = 0), at its third order
+|g| ~ 1 - 3 z^4 / 8, and it grows beyond (1.18 at z = 0.8). For a mode where the positions
+matter (x'' = -omega^2 x, the trapezoid for x, AB3 for u) it damps up to z = 1.1. Measured on the
 dam break (dx 0.02 m to t = 1 s, past the impact on the far wall; benchmarks/stable_cfl.py):
 pec at CFL 0.3 spreads the fluid density to 947-1101 kg/m^3 after the impact (the
 predictor-corrector at 0.2: 999-1006, at 0.3: 999-1027), pec at 0.2 keeps 996-1006, at
@@ -105,6 +128,10 @@ class PredictorCorrector:
     def __init__(self):
         self._saved = None
 
+    def resume(self, dts: list[float]) -> None:
+        """Continue after the steps ``dts``: nothing to restore (the rates pec steps with are
+        the particles')."""
+
     def _predictor_rates(self, model, t: float):
         """The rates the predictor steps with: F(phi^n), evaluated now."""
         r = model.rates(t)
@@ -152,8 +179,92 @@ class PredictEvaluateCorrect(PredictorCorrector):
         return r
 
 
+def adams_bashforth_weights(dt: float, previous: list[float]) -> tuple[float, float, float]:
+    """The weights (w0, w1, w2) (s) of F^n, F^{n-1}, F^{n-2} for a step of ``dt`` after the
+    steps ``previous`` (newest last; the module docstring): third order with two previous
+    steps, second (AB2) with one, Euler with none."""
+    if not previous:
+        return dt, 0.0, 0.0
+    a = previous[-1]
+    if len(previous) == 1:
+        return dt + dt * dt / (2.0 * a), -dt * dt / (2.0 * a), 0.0
+    b = a + previous[-2]
+    cube, square = dt ** 3 / 3.0, dt * dt / 2.0
+    return ((cube + (a + b) * square + a * b * dt) / (a * b), -(cube + b * square) / (a * (b - a)),
+            (cube + a * square) / (b * (b - a)))
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def adams_bashforth_update(kind, moving, dt, w0, w1, w2, x, y, u, v, rho, ax, ay, drho, xu, xv,
+                           ax1, ay1, drho1, ax2, ay2, drho2, wall_u, wall_v, end_u, end_v, rho_ref):
+    """One particle's ab3 step (the module docstring) from its state at t_n, this
+    evaluation's rates (ax ... xv) and the two before (``*1``, ``*2``), shared by both backends:
+    fluid by AB3 for (u, rho) and the trapezoid for r; a buffer particle moves with its own
+    velocity; a wall updates its density (clamped) and, if ``moving``, its position with its
+    motion's velocity at the step's midpoint, taking that of the step's end. Returns
+    (x, y, u, v, rho)."""
+    if kind == FLUID:
+        u1 = u + w0 * ax + w1 * ax1 + w2 * ax2
+        v1 = v + w0 * ay + w1 * ay1 + w2 * ay2
+        return (x + dt * (0.5 * (u + u1) + xu), y + dt * (0.5 * (v + v1) + xv), u1, v1,
+                rho + w0 * drho + w1 * drho1 + w2 * drho2)
+    if kind == BUFFER:
+        return x + dt * u, y + dt * v, u, v, rho
+    new_rho = wall_density(rho + w0 * drho + w1 * drho1 + w2 * drho2, rho_ref)
+    if moving:
+        return x + dt * wall_u, y + dt * wall_v, end_u, end_v, new_rho
+    return x, y, u, v, new_rho
+
+
+@njit(parallel=True, fastmath=True, cache=True)
+def adams_bashforth_advance(x, y, u, v, rho, ax, ay, drho, xu, xv, ax1, ay1, drho1, ax2, ay2, drho2,
+                            kind, group, wall_u, wall_v, end_u, end_v, w0, w1, w2, dt, rho_ref):
+    """:func:`adams_bashforth_update` over all particles in place (group >= 0: a moving wall's
+    motion), then the history shifted: ``*2`` <- ``*1`` <- this evaluation's rates."""
+    for i in prange(x.shape[0]):
+        g = max(group[i], 0)
+        x[i], y[i], u[i], v[i], rho[i] = adams_bashforth_update(
+            kind[i], group[i] >= 0, dt, w0, w1, w2, x[i], y[i], u[i], v[i], rho[i], ax[i], ay[i], drho[i],
+            xu[i], xv[i], ax1[i], ay1[i], drho1[i], ax2[i], ay2[i], drho2[i], wall_u[g], wall_v[g], end_u[g],
+            end_v[g], rho_ref)
+        ax2[i], ay2[i], drho2[i] = ax1[i], ay1[i], drho1[i]
+        ax1[i], ay1[i], drho1[i] = ax[i], ay[i], drho[i]
+
+
+class AdamsBashforth3:
+    """Third-order Adams-Bashforth for velocity and density, the trapezoid for positions, one
+    force evaluation a step (at its start); see the module docstring. Keeps the two previous
+    step sizes (:meth:`resume` sets them from a checkpoint's)."""
+
+    name = "ab3"
+    evaluations_per_step = 1
+
+    def __init__(self):
+        self._previous: list[float] = []  # the last two step sizes (s), newest last
+
+    def resume(self, dts: list[float]) -> None:
+        """Continue after the steps ``dts`` (every step size so far), whose rates the
+        particles keep."""
+        self._previous = [float(d) for d in dts[-2:]]
+
+    def step(self, model, t: float, dt: float):
+        """Advance ``model`` from t to t + dt; returns this step's rates (evaluated at t)."""
+        p = model.particles
+        r = model.rates(t)
+        wu, wv = model.wall_velocities(t + 0.5 * dt)
+        wu1, wv1 = model.wall_velocities(t + dt)
+        w0, w1, w2 = adams_bashforth_weights(dt, self._previous)
+        adams_bashforth_advance(p.x, p.y, p.u, p.v, p.rho, r.ax, r.ay, r.drho, r.xu, r.xv,
+                                p.rate_ax, p.rate_ay, p.rate_drho, p.rate2_ax, p.rate2_ay, p.rate2_drho,
+                                p.kind, p.group, wu, wv, wu1, wv1, w0, w1, w2, dt, model.eos.rho0)
+        if model.scheme.boundary == "mdbc":
+            advance_dbc_density(p.kind, p.dbc_rho, r.drho, dt, model.eos.rho0)
+        self._previous = (self._previous + [dt])[-2:]
+        return r
+
+
 #: the scheme's ``integrator`` choices
-INTEGRATORS = {c.name: c for c in (PredictorCorrector, PredictEvaluateCorrect)}
+INTEGRATORS = {c.name: c for c in (PredictorCorrector, PredictEvaluateCorrect, AdamsBashforth3)}
 
 
 def make_integrator(name: str):

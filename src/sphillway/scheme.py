@@ -29,25 +29,40 @@ from .physics.xsph import XSPH
 #: 1.0 dx (cubic: 0 / 35 / 65 / 85 / 98 / 101 %): at 0.5 a dam-break column never spread
 H_FACTOR = Param("h_factor", 1.3, "-", "smoothing length h = h_factor * dx (the paper: 1.3; below 1 the kernel "
                  "support holds too few neighbours)", 1.0, 2.5)
-CFL = Param("cfl", 0.2, "-", "Courant number of the variable time step", 0.01, 0.5)
+CFL = Param("cfl", 0.4, "-", "Courant number of the variable time step (default: the integrator's, "
+            "STABLE_CFL: ab3 0.4, pec and predictor-corrector 0.2)", 0.01, 0.5)
 ALPHA = Param("alpha", 0.0, "-", "Monaghan artificial viscosity alpha (0 = off)", 0.0, 1.0)
 NU0 = Param("nu0", 1e-6, "m^2/s", "laminar kinematic viscosity, Lo & Shao 2002 (0 = off)", 0.0, 1.0)
 XSPH_EPS = Param("xsph_eps", 0.5, "-", "XSPH velocity correction epsilon (0 = off)", 0.0, 1.0)
 DELTA = Param("delta", 0.0, "-", "density diffusion (delta-SPH, Molteni & Colagrossi 2009) coefficient; "
               "DualSPHysics: 0.1 (0 = off)", 0.0, 1.0)
 #: the time integrators (sphillway.integrators.INTEGRATORS): two force evaluations a step, or one
-INTEGRATOR = Param("integrator", "pec", "-", "time integrator: pec (predict-evaluate-correct, one force "
-                   "evaluation a step: the predictor steps with the previous step's rates) or predictor-corrector "
-                   "(Monaghan 1989, two a step)", choices=("pec", "predictor-corrector"))
+INTEGRATOR = Param("integrator", "ab3", "-", "time integrator: pec (predict-evaluate-correct, one force "
+                   "evaluation a step: the predictor steps with the previous step's rates), ab3 (third-order "
+                   "Adams-Bashforth, one evaluation a step, damps acoustic noise: a larger stable CFL) or "
+                   "predictor-corrector (Monaghan 1989, two a step)", choices=("pec", "ab3", "predictor-corrector"))
+#: the Courant number each integrator runs at unless one is given: the largest that held on
+#: every preset (benchmarks/stable_cfl.py; BENCHMARKS.md, "Third-order Adams-Bashforth")
+STABLE_CFL = {"predictor-corrector": 0.2, "pec": 0.2, "ab3": 0.4}
 SHEPARD_EVERY = Param("shepard_every", 30, "steps", "Shepard density filter period (0 = off)", 0, 10000,
                       integer=True)
+
+
+def follow_integrator(base: "Scheme", changes: dict) -> dict:
+    """``changes`` to ``base``, with ``cfl`` set to the new integrator's :data:`STABLE_CFL` when
+    the integrator changes, ``cfl`` is not given and ``base`` runs at its integrator's default
+    (pec's 0.2 would be unstable for no gain under ab3's 0.4 the other way round)."""
+    new = changes.get("integrator", base.integrator)
+    if new != base.integrator and "cfl" not in changes and base.cfl == STABLE_CFL[base.integrator]:
+        return {**changes, "cfl": STABLE_CFL.get(new)}
+    return changes
 
 
 @dataclass(frozen=True)
 class Scheme:
     kernel: Kernel = WENDLAND
     h_factor: float = 1.3
-    cfl: float = 0.2
+    cfl: float | None = None  # None: the integrator's STABLE_CFL
     gravity: float = 9.81
     laminar: LaminarViscosity | None = field(default_factory=LaminarViscosity)
     sps: SPSTurbulence | None = field(default_factory=SPSTurbulence)
@@ -57,10 +72,13 @@ class Scheme:
     correction: KernelCorrection | None = field(default_factory=KernelCorrection)
     diffusion: DensityDiffusion | None = None  # delta-SPH (physics.diffusion); off in the paper's scheme
     boundary: str = "dbc"  # wall particles: "dbc" (the paper's) or "mdbc" (boundaries.mdbc)
-    integrator: str = "pec"  # INTEGRATOR's choices (sphillway.integrators; measured: BENCHMARKS.md)
+    integrator: str = "ab3"  # INTEGRATOR's choices (sphillway.integrators; measured: BENCHMARKS.md)
 
     def __post_init__(self):
         H_FACTOR.check(self.h_factor)
+        INTEGRATOR.check(self.integrator)
+        if self.cfl is None:
+            object.__setattr__(self, "cfl", STABLE_CFL[self.integrator])
         CFL.check(self.cfl)
         if self.artificial is not None:
             ALPHA.check(self.artificial.alpha)
@@ -70,7 +88,6 @@ class Scheme:
             XSPH_EPS.check(self.xsph.eps)
         if self.diffusion is not None:
             DELTA.check(self.diffusion.delta)
-        INTEGRATOR.check(self.integrator)
         if self.boundary not in BOUNDARIES:
             raise ValueError(f"boundary = {self.boundary!r}: allowed {' or '.join(map(repr, BOUNDARIES))}")
         if self.shepard is not None:
@@ -102,7 +119,9 @@ class Scheme:
         return self.h_factor * dx
 
     def with_(self, **changes) -> "Scheme":
-        return replace(self, **changes)
+        """A copy with ``changes``; a CFL at its integrator's default follows a new integrator
+        to that one's (:data:`STABLE_CFL`) unless ``cfl`` is among the changes."""
+        return replace(self, **follow_integrator(self, changes))
 
     @staticmethod
     def kernel_named(name: str) -> Kernel:

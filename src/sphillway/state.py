@@ -48,7 +48,10 @@ class Particles:
     last force evaluation of the step before, kept with the particle through the reorder,
     the inlet, the outlet and MPI migration: the one-evaluation integrator's predictor
     (:class:`sphillway.integrators.PredictEvaluateCorrect`) steps with them. Zero until a
-    step has set them.
+    step has set them. ``rate2_ax, rate2_ay, rate2_drho``: the same rates of the evaluation
+    before that (the third-order Adams-Bashforth integrator's second history level,
+    :class:`sphillway.integrators.AdamsBashforth3`, whose ``rate_ax, rate_ay, rate_drho`` are
+    those of the last evaluation and whose ``rate_xu, rate_xv`` stay zero).
     ``list_x, list_y``: the position (m) the particle had when the neighbour list now in use
     was built (:class:`sphillway.neighbours.NeighbourList`, reused while no particle has
     moved more than its margin from there); NaN when no list was built for this state.
@@ -74,17 +77,21 @@ class Particles:
     rate_drho: np.ndarray = field(default=None)
     rate_xu: np.ndarray = field(default=None)
     rate_xv: np.ndarray = field(default=None)
+    rate2_ax: np.ndarray = field(default=None)
+    rate2_ay: np.ndarray = field(default=None)
+    rate2_drho: np.ndarray = field(default=None)
     list_x: np.ndarray = field(default=None)
     list_y: np.ndarray = field(default=None)
 
     RATE_FIELDS = ("rate_ax", "rate_ay", "rate_drho", "rate_xu", "rate_xv")
+    EARLIER_RATE_FIELDS = ("rate2_ax", "rate2_ay", "rate2_drho")
     LIST_FIELDS = ("list_x", "list_y")
     #: fields never written in place during a step (only replaced, by a reorder, the inlet or
     #: the outlet): a copy of the state before the step may share them
     UNCHANGED_IN_STEP = ("m", "group", "pid", "ghost_dx", "ghost_dy", "list_x", "list_y")
 
     def __post_init__(self):
-        for k in self.RATE_FIELDS:
+        for k in self.RATE_FIELDS + self.EARLIER_RATE_FIELDS:
             if getattr(self, k) is None:
                 setattr(self, k, np.zeros(len(self.x)))
         for k in self.LIST_FIELDS:

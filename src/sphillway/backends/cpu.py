@@ -58,6 +58,10 @@ class CpuStepper:
         count, mass = after_step(m.particles, self.bounds, self._floor, self.dx, t_new, dt)
         return dt_next, count, mass
 
+    def resume(self, dts: list[float]) -> None:
+        """Continue a checkpointed run after the steps ``dts`` (the integrator's history)."""
+        self.integrator.resume(dts)
+
     def last_good(self) -> Particles:
         """The state before the step in progress (:meth:`~sphillway.model.Model.step_start`)."""
         return self.model.step_start()

@@ -1,8 +1,9 @@
 """CUDA kernels of one time step: cell sort, Shepard filter, predictor and corrector.
 
-Data layout on the device: a float block ``F`` (17 x capacity, rows :data:`X` ... :data:`DBC_RHO`,
+Data layout on the device: a float block ``F`` (20 x capacity, rows :data:`X` ... :data:`DBC_RHO`,
 the fields of :attr:`Particles.FLOAT_FIELDS`, then :data:`RATE_AX` ... :data:`RATE_XV`, those of
-:attr:`Particles.RATE_FIELDS`) and an int32 block ``I`` (rows
+:attr:`Particles.RATE_FIELDS`, then :data:`RATE2_AX` ... :data:`RATE2_DRHO`, those of
+:attr:`Particles.EARLIER_RATE_FIELDS`) and an int32 block ``I`` (rows
 :data:`KIND`, :data:`GROUP`, :data:`PID`, :data:`GONE`). Three float blocks hold the state at
 the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F2).
 
@@ -41,6 +42,10 @@ the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F
   interactions, stepping with the rates the previous corrector kept in the rate rows (the
   first step, with none kept, runs the evaluating predictor); the corrector is the same
   stage, writing its rates into the rate rows.
+* **ab3** (``integrator = "ab3"``): one stage a step, the corrector's (status, dt, outlet,
+  checks) with its rates taken at the step's start (``cur`` = ``base``) and the update
+  :func:`sphillway.integrators.adams_bashforth_update` with the weights of the step and the
+  two rate histories, which it shifts (RATE2 <- RATE <- this evaluation's).
 """
 from __future__ import annotations
 
@@ -54,7 +59,7 @@ from numba import (  # imported once a GPU (or the simulator) was found
 )
 
 from ..checks import bad_code
-from ..integrators import particle_update
+from ..integrators import adams_bashforth_update, particle_update
 from ..boundaries.dynamic import wall_density
 from ..boundaries.mdbc import extrapolated_density
 from ..boundaries.outflow import in_outlet
@@ -70,8 +75,9 @@ from .cuda_device import device_function
 
 X, Y, U, V, RHO, M, SXX, SXY, SYY, GHOST_DX, GHOST_DY, DBC_RHO = range(12)
 RATE_AX, RATE_AY, RATE_DRHO, RATE_XU, RATE_XV = range(12, 17)  # the rates pec's predictor steps with
+RATE2_AX, RATE2_AY, RATE2_DRHO = range(17, 20)  # ab3's rates of the evaluation before
 KIND, GROUP, PID, GONE = range(4)
-FLOAT_ROWS = 17
+FLOAT_ROWS = 20
 INT_ROWS = 4
 BLOCK = 128  # threads per block of the particle kernels
 SCAN_BLOCK = 256  # threads per block (and elements per block) of the scan
@@ -310,6 +316,17 @@ def reset_status(status):
 
 
 @lru_cache(maxsize=None)
+def status_reset_kernel():
+    """A step's status reset in a launch of its own (ab3's one stage reduces into it)."""
+    @cuda.jit
+    def status_reset(status):
+        if cuda.grid(1) == 0:
+            reset_status(status)
+
+    return status_reset
+
+
+@lru_cache(maxsize=None)
 def kept_predictor_kernel():
     """pec's predictor (:class:`sphillway.integrators.PredictEvaluateCorrect`), no evaluation:
     ``out = base + c * (the rates kept in base's rate rows)`` through the CPU's
@@ -343,7 +360,7 @@ def kept_predictor_kernel():
 
 @lru_cache(maxsize=None)
 def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, corrector: bool,
-                 mdbc: bool = False, keep_rates: bool = False):
+                 mdbc: bool = False, keep_rates: bool = False, adams_bashforth: bool = False):
     """One predictor-corrector stage for one choice of kernel and optional terms (compiled
     in or out, as :func:`sphillway.physics.rates.make_rates` does).
 
@@ -355,7 +372,9 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
     Moving walls are displaced by c times their midpoint velocity and take the velocity of
     the stage's end time (``motion``, 4 x groups); with ``mdbc`` the corrector advances the
     walls' DBC densities (:mod:`sphillway.boundaries.mdbc`); with ``keep_rates`` (pec) the
-    corrector writes its rates into the rate rows, else they pass through."""
+    corrector writes its rates into the rate rows, else they pass through. With
+    ``adams_bashforth`` (ab3, a corrector with ``cur`` = ``base``) the update is AB3's with
+    the weights (c, w1, w2) (c = w0) over the step ``step_dt``, shifting the rate rows."""
     w_of = device_function(kernel.value)
     f_of = device_function(kernel.grad_factor)
     pair_terms = device_function(pair_contribution)
@@ -363,6 +382,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
     diffusion_terms = device_function(diffusion_pair)
     finish = device_function(particle_finish)
     update = device_function(particle_update)
+    ab3_update = device_function(adams_bashforth_update)
     clamped = device_function(wall_density)
     dt_limit = device_function(particle_dt)
     leaves = device_function(in_outlet)
@@ -374,7 +394,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
 
     @cuda.jit
     def stage(n, base, cur, terms, out, ints, start, gx0, gy0, inv_cell, ncx, ncy, r2max,
-              c, h, dl, c0, rho0, b, gravity, motion,
+              c, w1, w2, step_dt, h, dl, c0, rho0, b, gravity, motion,
               status, limit, box, outlet, floor_x, floor_y, floor_x0, floor_inv_bin, floor_lowest,
               depth):
         i = cuda.grid(1)
@@ -465,11 +485,18 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
             g = ints[GROUP, i]
             kind = ints[KIND, i]
             gm = max(g, 0)
-            nx, ny, nu, nv, nrho = update(kind, g >= 0, c, bxi, byi, base[U, i], base[V, i], base[RHO, i],
-                                          ui if corrector else base[U, i], vi if corrector else base[V, i],
-                                          fx, fy, dr, xs_u, xs_v, motion[MID_U, gm], motion[MID_V, gm],
-                                          motion[END_U if corrector else MID_U, gm],
-                                          motion[END_V if corrector else MID_V, gm], rho0)
+            if adams_bashforth:
+                nx, ny, nu, nv, nrho = ab3_update(kind, g >= 0, step_dt, c, w1, w2, bxi, byi, ui, vi, rhoi,
+                                                  fx, fy, dr, xs_u, xs_v, base[RATE_AX, i], base[RATE_AY, i],
+                                                  base[RATE_DRHO, i], base[RATE2_AX, i], base[RATE2_AY, i],
+                                                  base[RATE2_DRHO, i], motion[MID_U, gm], motion[MID_V, gm],
+                                                  motion[END_U, gm], motion[END_V, gm], rho0)
+            else:
+                nx, ny, nu, nv, nrho = update(kind, g >= 0, c, bxi, byi, base[U, i], base[V, i], base[RHO, i],
+                                              ui if corrector else base[U, i], vi if corrector else base[V, i],
+                                              fx, fy, dr, xs_u, xs_v, motion[MID_U, gm], motion[MID_V, gm],
+                                              motion[END_U if corrector else MID_U, gm],
+                                              motion[END_V if corrector else MID_V, gm], rho0)
             out[X, i] = nx
             out[Y, i] = ny
             out[U, i] = nu
@@ -483,14 +510,25 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
             out[GHOST_DY, i] = base[GHOST_DY, i]
             dbc = base[DBC_RHO, i]
             if mdbc and corrector and kind == WALL:  # the wall's DBC density over the step (boundaries.mdbc)
-                dbc = clamped(dbc + c * dr, rho0)
+                dbc = clamped(dbc + (step_dt if adams_bashforth else c) * dr, rho0)
             out[DBC_RHO, i] = dbc
-            if keep_rates and corrector:  # the rates of the step's one evaluation, for the next predictor
+            if adams_bashforth:  # the history shifted: RATE2 <- RATE <- this evaluation's
+                out[RATE2_AX, i] = base[RATE_AX, i]
+                out[RATE2_AY, i] = base[RATE_AY, i]
+                out[RATE2_DRHO, i] = base[RATE_DRHO, i]
+                out[RATE_AX, i] = fx
+                out[RATE_AY, i] = fy
+                out[RATE_DRHO, i] = dr
+                out[RATE_XU, i] = base[RATE_XU, i]
+                out[RATE_XV, i] = base[RATE_XV, i]
+            elif keep_rates and corrector:  # the rates of the step's one evaluation, for the next predictor
                 out[RATE_AX, i] = fx
                 out[RATE_AY, i] = fy
                 out[RATE_DRHO, i] = dr
                 out[RATE_XU, i] = xs_u
                 out[RATE_XV, i] = xs_v
+                for r in range(RATE2_AX, FLOAT_ROWS):
+                    out[r, i] = base[r, i]
             else:
                 for r in range(RATE_AX, FLOAT_ROWS):
                     out[r, i] = base[r, i]

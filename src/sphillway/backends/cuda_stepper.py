@@ -4,7 +4,8 @@ Per step, all on the device (kernels in :mod:`sphillway.backends.cuda_kernels`):
 sort (7 small kernels: keys, a 3-kernel scan, place, per-cell order, gather), the Shepard
 filter on its steps, with mDBC the wall densities, the predictor and the corrector (one kernel each: interactions,
 update, and in the corrector dt, outflow marking and the instability checks; with ``integrator = "pec"`` the
-predictor steps with the rates the last corrector kept, without interactions). The host
+predictor steps with the rates the last corrector kept, without interactions; with ``"ab3"`` one stage
+a step, at the step's start). The host
 then reads a 4-number status (dt, particles removed and their mass, first bad particle)
 and, when there are moving walls, sends their velocities (one 4 x groups array). Nothing
 else crosses the bus unless an output, a gauge or a checkpoint asks for :attr:`particles`.
@@ -27,6 +28,7 @@ import numpy as np
 
 from ..boundaries.motion import group_velocities
 from ..boundaries.bounds import Box, Boundaries
+from ..integrators import adams_bashforth_weights
 from ..checks import BAD_WHAT, ESCAPE_DEPTH, InstabilityError, bad_code, floor_lookup
 from ..kernels import SUPPORT
 from ..neighbours import SKIN
@@ -37,7 +39,7 @@ from . import cuda_kernels as K
 from .cuda_device import device_name, require_cuda
 
 log = logging.getLogger(__name__)
-DEVICE_FIELDS = Particles.FLOAT_FIELDS + Particles.RATE_FIELDS  # the float block's rows (cuda_kernels)
+DEVICE_FIELDS = Particles.FLOAT_FIELDS + Particles.RATE_FIELDS + Particles.EARLIER_RATE_FIELDS  # the float rows
 
 
 class CellGrid:
@@ -85,9 +87,12 @@ class CudaStepper:
         mdbc = scheme.boundary == "mdbc"
         self._mdbc = K.mdbc_kernel(scheme.kernel) if mdbc else None
         self._pec = scheme.integrator == "pec"
+        self._ab3 = scheme.integrator == "ab3"
+        self._previous: list[float] = []  # ab3: the last two step sizes (s), newest last
         self._predictor = K.stage_kernel(*terms, False, mdbc)
-        self._corrector = K.stage_kernel(*terms, True, mdbc, self._pec)
+        self._corrector = K.stage_kernel(*terms, True, mdbc, self._pec, self._ab3)
         self._kept_predictor = K.kept_predictor_kernel() if self._pec else None
+        self._status_reset = K.status_reset_kernel() if self._ab3 else None
         dev = self.cuda.to_device
         box = boundaries.domain
         self._box = (box.xmin, box.xmax, box.ymin, box.ymax)
@@ -146,6 +151,11 @@ class CudaStepper:
         """Particles after the last step, without copying the state from the GPU."""
         return self.n - self._removed
 
+    def resume(self, dts: list[float]) -> None:
+        """Continue a checkpointed run after the steps ``dts`` (ab3's step sizes; the rates pec
+        and ab3 step with are the particles' own)."""
+        self._previous = [float(d) for d in dts[-2:]]
+
     def last_good(self) -> Particles:
         """The state at the start of the step in progress."""
         return _particles(_download(self.F0, self.n), _download(self.I, self.n))
@@ -194,14 +204,23 @@ class CudaStepper:
                    self._status, self._limit, self._box, self._outlet, *self._floor_dev)
         if self._mdbc is not None:
             self._mdbc[nb, K.BLOCK](n, self.F0, self.I, self._start, *g.args(), self.h)
-        if self._pec and self._rates_kept:
-            self._kept_predictor[nb, K.BLOCK](n, self.F0, self.F1, self.I, 0.5 * dt, eos.rho0, self._motion,
-                                              self._status)
-        else:
+        if self._ab3:  # one stage: the rates at the step's start, AB3's update
+            self._status_reset[1, 1](self._status)
             self._particle_terms[nb, K.BLOCK](n, self.F0, eos.rho0, eos.b, self._terms)
-            self._predictor[nb, K.BLOCK](n, self.F0, self.F0, self._terms, self.F1, *common, 0.5 * dt, *physics)
-        self._particle_terms[nb, K.BLOCK](n, self.F1, eos.rho0, eos.b, self._terms)
-        self._corrector[nb, K.BLOCK](n, self.F0, self.F1, self._terms, self.F2, *common, dt, *physics)
+            weights = adams_bashforth_weights(dt, self._previous)
+            self._corrector[nb, K.BLOCK](n, self.F0, self.F0, self._terms, self.F2, *common, *weights, dt, *physics)
+            self._previous = (self._previous + [dt])[-2:]
+        else:
+            if self._pec and self._rates_kept:
+                self._kept_predictor[nb, K.BLOCK](n, self.F0, self.F1, self.I, 0.5 * dt, eos.rho0, self._motion,
+                                                  self._status)
+            else:
+                self._particle_terms[nb, K.BLOCK](n, self.F0, eos.rho0, eos.b, self._terms)
+                self._predictor[nb, K.BLOCK](n, self.F0, self.F0, self._terms, self.F1, *common, 0.5 * dt, 0.0, 0.0,
+                                             dt, *physics)
+            self._particle_terms[nb, K.BLOCK](n, self.F1, eos.rho0, eos.b, self._terms)
+            self._corrector[nb, K.BLOCK](n, self.F0, self.F1, self._terms, self.F2, *common, dt, 0.0, 0.0, dt,
+                                         *physics)
         self._rates_kept = self._pec
         status = self._status.copy_to_host()
         dt_next = scheme.cfl * status[K.DT]

@@ -33,7 +33,7 @@ from ..physics.filters import ShepardFilter
 from ..physics.sps import SPSTurbulence
 from ..physics.viscosity import ArtificialViscosity, LaminarViscosity
 from ..physics.xsph import XSPH
-from ..scheme import ALPHA, CFL, DELTA, H_FACTOR, INTEGRATOR, NU0, SHEPARD_EVERY, XSPH_EPS, Scheme
+from ..scheme import ALPHA, CFL, DELTA, H_FACTOR, INTEGRATOR, NU0, SHEPARD_EVERY, XSPH_EPS, Scheme, follow_integrator
 from . import PRESET_PARAMETERS, PRESET_SCHEME, build_preset
 from .case import Case, CaseError
 from .params import Param, check_params, unknown_key
@@ -75,9 +75,10 @@ def scheme_from_values(values: dict, base: Scheme) -> Scheme:
     scheme), and so does gravity."""
     params = scheme_parameters(base)
     check_params(params, values, "[scheme]")
-    v = {p.name: p.default for p in params} | values
+    v = {p.name: p.default for p in params} | follow_integrator(base, values)
     return Scheme(gravity=base.gravity,
-        kernel=Scheme.kernel_named(v["kernel"]), h_factor=float(v["h_factor"]), cfl=float(v["cfl"]),
+        kernel=Scheme.kernel_named(v["kernel"]), h_factor=float(v["h_factor"]),
+        cfl=None if v["cfl"] is None else float(v["cfl"]),
         artificial=ArtificialViscosity(float(v["alpha"])) if v["alpha"] > 0 else None,
         laminar=LaminarViscosity(float(v["nu0"])) if v["nu0"] > 0 else None,
         sps=SPSTurbulence() if v["sps"] else None,

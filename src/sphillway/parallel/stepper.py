@@ -135,6 +135,10 @@ class RankStepper:
             timers[name] += seconds
         return min(d for d, *_ in shared), sum(s[2] for s in shared), sum(s[3] for s in shared)
 
+    def resume(self, dts: list[float]) -> None:
+        """Continue a checkpointed run after the steps ``dts`` (the integrator's history)."""
+        self.integrator.resume(dts)
+
     def last_good(self) -> Particles:
         """The state before the failed step, all ranks' owned particles (collective): each
         rank's part of the model's :meth:`~sphillway.model.Model.step_start` (its own and

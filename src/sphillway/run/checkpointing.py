@@ -103,6 +103,7 @@ def restore(sim, state: dict) -> None:
     sim.t, sim.step, sim.dt = state["t"], state["step"], state["dt"]
     sim.mass_initial = state.get("mass_initial", state.get("mass_in"))  # older checkpoints: mass_in
     sim.dts = list(state["dts"])
+    sim.stepper.resume(sim.dts)
     if sim.case.inlet is not None:
         sim.case.inlet.restore(state["inlet"])
     for output in sim.outputs:
