@@ -40,7 +40,8 @@ CASES = (
     ("dahua-45", lambda: build_preset("dahua-45", dx=0.03), 3.0),
     ("dam30 (spillway)", lambda: load_case_file(ROOT / "examples/dam30/dam30.toml", dx=0.4), 20.0),
 )
-RUNS = (("predictor-corrector", 0.2), ("predictor-corrector", 0.3), ("pec", 0.2), ("pec", 0.25), ("pec", 0.3))
+RUNS = (("predictor-corrector", 0.2), ("predictor-corrector", 0.3), ("pec", 0.2), ("pec", 0.25), ("pec", 0.3),
+        ("ab3", 0.3), ("ab3", 0.4))
 
 
 def timed_run(sim: Simulation) -> tuple[str, float]:

@@ -181,15 +181,16 @@ def test_one_evaluation_resumes_bitwise(tmp_path, one_thread, name):
         assert np.array_equal(getattr(b.particles, k)[order_b], arr[order_r]), k
 
 
-def test_pec_on_the_inlet_fed_spillway_is_within_the_schemes_own_time_step_error():
+def test_one_evaluation_on_the_inlet_fed_spillway_is_within_the_schemes_own_time_step_error():
     """The inlet-fed Meireles-Matos case (dx 0.025 m, 1.5 s: the inlet adds and converts
-    particles, the first water pours over the crest): one evaluation a step at CFL 0.2 lies
-    closer to the predictor-corrector at half the step (CFL 0.1, the reference) than the
-    predictor-corrector at CFL 0.2 does, in the fluid's centre of mass and its mean speed
-    (measured 2026-12-18: centre 0.0093 m against 0.0148 m, mean speed 0.3 % against 7.8 %),
-    and feeds the same particles but for one inlet column."""
+    particles, the first water pours over the crest), against the predictor-corrector at CFL
+    0.1 (the reference): pec at CFL 0.2 lies closer to it than the predictor-corrector at 0.2
+    does, in the fluid's centre of mass and its mean speed; ab3 at its CFL 0.4 (half their
+    steps) closer in the centre, and as close in the mean speed to half a point. Measured
+    2026-12-18: centre 0.0079 (pec), 0.0129 (ab3) against 0.0159 m; mean speed -3.6 %, -7.76 %
+    against -7.82 %. Each feeds the same particles but for one inlet column."""
     out = {}
-    for name, cfl in (("predictor-corrector", 0.1), ("predictor-corrector", 0.2), ("pec", 0.2)):
+    for name, cfl in (("predictor-corrector", 0.1), ("predictor-corrector", 0.2), ("pec", 0.2), ("ab3", 0.4)):
         scheme = Scheme.standard(0.05).with_(integrator=name, cfl=cfl)
         sim = Simulation(build_preset("meireles-matos", dx=0.025, t_end=1.5, inflow="inlet", scheme=scheme),
                          progress_seconds=1e9, snapshots=False)
@@ -199,8 +200,10 @@ def test_pec_on_the_inlet_fed_spillway_is_within_the_schemes_own_time_step_error
         out[name, cfl] = np.array([p.n_fluid, p.x[fluid].mean(), p.y[fluid].mean(),
                                    np.hypot(p.u[fluid], p.v[fluid]).mean()])
         rows = sim.case.inlet.rows()
-    ref, pc, pec = out["predictor-corrector", 0.1], out["predictor-corrector", 0.2], out["pec", 0.2]
-    assert abs(pec[0] - ref[0]) <= rows  # at most one buffer column converted a step earlier or later
+    ref, pc = out["predictor-corrector", 0.1], out["predictor-corrector", 0.2]
     centre = lambda a: math.hypot(a[1] - ref[1], a[2] - ref[2])
-    assert centre(pec) < centre(pc)
-    assert abs(pec[3] - ref[3]) < abs(pc[3] - ref[3])
+    speed = lambda a: abs(a[3] - ref[3]) / ref[3]
+    for one, slack in ((out["pec", 0.2], 0.0), (out["ab3", 0.4], 0.005)):
+        assert abs(one[0] - ref[0]) <= rows  # at most one buffer column converted a step earlier or later
+        assert centre(one) < centre(pc)
+        assert speed(one) < speed(pc) + slack
