@@ -38,7 +38,7 @@ CASES = {"dam-break": ("dam-break", dict(dx=0.05, t_end=10.0), 300),
                                         scheme=Scheme.standard(0.05).with_(integrator="pec")), 1500),
          # third-order Adams-Bashforth: two rate histories travel with the particles
          "ab3": ("meireles-matos", dict(dx=0.025, t_end=10.0, inflow="inlet",
-                                        scheme=Scheme.standard(0.05).with_(integrator="ab3", cfl=0.4)), 1500)}
+                                        scheme=Scheme.standard(0.05).with_(integrator="ab3")), 1500)}
 
 
 def drive(stepper, case, steps: int):

@@ -146,15 +146,15 @@ def predictor_corrector_tank():
     return _tank_layers("predictor-corrector", 0.04, 4.0)
 
 
-@pytest.mark.parametrize("name, cfl", [("pec", 0.2), ("ab3", 0.4)])
+@pytest.mark.parametrize("name, cfl", [("pec", 0.2), ("ab3", 0.3), ("ab3", 0.4)])
 def test_one_evaluation_holds_a_still_tank_as_the_predictor_corrector_does(predictor_corrector_tank, name, cfl):
     """The hydrostatic tank (dx 0.04 m, 4 s, ~7,000 steps at CFL 0.2): with one evaluation a
-    step (ab3 at twice the step) the water stays at rest (speeds under 2 % of sqrt(g H)) and no
+    step (ab3 at 1.5 and 2 times the step) the water stays at rest (speeds under 2 % of sqrt(g H)) and no
     layer's time-averaged pressure is further from rho0 g (H - y) than the predictor-corrector's
     by more than 0.5 % of rho0 g H, a sixth of the 3 % the closed form is held to at dx 0.02 m
     (test_validation, every integrator). Measured 2026-12-18: at this coarse dx all stand 2-8 %
     below the closed form; pec's layers exceed the predictor-corrector's deviation by at most
-    0.34 %, ab3's by 0.29 % (its bottom layer 4 % nearer the closed form)."""
+    0.34 %, ab3's (CFL 0.4) by 0.29 % (its bottom layer 4 % nearer the closed form)."""
     pc = predictor_corrector_tank
     one = _tank_layers(name, 0.04, 4.0, cfl)
     depth = one[3]

@@ -29,8 +29,8 @@ from .physics.xsph import XSPH
 #: 1.0 dx (cubic: 0 / 35 / 65 / 85 / 98 / 101 %): at 0.5 a dam-break column never spread
 H_FACTOR = Param("h_factor", 1.3, "-", "smoothing length h = h_factor * dx (the paper: 1.3; below 1 the kernel "
                  "support holds too few neighbours)", 1.0, 2.5)
-CFL = Param("cfl", 0.4, "-", "Courant number of the variable time step (default: the integrator's, "
-            "STABLE_CFL: ab3 0.4, pec and predictor-corrector 0.2)", 0.01, 0.5)
+CFL = Param("cfl", 0.3, "-", "Courant number of the variable time step (default: the integrator's, "
+            "STABLE_CFL: ab3 0.3, pec and predictor-corrector 0.2)", 0.01, 0.5)
 ALPHA = Param("alpha", 0.0, "-", "Monaghan artificial viscosity alpha (0 = off)", 0.0, 1.0)
 NU0 = Param("nu0", 1e-6, "m^2/s", "laminar kinematic viscosity, Lo & Shao 2002 (0 = off)", 0.0, 1.0)
 XSPH_EPS = Param("xsph_eps", 0.5, "-", "XSPH velocity correction epsilon (0 = off)", 0.0, 1.0)
@@ -42,8 +42,11 @@ INTEGRATOR = Param("integrator", "ab3", "-", "time integrator: pec (predict-eval
                    "Adams-Bashforth, one evaluation a step, damps acoustic noise: a larger stable CFL) or "
                    "predictor-corrector (Monaghan 1989, two a step)", choices=("pec", "ab3", "predictor-corrector"))
 #: the Courant number each integrator runs at unless one is given: the largest that held on
-#: every preset (benchmarks/stable_cfl.py; BENCHMARKS.md, "Third-order Adams-Bashforth")
-STABLE_CFL = {"predictor-corrector": 0.2, "pec": 0.2, "ab3": 0.4}
+#: every preset (benchmarks/stable_cfl.py; BENCHMARKS.md, "Third-order Adams-Bashforth"): ab3
+#: held 0.4 on every preset at its campaign's coarse dx but Poiseuille (the viscous limit) and
+#: broke make run's case (inlet-fed Meireles-Matos, dx 0.01 m) at t = 9.3 s in the last step's
+#: nook; 0.3 runs both
+STABLE_CFL = {"predictor-corrector": 0.2, "pec": 0.2, "ab3": 0.3}
 SHEPARD_EVERY = Param("shepard_every", 30, "steps", "Shepard density filter period (0 = off)", 0, 10000,
                       integer=True)
 
@@ -51,7 +54,7 @@ SHEPARD_EVERY = Param("shepard_every", 30, "steps", "Shepard density filter peri
 def follow_integrator(base: "Scheme", changes: dict) -> dict:
     """``changes`` to ``base``, with ``cfl`` set to the new integrator's :data:`STABLE_CFL` when
     the integrator changes, ``cfl`` is not given and ``base`` runs at its integrator's default
-    (pec's 0.2 would be unstable for no gain under ab3's 0.4 the other way round)."""
+    (pec at ab3's 0.3 spreads the dam break's density to 947-1101 kg/m^3)."""
     new = changes.get("integrator", base.integrator)
     if new != base.integrator and "cfl" not in changes and base.cfl == STABLE_CFL[base.integrator]:
         return {**changes, "cfl": STABLE_CFL.get(new)}

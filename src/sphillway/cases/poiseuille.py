@@ -35,18 +35,12 @@ ALPHA = 0.0       # no artificial viscosity
 PARAMETERS = common(dx=WIDTH / 20, t_end=1.5)
 
 
-#: the Courant number of the case's own scheme: the step here is the viscous limit's whatever the
-#: CFL (c0 follows it, below), and ab3, stable on the real axis only to z = -0.545 (Euler's: -2),
-#: failed at 0.4 with both limits near at once (a fluid particle through the plate at t = 1.07 s)
-#: and held at 0.3 (benchmarks/stable_cfl.py, 2026-12-18)
-OWN_CFL = 0.3
-
-
 def own_scheme() -> Scheme:
-    """The case's own scheme: laminar viscosity NU only, gravity G, no kernel correction,
-    CFL :data:`OWN_CFL`."""
-    return Scheme(laminar=LaminarViscosity(nu0=NU), sps=None, artificial=None, correction=None, gravity=G,
-                  cfl=OWN_CFL)
+    """The case's own scheme: laminar viscosity NU only, gravity G, no kernel correction. (The
+    step here is the viscous limit's whatever the CFL, c0 following it, below; ab3, stable on
+    the real axis only to z = -0.545, Euler's -2, broke at CFL 0.4 with both limits near at
+    once and holds at its default 0.3: BENCHMARKS.md.)"""
+    return Scheme(laminar=LaminarViscosity(nu0=NU), sps=None, artificial=None, correction=None, gravity=G)
 
 
 def velocity_error(p, case, t: float) -> dict:
