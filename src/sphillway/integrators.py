@@ -66,12 +66,14 @@ pec at CFL 0.3 spreads the fluid density to 947-1101 kg/m^3 after the impact (th
 predictor-corrector at 0.2: 999-1006, at 0.3: 999-1027), pec at 0.2 keeps 996-1006, at
 0.25 993-1025. So pec runs at the predictor-corrector's CFL 0.2, with half its evaluations.
 ab3 keeps 997-1007 at CFL 0.3 and 998-1007 at 0.4, and breaks at 0.5 (a fluid particle through
-the left wall at t = 0.60 s). On the other presets at 0.4 (BENCHMARKS.md) it finishes with no
-fast-flow episode and the density ranges of the predictor-corrector at 0.2 but for the
-push-paddle spillway (958-1030 against 989-1013); the Poiseuille case, whose step is the
-viscous limit's, breaks at 0.4 (AB3 is stable on the negative real axis only to z = -0.545)
-and runs at 0.3. So ab3 runs at CFL 0.4 (:data:`sphillway.scheme.STABLE_CFL`): half pec's
-steps, a quarter of the predictor-corrector's evaluations.
+the left wall at t = 0.60 s). On the other presets at their campaign's coarse dx
+(BENCHMARKS.md) it finishes 0.4 with no fast-flow episode and the density ranges of the
+predictor-corrector at 0.2 but for the push-paddle spillway (958-1030 against 989-1013) and
+Poiseuille, whose step is the viscous limit's (AB3 is stable on the negative real axis only to
+z = -0.545) and which breaks at 0.4; and at dx 0.01 m make run's case (the inlet-fed
+Meireles-Matos, 12 s) breaks at 0.4 (t = 9.3 s, a fluid particle into the last step's nook)
+and runs at 0.3. So ab3 runs at CFL 0.3 (:data:`sphillway.scheme.STABLE_CFL`): 1.5 times
+pec's step with the same one evaluation, a third of the predictor-corrector's evaluations.
 """
 from __future__ import annotations
 
