@@ -104,3 +104,19 @@ def test_cli_scheme_options(tmp_path, capsys):
 def test_option_of_another_preset_is_rejected(capsys):
     assert main(["run", "dam-break", "--hc", "0.07", "--out", "/nonexistent/x"]) == 2
     assert "unknown key 'hc' in dam-break" in capsys.readouterr().err
+
+
+def test_a_case_file_s_cfl_follows_its_integrator_unless_given(tmp_path):
+    """The template leaves cfl automatic (the integrator's, scheme.STABLE_CFL); a case file that
+    picks pec runs at pec's 0.2, not ab3's 0.3 (pec at 0.3 spreads the dam break's density to
+    947-1101 kg/m^3), and a cfl it gives is kept."""
+    from sphillway.cases.casefile import case_template, load_case_file
+    from sphillway.scheme import STABLE_CFL
+    path = tmp_path / "db.toml"
+    template = case_template("dam-break")
+    path.write_text(template)
+    assert load_case_file(path).scheme.cfl == STABLE_CFL["ab3"] == 0.3
+    path.write_text(template.replace('integrator = "ab3"', 'integrator = "pec"'))
+    assert load_case_file(path).scheme.cfl == STABLE_CFL["pec"] == 0.2
+    path.write_text(template.replace('integrator = "ab3"', 'integrator = "pec"').replace("# cfl =", "cfl = 0.25"))
+    assert load_case_file(path).scheme.cfl == 0.25

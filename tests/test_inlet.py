@@ -79,7 +79,8 @@ def test_inlet_run_resumes_bitwise(tmp_path):
         ref.run()
         a = Simulation(build_preset("channel", dx=0.025, t_end=0.6), out_dir=tmp_path,
                        snapshots=False, checkpoint_every=IterationInterval(500))
-        assert a.run(stop_step=1234)["status"] == "paused"
+        pause = (7 * ref.step // 10) | 1  # past a checkpoint, between two (odd: not a multiple of 500)
+        assert a.run(stop_step=pause)["status"] == "paused"
         b = Simulation.resume(tmp_path)
         b.run()
     finally:

@@ -1,5 +1,6 @@
 """Stepped-spillway cases: geometry, paddle, outflow, case files (issue 3)."""
 import math
+import re
 
 import numpy as np
 import pytest
@@ -83,7 +84,9 @@ def test_case_file_round_trip(tmp_path):
     path.write_text(case_template("meireles-matos").replace("paddle_ramp =", "paddle_rmp ="))
     with pytest.raises(CaseError, match=r"unknown key 'paddle_rmp'.*did you mean 'paddle_ramp'"):
         load_case_file(path)
-    path.write_text(case_template("dam-break").replace("cfl = 0.2", "cfl = 0.9"))
+    template = case_template("dam-break")
+    assert re.search(r"^# cfl =$", template, re.M)  # automatic: the integrator's (scheme.STABLE_CFL)
+    path.write_text(re.sub(r"^# cfl =$", "cfl = 0.9", template, flags=re.M))
     with pytest.raises(CaseError, match=r"cfl = 0.9: allowed range 0.01 to 0.5"):
         load_case_file(path)
 

@@ -8,9 +8,10 @@ issue 26), two force evaluations a step:
     phi^{n+1/2} = phi^n + dt/2 F(phi^{n+1/2})                (corrector)
     phi^{n+1}   = 2 phi^{n+1/2} - phi^n = phi^n + dt F(phi^{n+1/2})
 
-Predict-evaluate-correct (``"pec"``, the default; PySPH's PECIntegrator for WCSPH), one force
-evaluation a step: the predictor steps with the rates of the previous step's evaluation, F* =
-F(phi^{n-1/2}), kept with each particle (``Particles.rate_*``), instead of a new F(phi^n):
+Predict-evaluate-correct (``"pec"``, PySPH's PECIntegrator for WCSPH; the default before
+``"ab3"``), one force evaluation a step: the predictor steps with the rates of the previous
+step's evaluation, F* = F(phi^{n-1/2}), kept with each particle (``Particles.rate_*``),
+instead of a new F(phi^n):
 
     phi^{n+1/2} = phi^n + dt/2 F(phi^{n-1/2})                (predictor, no evaluation)
     phi^{n+1}   = phi^n + dt F(phi^{n+1/2})                  (evaluate, correct)
@@ -20,7 +21,7 @@ predictor-corrector's by O(dt^2), so the step's error stays O(dt^3) (second orde
 first step, with no rates kept yet (all zero: gravity makes them non-zero after any
 evaluation), evaluates F(phi^n) as the predictor-corrector does.
 
-Third-order Adams-Bashforth (``"ab3"``), one force evaluation a step, at the step's start:
+Third-order Adams-Bashforth (``"ab3"``, the default), one force evaluation a step, at its start:
 velocity and density step with the rates of this evaluation and the two before it, kept with
 each particle (``Particles.rate_*`` and ``rate2_*``), weighted for a variable step (the
 integral over [t_n, t_n + dt] of the quadratic through F^n, F^{n-1}, F^{n-2} at t_n,

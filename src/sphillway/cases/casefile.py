@@ -33,7 +33,7 @@ from ..physics.filters import ShepardFilter
 from ..physics.sps import SPSTurbulence
 from ..physics.viscosity import ArtificialViscosity, LaminarViscosity
 from ..physics.xsph import XSPH
-from ..scheme import ALPHA, CFL, DELTA, H_FACTOR, INTEGRATOR, NU0, SHEPARD_EVERY, XSPH_EPS, Scheme, follow_integrator
+from ..scheme import ALPHA, CFL, DELTA, H_FACTOR, INTEGRATOR, NU0, SHEPARD_EVERY, STABLE_CFL, XSPH_EPS, Scheme
 from . import PRESET_PARAMETERS, PRESET_SCHEME, build_preset
 from .case import Case, CaseError
 from .params import Param, check_params, unknown_key
@@ -44,7 +44,9 @@ def scheme_parameters(base: Scheme) -> list[Param]:
     return [
         Param("kernel", base.kernel.name, "-", "smoothing kernel", choices=tuple(KERNELS)),
         replace(H_FACTOR, default=base.h_factor),
-        replace(CFL, default=base.cfl),
+        # the integrator's own CFL unless the preset's scheme set another ("automatic": a case
+        # file that changes the integrator gets the new one's, scheme.STABLE_CFL)
+        replace(CFL, default=None if base.cfl == STABLE_CFL[base.integrator] else base.cfl),
         replace(ALPHA, default=base.artificial.alpha if base.artificial is not None else 0.0),
         replace(NU0, default=base.laminar.nu0 if base.laminar is not None else 0.0),
         Param("sps", base.sps is not None, "-", "SPS turbulence closure, C_s 0.12, C_I 0.0066"),
@@ -75,7 +77,7 @@ def scheme_from_values(values: dict, base: Scheme) -> Scheme:
     scheme), and so does gravity."""
     params = scheme_parameters(base)
     check_params(params, values, "[scheme]")
-    v = {p.name: p.default for p in params} | follow_integrator(base, values)
+    v = {p.name: p.default for p in params} | values
     return Scheme(gravity=base.gravity,
         kernel=Scheme.kernel_named(v["kernel"]), h_factor=float(v["h_factor"]),
         cfl=None if v["cfl"] is None else float(v["cfl"]),
