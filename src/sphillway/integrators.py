@@ -204,6 +204,26 @@ def adams_bashforth_weights(dt: float, previous: list[float]) -> tuple[float, fl
             (cube + a * square) / (b * (b - a)))
 
 
+class StepSizes:
+    """The last two step sizes (s), newest last: what the variable-step weights need (one
+    history for the CPU/MPI integrator and the CUDA stepper)."""
+
+    def __init__(self):
+        self.previous: list[float] = []
+
+    def resume(self, dts: list[float]) -> None:
+        """Continue after the steps ``dts`` (every step size so far, a checkpoint's)."""
+        self.previous = [float(d) for d in dts[-2:]]
+
+    def weights(self, dt: float) -> tuple[float, float, float]:
+        """(w0, w1, w2) for a step of ``dt`` now (:func:`adams_bashforth_weights`)."""
+        return adams_bashforth_weights(dt, self.previous)
+
+    def taken(self, dt: float) -> None:
+        """A step of ``dt`` was taken."""
+        self.previous = (self.previous + [dt])[-2:]
+
+
 @njit(cache=True, fastmath=True, inline="always")
 def adams_bashforth_update(kind, moving, dt, w0, w1, w2, x, y, u, v, rho, ax, ay, drho, xu, xv,
                            ax1, ay1, drho1, ax2, ay2, drho2, wall_u, wall_v, end_u, end_v, rho_ref):
@@ -250,12 +270,12 @@ class AdamsBashforth3:
     evaluations_per_step = 1
 
     def __init__(self):
-        self._previous: list[float] = []  # the last two step sizes (s), newest last
+        self.steps = StepSizes()
 
     def resume(self, dts: list[float]) -> None:
         """Continue after the steps ``dts`` (every step size so far), whose rates the
         particles keep."""
-        self._previous = [float(d) for d in dts[-2:]]
+        self.steps.resume(dts)
 
     def step(self, model, t: float, dt: float):
         """Advance ``model`` from t to t + dt; returns this step's rates (evaluated at t)."""
@@ -263,13 +283,13 @@ class AdamsBashforth3:
         r = model.rates(t)
         wu, wv = model.wall_velocities(t + 0.5 * dt)
         wu1, wv1 = model.wall_velocities(t + dt)
-        w0, w1, w2 = adams_bashforth_weights(dt, self._previous)
+        w0, w1, w2 = self.steps.weights(dt)
         adams_bashforth_advance(p.x, p.y, p.u, p.v, p.rho, r.ax, r.ay, r.drho, r.xu, r.xv,
                                 p.rate_ax, p.rate_ay, p.rate_drho, p.rate2_ax, p.rate2_ay, p.rate2_drho,
                                 p.kind, p.group, wu, wv, wu1, wv1, w0, w1, w2, dt, model.eos.rho0)
         if model.scheme.boundary == "mdbc":
             advance_dbc_density(p.kind, p.dbc_rho, r.drho, dt, model.eos.rho0)
-        self._previous = (self._previous + [dt])[-2:]
+        self.steps.taken(dt)
         return r
 
 

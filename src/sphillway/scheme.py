@@ -29,7 +29,13 @@ from .physics.xsph import XSPH
 #: 1.0 dx (cubic: 0 / 35 / 65 / 85 / 98 / 101 %): at 0.5 a dam-break column never spread
 H_FACTOR = Param("h_factor", 1.3, "-", "smoothing length h = h_factor * dx (the paper: 1.3; below 1 the kernel "
                  "support holds too few neighbours)", 1.0, 2.5)
-CFL = Param("cfl", 0.3, "-", "Courant number of the variable time step (default: the integrator's, "
+#: the Courant number each integrator runs at unless one is given: the largest that held on
+#: every preset (benchmarks/stable_cfl.py; BENCHMARKS.md, "Third-order Adams-Bashforth"): ab3
+#: held 0.4 on every preset at its campaign's coarse dx but Poiseuille (the viscous limit) and
+#: broke make run's case (inlet-fed Meireles-Matos, dx 0.01 m) at t = 9.3 s in the last step's
+#: nook; 0.3 runs both
+STABLE_CFL = {"predictor-corrector": 0.2, "pec": 0.2, "ab3": 0.3}
+CFL = Param("cfl", STABLE_CFL["ab3"], "-", "Courant number of the variable time step (default: the integrator's, "
             "STABLE_CFL: ab3 0.3, pec and predictor-corrector 0.2)", 0.01, 0.5)
 ALPHA = Param("alpha", 0.0, "-", "Monaghan artificial viscosity alpha (0 = off)", 0.0, 1.0)
 NU0 = Param("nu0", 1e-6, "m^2/s", "laminar kinematic viscosity, Lo & Shao 2002 (0 = off)", 0.0, 1.0)
@@ -41,24 +47,8 @@ INTEGRATOR = Param("integrator", "ab3", "-", "time integrator: pec (predict-eval
                    "evaluation a step: the predictor steps with the previous step's rates), ab3 (third-order "
                    "Adams-Bashforth, one evaluation a step, damps acoustic noise: a larger stable CFL) or "
                    "predictor-corrector (Monaghan 1989, two a step)", choices=("pec", "ab3", "predictor-corrector"))
-#: the Courant number each integrator runs at unless one is given: the largest that held on
-#: every preset (benchmarks/stable_cfl.py; BENCHMARKS.md, "Third-order Adams-Bashforth"): ab3
-#: held 0.4 on every preset at its campaign's coarse dx but Poiseuille (the viscous limit) and
-#: broke make run's case (inlet-fed Meireles-Matos, dx 0.01 m) at t = 9.3 s in the last step's
-#: nook; 0.3 runs both
-STABLE_CFL = {"predictor-corrector": 0.2, "pec": 0.2, "ab3": 0.3}
 SHEPARD_EVERY = Param("shepard_every", 30, "steps", "Shepard density filter period (0 = off)", 0, 10000,
                       integer=True)
-
-
-def follow_integrator(base: "Scheme", changes: dict) -> dict:
-    """``changes`` to ``base``, with ``cfl`` set to the new integrator's :data:`STABLE_CFL` when
-    the integrator changes, ``cfl`` is not given and ``base`` runs at its integrator's default
-    (pec at ab3's 0.3 spreads the dam break's density to 947-1101 kg/m^3)."""
-    new = changes.get("integrator", base.integrator)
-    if new != base.integrator and "cfl" not in changes and base.cfl == STABLE_CFL[base.integrator]:
-        return {**changes, "cfl": STABLE_CFL.get(new)}
-    return changes
 
 
 @dataclass(frozen=True)
@@ -123,8 +113,17 @@ class Scheme:
 
     def with_(self, **changes) -> "Scheme":
         """A copy with ``changes``; a CFL at its integrator's default follows a new integrator
-        to that one's (:data:`STABLE_CFL`) unless ``cfl`` is among the changes."""
-        return replace(self, **follow_integrator(self, changes))
+        to that one's (:data:`STABLE_CFL`) unless ``cfl`` is among the changes (pec at ab3's 0.3
+        spreads the dam break's density to 947-1101 kg/m^3)."""
+        if "integrator" in changes and "cfl" not in changes and self.cfl_is_the_integrators:
+            changes["cfl"] = None  # the new integrator's (__post_init__)
+        return replace(self, **changes)
+
+    @property
+    def cfl_is_the_integrators(self) -> bool:
+        """Whether the CFL is the integrator's own :data:`STABLE_CFL` (it then follows a change
+        of integrator)."""
+        return self.cfl == STABLE_CFL[self.integrator]
 
     @staticmethod
     def kernel_named(name: str) -> Kernel:

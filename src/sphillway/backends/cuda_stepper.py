@@ -28,7 +28,7 @@ import numpy as np
 
 from ..boundaries.motion import group_velocities
 from ..boundaries.bounds import Box, Boundaries
-from ..integrators import adams_bashforth_weights
+from ..integrators import StepSizes
 from ..checks import BAD_WHAT, ESCAPE_DEPTH, InstabilityError, bad_code, floor_lookup
 from ..kernels import SUPPORT
 from ..neighbours import SKIN
@@ -88,7 +88,7 @@ class CudaStepper:
         self._mdbc = K.mdbc_kernel(scheme.kernel) if mdbc else None
         self._pec = scheme.integrator == "pec"
         self._ab3 = scheme.integrator == "ab3"
-        self._previous: list[float] = []  # ab3: the last two step sizes (s), newest last
+        self._steps = StepSizes()  # ab3's step sizes
         self._predictor = K.stage_kernel(*terms, False, mdbc)
         self._corrector = K.stage_kernel(*terms, True, mdbc, self._pec, self._ab3)
         self._kept_predictor = K.kept_predictor_kernel() if self._pec else None
@@ -154,7 +154,7 @@ class CudaStepper:
     def resume(self, dts: list[float]) -> None:
         """Continue a checkpointed run after the steps ``dts`` (ab3's step sizes; the rates pec
         and ab3 step with are the particles' own)."""
-        self._previous = [float(d) for d in dts[-2:]]
+        self._steps.resume(dts)
 
     def last_good(self) -> Particles:
         """The state at the start of the step in progress."""
@@ -207,9 +207,9 @@ class CudaStepper:
         if self._ab3:  # one stage: the rates at the step's start, AB3's update
             self._status_reset[1, 1](self._status)
             self._particle_terms[nb, K.BLOCK](n, self.F0, eos.rho0, eos.b, self._terms)
-            weights = adams_bashforth_weights(dt, self._previous)
-            self._corrector[nb, K.BLOCK](n, self.F0, self.F0, self._terms, self.F2, *common, *weights, dt, *physics)
-            self._previous = (self._previous + [dt])[-2:]
+            self._corrector[nb, K.BLOCK](n, self.F0, self.F0, self._terms, self.F2, *common, *self._steps.weights(dt),
+                                         dt, *physics)
+            self._steps.taken(dt)
         else:
             if self._pec and self._rates_kept:
                 self._kept_predictor[nb, K.BLOCK](n, self.F0, self.F1, self.I, 0.5 * dt, eos.rho0, self._motion,

@@ -33,7 +33,7 @@ from ..physics.filters import ShepardFilter
 from ..physics.sps import SPSTurbulence
 from ..physics.viscosity import ArtificialViscosity, LaminarViscosity
 from ..physics.xsph import XSPH
-from ..scheme import ALPHA, CFL, DELTA, H_FACTOR, INTEGRATOR, NU0, SHEPARD_EVERY, STABLE_CFL, XSPH_EPS, Scheme
+from ..scheme import ALPHA, CFL, DELTA, H_FACTOR, INTEGRATOR, NU0, SHEPARD_EVERY, XSPH_EPS, Scheme
 from . import PRESET_PARAMETERS, PRESET_SCHEME, build_preset
 from .case import Case, CaseError
 from .params import Param, check_params, unknown_key
@@ -46,7 +46,7 @@ def scheme_parameters(base: Scheme) -> list[Param]:
         replace(H_FACTOR, default=base.h_factor),
         # the integrator's own CFL unless the preset's scheme set another ("automatic": a case
         # file that changes the integrator gets the new one's, scheme.STABLE_CFL)
-        replace(CFL, default=None if base.cfl == STABLE_CFL[base.integrator] else base.cfl),
+        replace(CFL, default=None if base.cfl_is_the_integrators else base.cfl),
         replace(ALPHA, default=base.artificial.alpha if base.artificial is not None else 0.0),
         replace(NU0, default=base.laminar.nu0 if base.laminar is not None else 0.0),
         Param("sps", base.sps is not None, "-", "SPS turbulence closure, C_s 0.12, C_I 0.0066"),
