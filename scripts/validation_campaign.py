@@ -118,6 +118,12 @@ LANES["S1"] = [r for run in (_mm(0.0716, 0.01), _dam_break(0.01), _mm(0.07935, 0
 #: stopped at t = 1.1 s there with fluid through the right wall (dx 0.01 m)
 ZHOU = _case_file("dam_break_zhou1999", "dam_break_zhou1999.toml")
 LANES["S3"] = _candidates(ZHOU)
+#: the fine runs that choose (the candidates separate at dx 0.005 m, not at 0.01): Meireles-Matos'
+#: middle discharge with the most likely candidates first; the same names as S1's, so either lane
+#: skips what the other finished
+LANES["F"] = [(f"s27_{label}_{_mm(0.0716, 0.005)[0]}", _mm(0.0716, 0.005)[1] + CANDIDATES[label])
+              for label in ("alpha0_delta_shift", "alpha0_delta", "alpha0_delta_shift_mdbc", "alpha0.01_delta",
+                            "preset")]
 LANES["S2"] = [r for run in (_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01),
                              _dahua(62, 0.01), _dahua(31, 0.01)) for r in _candidates(run)]
 
@@ -149,7 +155,7 @@ def candidate_table() -> str:
     rows = ["| run | status | fast-flow episodes | mass balance (kg/m) | largest wall density (rho0) | q vs target | "
             "dissipation at the chute's end | dam-break front vs K&O (normalised error) | CPU (h) |",
             "|---|---|---|---|---|---|---|---|---|"]
-    for lane in ("S1", "S3", "S2"):
+    for lane in ("S1", "F", "S3", "S2"):
         for name, _ in LANES[lane]:
             folder = OUT / name
             s = state(folder)
