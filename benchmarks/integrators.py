@@ -17,8 +17,8 @@ import numpy as np
 
 from sphillway.cases import build_preset
 from sphillway.cases.dam_break import ALPHA
-from sphillway.reference import front_deviation
-from sphillway.scheme import Scheme
+from sphillway.core.reference import front_deviation
+from sphillway.solver.scheme import Scheme
 from sphillway.simulation import Simulation
 from stable_cfl import timed_run  # (this folder)
 

@@ -24,7 +24,7 @@ import numpy as np
 
 from sphillway.cases import build_preset
 from sphillway.cases.casefile import load_case_file
-from sphillway.checks import InstabilityError
+from sphillway.solver.checks import InstabilityError
 from sphillway.simulation import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]

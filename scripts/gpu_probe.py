@@ -81,7 +81,7 @@ class TimedLaunch:
 def kernels(target: int = 160_000, warmup: int = 5, steps: int = 50) -> int:
     """Per-launch times of every stage kernel on the dam break at ~``target`` particles,
     after ``warmup`` steps (JIT compilation, caches), and the registers per thread."""
-    from sphillway.benchmark import DAM_BREAK_COLUMN_AREA
+    from sphillway.tools.benchmark import DAM_BREAK_COLUMN_AREA
     from sphillway.cases import build_preset
     from sphillway.simulation import Simulation
     dx = math.sqrt(DAM_BREAK_COLUMN_AREA / target)

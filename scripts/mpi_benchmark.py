@@ -183,7 +183,7 @@ def costs_of(result: dict):
 
 
 def projection(args, measured: dict) -> list:
-    from sphillway.neighbours import SKIN
+    from sphillway.physics.neighbours import SKIN
     from sphillway.parallel.projection import INTERCONNECTS, project
     case = build(args)
     h = case.scheme.smoothing_length(case.dx)

@@ -11,7 +11,7 @@ import numpy as np
 
 from sphillway.analysis.convergence import observed_order
 from sphillway.cases import build_preset, poiseuille as P
-from sphillway.reference import poiseuille_start_up
+from sphillway.core.reference import poiseuille_start_up
 from sphillway.simulation import Simulation
 
 T_END = 1.5

@@ -139,7 +139,7 @@ def wall_density(folder: Path) -> float | None:
     if not (folder / "checkpoint.h5").exists():
         return None
     from sphillway.io.checkpoint import read_checkpoint
-    from sphillway.state import WALL
+    from sphillway.core.state import WALL
     p, _ = read_checkpoint(folder)
     rho0 = json.loads((folder / "summary.json").read_text()).get("rho0_kg_per_m3", 1000.0) \
         if (folder / "summary.json").exists() else 1000.0

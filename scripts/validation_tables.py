@@ -8,7 +8,7 @@
 
 A run not there (or not finished) is a row marked "not run" / "running (t = ... s)".
 Every number is read from the run's own output by ``sphillway.analysis`` (analysis.json is
-rewritten); nothing is typed in but the paper's values (``sphillway.reference``).
+rewritten); nothing is typed in but the paper's values (``sphillway.core.reference``).
 """
 from __future__ import annotations
 
@@ -31,7 +31,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 
 from validation_campaign import LANES, OUT, TABLE1_HC  # noqa: E402
 
-from sphillway import reference  # noqa: E402
+from sphillway.core import reference  # noqa: E402
 from sphillway.analysis.convergence import observed_order  # noqa: E402
 from sphillway.analysis.design import StepGeometry, friction_factor_for_dissipation  # noqa: E402
 from sphillway.cases.dahua import DROP, STEPS  # noqa: E402
@@ -422,7 +422,7 @@ def final_runs(runs: dict, series: dict) -> list[str]:
 
 def reports(names: list[str], where: Path) -> list[Path]:
     """``sphillway report`` of each run (rewritten with this code), copied to ``where``."""
-    from sphillway.report import write_report
+    from sphillway.outputs.report import write_report
     where.mkdir(parents=True, exist_ok=True)
     made = []
     for name in names:

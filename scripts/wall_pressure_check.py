@@ -32,15 +32,15 @@ from pathlib import Path
 
 import numpy as np
 
-from sphillway import reference
+from sphillway.core import reference
 from sphillway.analysis.hydraulics import normalised_average_error
 from sphillway.cases import PRESET_SCHEME, build_preset
 from sphillway.cases.casefile import scheme_from_values
 from sphillway.physics.interpolation import kernel_average
-from sphillway.kernels import WENDLAND
-from sphillway.schedules import TimeInterval
+from sphillway.physics.kernels import WENDLAND
+from sphillway.core.schedules import TimeInterval
 from sphillway.simulation import Simulation
-from sphillway.state import FLUID, WALL
+from sphillway.core.state import FLUID, WALL
 
 SCHEMES = {"DBC": {}, "DBC + delta": {"delta": 0.1, "shepard_every": 0},
            "DBC + delta + Shepard": {"delta": 0.1},

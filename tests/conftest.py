@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from sphillway.geometry import fill_rectangle
-from sphillway.state import FLUID, Particles
+from sphillway.core.state import FLUID, Particles
 
 
 @pytest.fixture

@@ -20,7 +20,7 @@ import numpy as np
 from numba import cuda, typeof
 
 from sphillway.backends import cuda_stepper
-from sphillway.checks import InstabilityError
+from sphillway.solver.checks import InstabilityError
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))
 from cuda_sim_checks import SCHEMES, tiny_case  # noqa: E402

@@ -18,21 +18,21 @@ from pathlib import Path
 
 import numpy as np
 
-from sphillway.backend_comparison import compare_backends
+from sphillway.tools.backend_comparison import compare_backends
 from sphillway.boundaries import LinearMotion, Outlet
 from sphillway.cases.case import Box, Case
-from sphillway.checks import InstabilityError
+from sphillway.solver.checks import InstabilityError
 from sphillway.geometry import fill_rectangle, wall_ghosts, wall_layers
-from sphillway.kernels import CUBIC
+from sphillway.physics.kernels import CUBIC
 from sphillway.physics.eos import TaitEOS
 from sphillway.physics.filters import ShepardFilter
 from sphillway.physics.viscosity import ArtificialViscosity
-from sphillway.schedules import IterationInterval
+from sphillway.core.schedules import IterationInterval
 from sphillway.physics.diffusion import DensityDiffusion
 from sphillway.physics.shifting import ParticleShifting
-from sphillway.scheme import Scheme
+from sphillway.solver.scheme import Scheme
 from sphillway.simulation import Simulation
-from sphillway.state import BUFFER, FLUID, WALL, Particles
+from sphillway.core.state import BUFFER, FLUID, WALL, Particles
 
 DX = 0.025
 WIDTH, HEIGHT = 0.4, 0.25
@@ -201,7 +201,7 @@ def main() -> int:
         out["resume"] = resume_matches(tmp / "resume")
     out["transfers_per_step"] = transfers_per_step()
     out["transfers_per_step_inlet"] = transfers_per_step(tiny_channel)
-    from sphillway.benchmark import run_gpu_benchmark
+    from sphillway.tools.benchmark import run_gpu_benchmark
     out["bench"] = run_gpu_benchmark(sizes=(250,), steps=2, spillway_dx=None)
     json.dump(out, sys.stdout)
     return 0

@@ -2,7 +2,7 @@
 tests (tests/test_validation.py states where they come from)."""
 import numpy as np
 
-from sphillway.reference import front_deviation, ritter_front
+from sphillway.core.reference import front_deviation, ritter_front
 
 
 def assert_front_in_the_experiments_bands(sim) -> np.ndarray:

@@ -23,7 +23,7 @@ from sphillway.cases import build_preset
 from sphillway.parallel.stepper import RankStepper
 from sphillway.physics.diffusion import DensityDiffusion
 from sphillway.physics.shifting import ParticleShifting
-from sphillway.scheme import Scheme
+from sphillway.solver.scheme import Scheme
 
 # case: (preset, options, steps); the inlet-fed spillway's first buffer columns cross the
 # inlet line after about 1,000 steps
@@ -68,7 +68,7 @@ def unstable(out: str) -> int:
     on every rank with the particle, its place and its rank, and rank 0 keeps the state
     before the failed step. Prints the message, the particle and the last good state's size."""
     import h5py
-    from sphillway.checks import InstabilityError
+    from sphillway.solver.checks import InstabilityError
     from sphillway.simulation import Simulation
     comm = MPI.COMM_WORLD
     sim = Simulation(build_preset("dam-break", dx=0.05, t_end=0.05), out_dir=out, comm=comm)
@@ -104,7 +104,7 @@ def unstable_inlet(out: str) -> int:
     holds the state before that step (gathered before every step), every field matched by id,
     and none of the ids the failed step added."""
     import h5py
-    from sphillway.checks import InstabilityError
+    from sphillway.solver.checks import InstabilityError
     from sphillway.simulation import Simulation
     comm = MPI.COMM_WORLD
     sim = Simulation(build_preset("channel", dx=0.025, t_end=2.0), out_dir=out, comm=comm)

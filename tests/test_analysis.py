@@ -11,7 +11,7 @@ from sphillway.analysis.energy import chute_friction, energy_along_chute
 from sphillway.analysis.hydraulics import (critical_depth, dissipation_efficiency, normalised_average_error,
                                            specific_energy, upstream_head)
 from sphillway.analysis.pressure import step_pressures
-from sphillway.scaling import FroudeScale
+from sphillway.core.scaling import FroudeScale
 from sphillway.analysis.steady import steady_window
 
 G = 9.81

@@ -71,7 +71,7 @@ def test_the_prototype_basin_is_the_model_basin_at_froude_scale():
     scale: under Froude similarity every depth and length is the model's times the scale and
     Fr1 is the same."""
     from sphillway.analysis.run import toe_and_basin, with_prototype
-    from sphillway.scaling import FroudeScale
+    from sphillway.core.scaling import FroudeScale
     q, head, s = 0.1, 0.6, 25.0
     result = {"q_m2_per_s": q, "critical_depth_m": (q * q / G) ** (1 / 3), "discharge": {},
               "energy": {"upstream_head_m": 1.0, "velocity_m_per_s": [1.0, 1.0], "efficiency_chute_end": 0.5},

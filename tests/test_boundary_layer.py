@@ -6,7 +6,7 @@ import math
 import numpy as np
 
 from sphillway.analysis.boundary_layer import MIN_PARTICLES_ACROSS, REACHED, boundary_layer, chanson_thickness
-from sphillway.state import FLUID
+from sphillway.core.state import FLUID
 
 THETA = math.atan2(0.5, 1.0)  # a 1V:2H chute, as Meireles-Matos
 

@@ -69,7 +69,7 @@ def test_c0_follows_the_ten_times_rule_and_can_be_overridden(capsys):
 def test_every_kernel_runs_the_tank(kernel):
     import numpy as np
 
-    from sphillway.scheme import Scheme
+    from sphillway.solver.scheme import Scheme
     from sphillway.simulation import Simulation
     scheme = Scheme.standard(0.1).with_(kernel=Scheme.kernel_named(kernel))
     case = build_preset("hydrostatic-tank", dx=0.05, t_end=0.05, scheme=scheme)
@@ -80,7 +80,7 @@ def test_every_kernel_runs_the_tank(kernel):
 
 def test_scheme_rejects_out_of_range_values():
     from sphillway.physics.viscosity import ArtificialViscosity
-    from sphillway.scheme import Scheme
+    from sphillway.solver.scheme import Scheme
     with pytest.raises(ValueError, match=r"cfl = 0.9: allowed range 0.01 to 0.5"):
         Scheme(cfl=0.9)
     with pytest.raises(ValueError, match=r"alpha = 2.0: allowed range 0 to 1"):
@@ -135,7 +135,7 @@ def test_a_case_file_s_cfl_follows_its_integrator_unless_given(tmp_path):
     picks pec runs at pec's 0.2, not ab3's 0.3 (pec at 0.3 spreads the dam break's density to
     947-1101 kg/m^3), and a cfl it gives is kept."""
     from sphillway.cases.casefile import case_template, load_case_file
-    from sphillway.scheme import STABLE_CFL
+    from sphillway.solver.scheme import STABLE_CFL
     path = tmp_path / "db.toml"
     template = case_template("dam-break")
     path.write_text(template)

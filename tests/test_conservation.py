@@ -4,10 +4,10 @@ and the continuity and momentum equations against linear velocity and pressure f
 import numpy as np
 import pytest
 
-from sphillway.model import Model
+from sphillway.solver.model import Model
 from sphillway.physics.eos import TaitEOS
 from sphillway.physics.viscosity import ArtificialViscosity
-from sphillway.scheme import Scheme
+from sphillway.solver.scheme import Scheme
 
 
 @pytest.mark.parametrize("artificial", [None, ArtificialViscosity(0.1)])
@@ -29,7 +29,7 @@ def test_total_momentum_change_is_zero(fluid_patch, artificial):
 
 def _lattice(u=None, v=None, rho=None, dx=0.01, n=30):
     from sphillway.geometry import fill_rectangle
-    from sphillway.state import FLUID, Particles
+    from sphillway.core.state import FLUID, Particles
     x, y = fill_rectangle(0.0, 0.0, n * dx, n * dx, dx)
     eos = TaitEOS(c0=20.0)
     dens = np.full(x.size, eos.rho0) if rho is None else rho(y, eos)

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from sphillway.geometry import fill_rectangle
-from sphillway.model import Model
+from sphillway.solver.model import Model
 from sphillway.physics.diffusion import DensityDiffusion, diffusion_pair
 from sphillway.physics.eos import TaitEOS
-from sphillway.scheme import Scheme
-from sphillway.state import FLUID, WALL, Particles
+from sphillway.solver.scheme import Scheme
+from sphillway.core.state import FLUID, WALL, Particles
 
 EOS = TaitEOS(c0=20.0)
 G = 9.81

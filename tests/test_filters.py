@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from sphillway.model import Model
+from sphillway.solver.model import Model
 from sphillway.physics.eos import TaitEOS
-from sphillway.scheme import Scheme
+from sphillway.solver.scheme import Scheme
 
 
 @pytest.mark.parametrize("kernel", ["wendland", "cubic"])
@@ -12,8 +12,8 @@ def test_shepard_is_the_formula_written_out(fluid_patch, kernel):
     a jittered patch with a random density and masses, against the sum written out with the
     scheme's kernel, particle by particle; walls untouched. (Before: a uniform density, which
     any weights reproduce.)"""
-    from sphillway.kernels import KERNELS
-    from sphillway.state import FLUID, WALL
+    from sphillway.physics.kernels import KERNELS
+    from sphillway.core.state import FLUID, WALL
     p = fluid_patch(seed=5)
     rng = np.random.default_rng(7)
     p.m[:] *= rng.uniform(0.9, 1.1, p.n)

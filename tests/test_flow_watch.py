@@ -9,7 +9,7 @@ import numpy as np
 from sphillway.cases import build_preset
 from sphillway.run.flow_watch import MACH_WARN, FlowWatch, fast_flow_in_snapshots, fastest_fluid
 from sphillway.simulation import Simulation
-from sphillway.state import FLUID, WALL
+from sphillway.core.state import FLUID, WALL
 
 
 class _Sim:

@@ -9,7 +9,7 @@ from sphillway.gauges import (Chute, ChuteSectionsGauge, DischargeGauge, FreeSur
                               StepPressureGauge, VelocityProfileGauge, column_top, kernel_average, read_gauges)
 from sphillway.geometry import hydrostatic_density
 from sphillway.physics.eos import TaitEOS
-from sphillway.state import FLUID, Particles
+from sphillway.core.state import FLUID, Particles
 
 DX = 0.01
 H = 1.3 * DX
@@ -162,7 +162,7 @@ def test_kernel_average_weighs_with_the_runs_kernel(name):
     own W (sum V_b A_b W / sum V_b W): the averages of the two kernels differ by far more than
     the tolerance, so a gauge weighing with the wrong kernel fails here (before the fix every
     gauge used Wendland's)."""
-    from sphillway.kernels import KERNELS
+    from sphillway.physics.kernels import KERNELS
     x, y = lattice(0.0, 0.2, 0.0, 0.2)
     x = x + 0.003 * np.sin(97.0 * y)  # off the lattice: no symmetry to hide a wrong weight
     p = particles(x, y)
@@ -181,7 +181,7 @@ def test_kernel_average_weighs_with_the_runs_kernel(name):
 
 def test_a_cubic_kernel_runs_gauges_weigh_with_the_cubic_kernel():
     from sphillway.cases import build_preset
-    from sphillway.scheme import Scheme
+    from sphillway.solver.scheme import Scheme
     case = build_preset("meireles-matos", dx=0.025, scheme=Scheme.standard(0.05).with_(kernel=Scheme.kernel_named("cubic")))
     kernels = {g.name: g.kernel for g in case.gauges if hasattr(g, "kernel")}
     assert kernels and set(kernels.values()) == {"cubic"}, kernels

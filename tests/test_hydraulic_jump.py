@@ -11,10 +11,10 @@ from sphillway.analysis.hydraulic_jump import jump_analysis, specific_energy
 from sphillway.boundaries.inlet import Hydrograph, Inlet, InletError
 from sphillway.cases import CaseError, build_preset
 from sphillway.gauges import read_gauges
-from sphillway.kernels import WENDLAND
+from sphillway.physics.kernels import WENDLAND
 from sphillway.physics.eos import TaitEOS
 from sphillway.simulation import Simulation
-from sphillway.state import BUFFER, FLUID, WALL
+from sphillway.core.state import BUFFER, FLUID, WALL
 
 G = 9.81
 
@@ -207,7 +207,7 @@ def test_the_imposed_inflow_keeps_its_discharge_and_the_mass_balance_closes(shor
 
 
 def test_sphillway_report_has_the_jump_section(short_jump):
-    from sphillway.report import write_report
+    from sphillway.outputs.report import write_report
     _, _, out = short_jump
     page = write_report(out).read_text()
     assert "<h2>Hydraulic jump</h2>" in page

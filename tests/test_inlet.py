@@ -9,9 +9,9 @@ import pytest
 
 from sphillway.boundaries.inlet import Hydrograph, InletError
 from sphillway.cases import CaseError, build_preset
-from sphillway.schedules import IterationInterval
+from sphillway.core.schedules import IterationInterval
 from sphillway.simulation import Simulation
-from sphillway.state import BUFFER, FLUID
+from sphillway.core.state import BUFFER, FLUID
 
 DX = 0.02
 
@@ -100,7 +100,7 @@ def test_mls_extrapolation_is_exact_for_a_linear_density():
     degenerate (one row of fluid) it falls back to the Shepard average."""
     from sphillway.boundaries.inlet import make_mls_density
     from sphillway.geometry import fill_rectangle
-    from sphillway.kernels import WENDLAND
+    from sphillway.physics.kernels import WENDLAND
     dx, h = 0.01, 0.013
     mls = make_mls_density(WENDLAND)
     x, y = fill_rectangle(0.0, 0.0, 0.2, 0.2, dx)
@@ -182,7 +182,7 @@ def test_bad_inlet_input_is_refused(preset, options, message):
 
 
 def test_buffer_narrower_than_the_kernel_support_is_refused():
-    from sphillway.scheme import Scheme
+    from sphillway.solver.scheme import Scheme
     wide = Scheme.standard(alpha=0.02).with_(h_factor=2.0)  # 2h = 4 dx > 3 columns
     with pytest.raises(CaseError, match="narrower than the kernel support"):
         build_preset("channel", dx=DX, inlet_columns=3, scheme=wide)
@@ -201,7 +201,7 @@ def test_discharge_gauge_follows_new_particles():
     gauge = next(g for g in case.gauges if g.name == "discharge")
     sim = Simulation(case)
     start = sim.particles.copy()
-    from sphillway.schedules import IterationInterval
+    from sphillway.core.schedules import IterationInterval
     duplicated = []  # steps after which two particles shared an id
     sim.add_callback(IterationInterval(1), lambda s: np.unique(s.particles.pid).size == s.particles.n
                      or duplicated.append(s.step))

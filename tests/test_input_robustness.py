@@ -405,7 +405,7 @@ def test_bench_checks_its_input_before_the_warm_up(capsys, monkeypatch):
 
 
 def test_the_bench_command_offers_the_benchmarks_cases():
-    from sphillway.benchmark import CASES
+    from sphillway.tools.benchmark import CASES
     from sphillway.cli import BENCH_CASES
     assert tuple(CASES) == BENCH_CASES
 

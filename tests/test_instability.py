@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from sphillway.cases import build_preset
-from sphillway.checks import InstabilityError
+from sphillway.solver.checks import InstabilityError
 from sphillway.simulation import Simulation
-from sphillway.state import FLUID
+from sphillway.core.state import FLUID
 
 
 def _sim(tmp_path):
@@ -66,7 +66,7 @@ def test_dt_collapse_is_reported(tmp_path):
 def test_escape_means_behind_the_back_wall_layer():
     """A fluid particle among the wall's two layers (dx/2 and dx behind the wall line) is
     still held by them; half a spacing behind the back layer it has escaped."""
-    from sphillway.checks import ESCAPE_DEPTH, bad_code, floor_table
+    from sphillway.solver.checks import ESCAPE_DEPTH, bad_code, floor_table
     dx = 0.01
     xs, ys = np.array([0.0, 1.0]), np.array([0.0, 0.0])
     x0, inv_bin, lowest = floor_table(xs, ys, 0.25 * dx)
@@ -79,7 +79,7 @@ def test_escape_means_behind_the_back_wall_layer():
 def test_a_fluid_state_no_water_has_is_an_instability():
     """A fluid density outside 0.5-1.5 rho0 or a speed above c0 (checks.DENSITY_BOUNDS) is a
     broken state, caught the step it appears; a wall particle's density is not checked."""
-    from sphillway.checks import bad_code, floor_table, state_limits
+    from sphillway.solver.checks import bad_code, floor_table, state_limits
     from sphillway.physics.eos import TaitEOS
     xs, ys = np.array([0.0, 1.0]), np.array([0.0, 0.0])
     x0, inv_bin, lowest = floor_table(xs, ys, 0.0025)

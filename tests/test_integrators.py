@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 
 from sphillway.cases import build_preset
-from sphillway.integrators import INTEGRATORS, adams_bashforth_weights, make_integrator
-from sphillway.model import Model
+from sphillway.solver.integrators import INTEGRATORS, adams_bashforth_weights, make_integrator
+from sphillway.solver.model import Model
 from sphillway.physics.eos import TaitEOS
-from sphillway.scheme import INTEGRATOR, Scheme
-from sphillway.schedules import IterationInterval
+from sphillway.solver.scheme import INTEGRATOR, Scheme
+from sphillway.core.schedules import IterationInterval
 from sphillway.simulation import Simulation
-from sphillway.state import FLUID, Particles
+from sphillway.core.state import FLUID, Particles
 
 
 def test_the_scheme_key_names_every_integrator():
@@ -82,7 +82,7 @@ def _acoustic_growth(name: str, z: float, steps: int = 400) -> float:
             self._r = None
 
         def rates(self, t):
-            from sphillway.model import Rates
+            from sphillway.solver.model import Rates
             p = self.particles
             z1 = np.zeros(1)
             self._r = Rates(ax=z1.copy(), ay=-(p.rho - 1000.0), drho=p.v.copy(), xu=z1.copy(), xv=z1.copy(),
@@ -118,7 +118,7 @@ def _tank_layers(name: str, dx: float, t_end: float, cfl: float = 0.2):
     """The hydrostatic tank with integrator ``name`` at ``cfl``: (final fluid speeds, the layer pressures
     averaged over t = 1 s to t_end as in test_validation's tank, rho0 g (H - y) of the layers)."""
     from sphillway.cases.hydrostatic_tank import ALPHA
-    from sphillway.schedules import TimeInterval
+    from sphillway.core.schedules import TimeInterval
     case = build_preset("hydrostatic-tank", dx=dx, t_end=t_end, scheme=Scheme.standard(ALPHA).with_(integrator=name, cfl=cfl))
     sim = Simulation(case, progress_seconds=1e9, snapshots=False)
     depth, width = case.parameters["water_depth_m"], case.parameters["tank_width_m"]
@@ -213,11 +213,11 @@ def test_one_evaluation_on_the_inlet_fed_spillway_is_within_the_schemes_own_time
 
 
 def test_the_viscous_limit_follows_the_integrators_real_axis_interval():
-    """dt <= 0.125 min(1, beta) h^2 / nu (sphillway.timestep): Morris et al. 1997's 0.125 for
+    """dt <= 0.125 min(1, beta) h^2 / nu (sphillway.solver.timestep): Morris et al. 1997's 0.125 for
     pec (stable to z = -1) and the predictor-corrector, 0.125 x 0.545 for ab3; nu adds the
     artificial viscosity's alpha h c0 / 8; no viscosity, no limit."""
     from sphillway.physics.viscosity import ArtificialViscosity, LaminarViscosity
-    from sphillway.timestep import viscous_dt as limit
+    from sphillway.solver.timestep import viscous_dt as limit
     viscous_dt = lambda scheme, h, c0: limit(scheme, h, c0, INTEGRATORS[scheme.integrator].real_axis_bound)
     h, c0 = 0.01, 20.0
     laminar = Scheme(laminar=LaminarViscosity(1e-3), sps=None)

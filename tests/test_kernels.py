@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from sphillway.kernels import KERNELS, SUPPORT
+from sphillway.physics.kernels import KERNELS, SUPPORT
 
 
 @pytest.mark.parametrize("name", sorted(KERNELS))

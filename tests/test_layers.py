@@ -8,18 +8,20 @@ import sphillway
 
 #: low to high; a unit is a top-level module or sub-package of sphillway
 LAYERS = [
-    {"version", "inputs", "state", "schedules", "kernels", "scaling"},
-    {"physics", "checks", "timestep", "neighbours", "boundaries", "scheme", "reference"},
-    {"geometry", "model", "integrators", "gauges", "io"},
+    {"core"},
+    {"physics", "boundaries"},
+    {"solver", "geometry", "gauges", "io"},
     {"backends", "parallel"},
     {"cases"},
-    {"analysis", "plotting"},
-    {"run", "figures", "hydraulic_figures", "animation"},
+    {"analysis"},
+    {"run", "outputs"},
     {"simulation"},
-    {"report", "backend_comparison", "benchmark"},
+    {"tools"},
     {"sweeps"},
     {"cli", "__init__"},
 ]
+#: the only modules at the package root (issue 30): everything else lives in a package
+ROOT_MODULES = {"__init__", "cli", "simulation"}
 LAYER = {unit: k for k, units in enumerate(LAYERS) for unit in units}
 ROOT = Path(sphillway.__file__).parent
 
@@ -47,6 +49,11 @@ def test_every_unit_has_a_layer():
     units = {p.stem if p.is_file() else p.name for p in ROOT.iterdir()
              if (p.suffix == ".py" or (p.is_dir() and (p / "__init__.py").exists()))}
     assert units - set(LAYER) == set(), "give these a layer in LAYERS"
+
+
+def test_the_package_root_holds_only_the_entry_points():
+    modules = {p.stem for p in ROOT.glob("*.py")}
+    assert modules == ROOT_MODULES, f"move {sorted(modules - ROOT_MODULES)} into a package of LAYERS"
 
 
 def test_imports_go_downward_only():

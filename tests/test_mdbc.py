@@ -8,13 +8,13 @@ import pytest
 from sphillway.cases import PRESET_SCHEME, build_preset
 from sphillway.cases.casefile import load_case_file, scheme_from_values
 from sphillway.geometry import fill_rectangle, ghost_offsets, wall_ghosts, wall_layers
-from sphillway.kernels import WENDLAND
-from sphillway.model import Model
+from sphillway.physics.kernels import WENDLAND
+from sphillway.solver.model import Model
 from sphillway.physics.eos import TaitEOS
-from sphillway.schedules import TimeInterval
-from sphillway.scheme import Scheme
+from sphillway.core.schedules import TimeInterval
+from sphillway.solver.scheme import Scheme
 from sphillway.simulation import Simulation
-from sphillway.state import FLUID, WALL, Particles
+from sphillway.core.state import FLUID, WALL, Particles
 
 DX = 0.02
 BOX = [(0.0, 0.6), (0.0, 0.0), (1.0, 0.0), (1.0, 0.6)]  # fluid inside (on the left of travel)
@@ -88,7 +88,7 @@ def test_water_falling_on_a_wall_at_rho0_raises_its_dbc_floor_so_the_wall_pushes
     extrapolation alone leaves the floor at rho0 and no force; the floor's DBC density rises
     by its continuity (a fraction of rho0 |u| dt / dx a step) and the walls take it, so the lowest
     water is pushed back up (boundaries.mdbc: the measured need)."""
-    from sphillway.integrators import PredictorCorrector
+    from sphillway.solver.integrators import PredictorCorrector
     model = _tank(lambda x, y: 1000.0 + 0.0 * x)
     p = model.particles
     p.v[p.kind == FLUID] = -1.0

@@ -1,6 +1,6 @@
 """Two MPI ranks against one process (issue 15): the dam break after 300 steps
 by tests/mpi_checks.py under ``mpirun -n 2``. The states must agree within
-:data:`sphillway.backend_comparison.AGREEMENT` (a thousand times the CPU's own 1- against
+:data:`sphillway.tools.backend_comparison.AGREEMENT` (a thousand times the CPU's own 1- against
 2-thread round-off after 1,000 steps); measured 2026-12-16: 7.8e-14 dx in position, 1.7e-13
 of the largest speed, 2.3e-15 rho0, dt sequences equal to 5e-16. A halo one list radius too
 narrow on the Shepard filter's steps gave 6e-9 dx and 1.5e-8 (and fails here)."""
@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from sphillway.backend_comparison import AGREEMENT
+from sphillway.tools.backend_comparison import AGREEMENT
 
 pytest.importorskip("mpi4py")
 HERE = Path(__file__).parent

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from sphillway.neighbours import NeighbourList, chunk_bounds
+from sphillway.physics.neighbours import NeighbourList, chunk_bounds
 
 
 def test_half_list_matches_brute_force(fluid_patch):

@@ -183,7 +183,7 @@ def test_new_spillway_writes_a_case_file_with_its_profile_that_runs(tmp_path):
 
 def test_an_animation_has_a_frame_per_snapshot_and_decodes(tmp_path):
     import imageio.v2 as imageio
-    from sphillway.animation import write_animation
+    from sphillway.outputs.animation import write_animation
     from sphillway.simulation import Simulation
     case = build_preset("dam-break", dx=0.1, t_end=0.3)
     case.snapshot_interval = 0.05
@@ -202,7 +202,7 @@ def test_an_interrupted_animation_leaves_the_complete_one_whole(tmp_path, monkey
     """Ctrl-C in the middle of ``animate``: the earlier complete animation.mp4 / .gif stay
     byte for byte, and no temporary file is left (before, they were replaced in place by a
     shorter valid-looking one)."""
-    from sphillway import animation
+    from sphillway.outputs import animation
     from sphillway.simulation import Simulation
     case = build_preset("dam-break", dx=0.1, t_end=0.3)
     case.snapshot_interval = 0.05

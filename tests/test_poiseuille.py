@@ -16,7 +16,7 @@ import pytest
 
 from sphillway.analysis.convergence import observed_order
 from sphillway.cases import build_preset, poiseuille as P
-from sphillway.reference import poiseuille_start_up
+from sphillway.core.reference import poiseuille_start_up
 from sphillway.simulation import Simulation
 
 

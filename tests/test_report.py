@@ -57,7 +57,7 @@ def test_analysis_json_holds_the_results_in_the_papers_terms(run_dir):
 def test_report_warns_when_the_stream_does_not_feel_the_steps(run_dir):
     """A friction factor below skimming flow's 0.1 (the dry-cavity regime of the coarse Dahua
     runs) is flagged with the cavity fill; one inside the range is not."""
-    from sphillway.report import _key_results
+    from sphillway.outputs.report import _key_results
     assert main(["report", str(run_dir)]) == 0
     a = json.loads((run_dir / "analysis.json").read_text())
     a["energy"]["friction"] = {"f": 0.007, "friction_slope": 0.11, "bed_slope": 0.55}
@@ -147,7 +147,7 @@ def test_an_outlet_not_steady_in_the_window_is_marked(tmp_path):
     filling): the analysis says the outlet is not steady with its 1 s range, and the report
     marks the row and says why (before, -32.8 % was shown without a word)."""
     from sphillway.analysis.discharge import discharge_summary
-    from sphillway.report import _discharge_section
+    from sphillway.outputs.report import _discharge_section
     t = np.arange(0.0, 8.0001, 0.02)
     gauge = {"t": t, "q_mass": np.where(t < 2.0, 0.05 * t, 0.1), "q_velocity": np.where(t < 2.0, 0.05 * t, 0.1)}
     times = np.arange(0.01, 8.0, 0.01)
@@ -166,7 +166,7 @@ def test_an_outlet_not_steady_in_the_window_is_marked(tmp_path):
 def test_the_regime_sentence_names_each_onset_relation():
     """d_c/h = 0.996 above Boes & Hager's onset (0.854) and below Chanson's (1.07): the
     sentence says which expects skimming flow (before: "not expected by both relations")."""
-    from sphillway.report import skimming_sentence
+    from sphillway.outputs.report import skimming_sentence
     onsets = [{"key": "skimming_onset_chanson", "source": "Chanson (2002) The Hydraulics of Stepped Chutes",
                "onset_d_c_over_h": 1.07, "skimming_expected": False},
               {"key": "skimming_onset_boes_hager", "source": "Boes & Hager (2003) J. Hydraul. Eng.",
@@ -182,7 +182,7 @@ def test_the_regime_sentence_names_each_onset_relation():
 
 def test_the_case_table_reads_as_values_not_python(run_dir):
     assert main(["report", str(run_dir), "--scale", "10"]) == 0
-    from sphillway.report import readable
+    from sphillway.outputs.report import readable
     assert readable({"x_line_m": 1.25, "columns": 4}) == "x_line_m = 1.25; columns = 4"
     assert readable([0.1, 0.25]) == "0.1, 0.25"
     for page in (run_dir / "report.html", run_dir / "report_prototype10.html"):
@@ -191,7 +191,7 @@ def test_the_case_table_reads_as_values_not_python(run_dir):
 
 
 def test_the_under_resolved_warning_quotes_the_current_campaign():
-    from sphillway.reference import DAHUA_45_CONVERGENCE
+    from sphillway.core.reference import DAHUA_45_CONVERGENCE
     from pathlib import Path
     doc = (Path(__file__).parents[1] / "docs" / "validation" / "paper_resolution.md").read_text()
     for dx, pct in (("0.02", "45.3"), ("0.015", "60.5")):

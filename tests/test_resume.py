@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from sphillway.cases import build_preset
-from sphillway.schedules import IterationInterval
+from sphillway.core.schedules import IterationInterval
 from sphillway.simulation import Simulation
 
 ARGS = ["run", "hydrostatic-tank", "--dx", "0.05", "--t-end", "3.0", "--threads", "1"]
@@ -108,7 +108,7 @@ class _PeakSpeed:
     at_checkpoints = False
 
     def __init__(self):
-        from sphillway.schedules import TimeInterval
+        from sphillway.core.schedules import TimeInterval
         self.schedule = TimeInterval(0.05)
         self.rows = []
 

@@ -13,12 +13,12 @@ import pytest
 from sphillway.cases import CaseError, build_preset
 from sphillway.cases.casefile import load_case_file
 from sphillway.geometry import fill_rectangle
-from sphillway.model import Model
+from sphillway.solver.model import Model
 from sphillway.physics.eos import TaitEOS
 from sphillway.physics.shifting import ParticleShifting, shift_displacement
-from sphillway.scheme import Scheme
+from sphillway.solver.scheme import Scheme
 from sphillway.simulation import Simulation
-from sphillway.state import FLUID, Particles
+from sphillway.core.state import FLUID, Particles
 
 from dam_break_bands import assert_front_in_the_experiments_bands
 

@@ -9,12 +9,12 @@ from sphillway.boundaries import Outlet
 from sphillway.cases import CaseError, build_preset
 from sphillway.cases.case import Box, Case
 from sphillway.cases.casefile import case_template, load_case_file
-from sphillway.checks import InstabilityError, check_state, floor_table, state_limits
+from sphillway.solver.checks import InstabilityError, check_state, floor_table, state_limits
 from sphillway.geometry import fill_rectangle, wall_layers
 from sphillway.physics.eos import TaitEOS
-from sphillway.scheme import Scheme
+from sphillway.solver.scheme import Scheme
 from sphillway.simulation import Simulation
-from sphillway.state import FLUID, WALL, Particles
+from sphillway.core.state import FLUID, WALL, Particles
 
 
 @pytest.fixture(scope="module")

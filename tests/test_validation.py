@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 from sphillway.cases import build_preset
-from sphillway.schedules import TimeInterval
+from sphillway.core.schedules import TimeInterval
 from sphillway.simulation import Simulation
-from sphillway.state import FLUID
-from sphillway.reference import front_deviation
+from sphillway.core.state import FLUID
+from sphillway.core.reference import front_deviation
 
 from dam_break_bands import assert_front_in_the_experiments_bands
 
@@ -22,7 +22,7 @@ def tank(request):
     """Hydrostatic tank, dx = 0.02 m, to t = 3 s, with each integrator; the fluid pressure is
     sampled every 0.05 s after SETTLE_S, in horizontal layers one dx thick."""
     from sphillway.cases.hydrostatic_tank import ALPHA
-    from sphillway.scheme import Scheme
+    from sphillway.solver.scheme import Scheme
     case = build_preset("hydrostatic-tank", dx=0.02, t_end=3.0,
                         scheme=Scheme.standard(ALPHA).with_(integrator=request.param))
     sim = Simulation(case)

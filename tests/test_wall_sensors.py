@@ -12,11 +12,11 @@ from sphillway.cases import build_preset
 from sphillway.cases.tank import Tank
 from sphillway.geometry import hydrostatic_density
 from sphillway.gauges import WallPressureGauge
-from sphillway.inputs import CaseError
+from sphillway.core.inputs import CaseError
 from sphillway.physics.eos import TaitEOS
-from sphillway.reference import KOSHIZUKA_OKA_T, KOSHIZUKA_OKA_Z
+from sphillway.core.reference import KOSHIZUKA_OKA_T, KOSHIZUKA_OKA_Z
 from sphillway.simulation import Simulation
-from sphillway.state import FLUID
+from sphillway.core.state import FLUID
 
 G, RHO0 = 9.81, 1000.0
 

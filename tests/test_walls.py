@@ -7,9 +7,9 @@ from sphillway.boundaries import LinearMotion
 from sphillway.cases.case import Box, Case
 from sphillway.geometry import fill_rectangle, wall_layers
 from sphillway.physics.eos import TaitEOS
-from sphillway.scheme import Scheme
+from sphillway.solver.scheme import Scheme
 from sphillway.simulation import Simulation
-from sphillway.state import FLUID, WALL, Particles
+from sphillway.core.state import FLUID, WALL, Particles
 
 
 def test_tank_walls_have_no_gaps_or_overlaps():
@@ -76,7 +76,7 @@ def test_walls_inside_the_outlet_rest_at_rho0():
     at dx 0.01 m): walls inside the outlet region are put back to rho0 each step, walls outside
     it keep theirs, the fluid inside is removed and counted."""
     from sphillway.boundaries.outflow import Outlet
-    from sphillway.state import FLUID, WALL, Particles
+    from sphillway.core.state import FLUID, WALL, Particles
     x = np.array([0.95, 0.5, 0.97, 0.5])
     y = np.array([0.0, 0.0, 0.05, 0.05])
     kind = np.array([WALL, WALL, FLUID, FLUID])

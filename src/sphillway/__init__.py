@@ -16,21 +16,21 @@ _purge_stale(_Path(__file__).parent)  # before anything is compiled: no stale in
 
 from . import analysis, cases, gauges  # noqa: E402
 from .backends import BACKENDS, BackendError  # noqa: E402
-from .checks import InstabilityError
-from .kernels import CUBIC, KERNELS, WENDLAND
-from .model import Model
+from .solver.checks import InstabilityError
+from .physics.kernels import CUBIC, KERNELS, WENDLAND
+from .solver.model import Model
 from .physics.correction import KernelCorrection
 from .physics.eos import TaitEOS
 from .physics.filters import ShepardFilter
 from .physics.sps import SPSTurbulence
 from .physics.viscosity import ArtificialViscosity, LaminarViscosity
 from .physics.xsph import XSPH
-from .schedules import IterationInterval, TimeInterval, WallTimeInterval
-from .scheme import Scheme
+from .core.schedules import IterationInterval, TimeInterval, WallTimeInterval
+from .solver.scheme import Scheme
 from .simulation import Simulation
-from .state import Particles
+from .core.state import Particles
 
-from .version import __version__
+from .core.version import __version__
 
 __all__ = ["analysis", "cases", "gauges", "Simulation", "Scheme", "Model", "Particles", "TaitEOS", "KERNELS",
            "WENDLAND", "CUBIC", "LaminarViscosity", "SPSTurbulence", "ArtificialViscosity",

@@ -11,12 +11,12 @@ from pathlib import Path
 
 from .backends import BACKENDS
 from .cases.params import CHECKPOINT_EVERY, STEADY_TOLERANCE, STEADY_WINDOW
-from .inputs import CaseError, Param
+from .core.inputs import CaseError, Param
 from .io.run_folder import RunFolderError
-from .kernels import KERNELS
-from .schedules import WallTimeInterval
+from .physics.kernels import KERNELS
+from .core.schedules import WallTimeInterval
 
-BENCH_CASES = ("dam-break", "meireles-matos")  # sphillway.benchmark.CASES (not imported: it loads the engine)
+BENCH_CASES = ("dam-break", "meireles-matos")  # sphillway.tools.benchmark.CASES (not imported: it loads the engine)
 
 log = logging.getLogger("sphillway")
 
@@ -277,7 +277,7 @@ def _check_animation(snapshots: bool, interval: float, t_end: float, t_now: floa
 
 
 def _finish_run(sim, out: Path, animate: bool = False) -> int:
-    from .checks import InstabilityError
+    from .solver.checks import InstabilityError
     try:
         summary = sim.run()
     except InstabilityError as e:
@@ -300,14 +300,14 @@ def _finish_run(sim, out: Path, animate: bool = False) -> int:
           f"{summary['wall_s']:.1f} s wall")
     print(f"results and figures in {out.resolve()}")
     if animate:
-        from .animation import AnimationError, write_animation
+        from .outputs.animation import AnimationError, write_animation
         from .analysis.run import model_scale
         try:
             for path in write_animation(out, scale=model_scale(sim.case.parameters)):
                 print(f"animation: {path.resolve()}")
         except AnimationError as e:  # the results stand: the report is written all the same
             print(f"sphillway: no animation: {e}", file=sys.stderr)
-    from .report import write_report
+    from .outputs.report import write_report
     print(f"report: {write_report(out).resolve()}")
     return 0
 
@@ -317,7 +317,7 @@ def _scale(args) -> float:
     summary); without ``--scale`` the scale the run was set up at."""
     from .analysis.run import model_scale
     from .io.run_folder import RunFolder
-    from .scaling import SCALE
+    from .core.scaling import SCALE
     try:
         SCALE.check(args.scale)
     except CaseError as e:
@@ -327,7 +327,7 @@ def _scale(args) -> float:
 
 
 def _cmd_animate(args) -> int:
-    from .animation import AnimationError, write_animation
+    from .outputs.animation import AnimationError, write_animation
     scale = _scale(args)
     try:
         paths = write_animation(args.out, args.color, args.fps, gif=not args.no_gif, scale=scale)
@@ -343,11 +343,11 @@ def _cmd_from_saved_output(args) -> int:
     are checked before any work."""
     args.scale = _scale(args)
     if args.command == "plot":
-        from .figures import plot_run
+        from .outputs.figures import plot_run
         for path in plot_run(args.out, args.scale):
             print(path)
     else:
-        from .report import write_report
+        from .outputs.report import write_report
         print(f"report: {write_report(args.out, args.scale).resolve()}")
     return 0
 
@@ -359,9 +359,9 @@ def _cmd_rating(args) -> int:
 
     from .analysis.rating_curve import against_steady
     from .analysis.run import RunOutput, analyse, steady_point
-    from .hydraulic_figures import rating_curve_figure
+    from .outputs.hydraulic_figures import rating_curve_figure
     from .io.atomic import write_text_atomic
-    from .scaling import FroudeScale
+    from .core.scaling import FroudeScale
     analysis = analyse(args.out)
     if not analysis.get("rating_curve"):
         raise CaseError(f"{args.out}: no rating curve: the run was not fed a hydrograph (inflow = \"inlet\" with "
@@ -446,7 +446,7 @@ def _cmd_new_sweep(args) -> int:
 def _cmd_bench(args) -> int:
     if args.backend == "cuda":
         from .backends import BackendError
-        from .benchmark import run_gpu_benchmark
+        from .tools.benchmark import run_gpu_benchmark
         try:
             results = run_gpu_benchmark(args.sizes, args.steps)
         except BackendError as e:
@@ -456,7 +456,7 @@ def _cmd_bench(args) -> int:
             raise
     else:
         import numba
-        from .benchmark import run_benchmark
+        from .tools.benchmark import run_benchmark
         most = numba.config.NUMBA_NUM_THREADS
         if max(args.threads) > most:
             raise CaseError(f"--threads {max(args.threads)}: allowed range 1 to {most} on this machine")
@@ -466,7 +466,7 @@ def _cmd_bench(args) -> int:
 
 
 def _cmd_compare_backends(args) -> int:
-    from .backend_comparison import compare_backends
+    from .tools.backend_comparison import compare_backends
     from .cases import build_preset
     results = compare_backends(lambda: build_preset(args.case, dx=args.dx, t_end=1e3), args.steps)
     print(json.dumps(results, indent=2))

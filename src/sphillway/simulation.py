@@ -13,9 +13,9 @@ than 0.3 c0: a warning with time and place), and the summary. The time
 step shortens to land on every scheduled output time and on t_end.
 
 The library draws no figures: the command line (or the user) makes them from the saved
-output afterwards (:func:`sphillway.figures.plot_run`, :func:`sphillway.report.write_report`).
+output afterwards (:func:`sphillway.outputs.figures.plot_run`, :func:`sphillway.outputs.report.write_report`).
 On instability the last good state is written to ``last_good.h5`` (and as a final
-snapshot), the summary records the failure, and :class:`~sphillway.checks.InstabilityError`
+snapshot), the summary records the failure, and :class:`~sphillway.solver.checks.InstabilityError`
 is raised. Ctrl-C / SIGTERM stop cleanly after the current step with a checkpoint;
 :meth:`Simulation.resume` continues from it.
 """
@@ -29,7 +29,7 @@ import numba
 
 from .backends import check_backend, make_stepper
 from .cases.case import Case
-from .checks import InstabilityError
+from .solver.checks import InstabilityError
 from .io.atomic import write_text_atomic
 from .io.checkpoint import NAME as CHECKPOINT
 from .io.run_folder import RunFolder, RunFolderError
@@ -131,7 +131,7 @@ class Simulation:
         self.stop_rules.append(rule if self.comm is None else CollectiveStop(rule, self.comm))
 
     def add_callback(self, schedule, fn) -> None:
-        """Call ``fn(sim)`` whenever ``schedule`` (see :mod:`sphillway.schedules`) is due."""
+        """Call ``fn(sim)`` whenever ``schedule`` (see :mod:`sphillway.core.schedules`) is due."""
         self.attach(Callback(schedule, fn))
 
     def __repr__(self) -> str:
@@ -147,7 +147,7 @@ class Simulation:
 
     @property
     def model(self):
-        """The CPU backend's :class:`~sphillway.model.Model` (None on other backends)."""
+        """The CPU backend's :class:`~sphillway.solver.model.Model` (None on other backends)."""
         return getattr(self.stepper, "model", None)
 
     @property

@@ -49,7 +49,7 @@ def toe_depth(q: float, head: float, g: float = G) -> float:
     return bisect_root(lambda y: -(y + q * q / (2.0 * g * y * y)), -head, 0.0, d_c)
 
 
-from ..reference import conjugate_depth_ratio  # noqa: E402,F401  (Belanger, written once; re-exported)
+from ..core.reference import conjugate_depth_ratio  # noqa: E402,F401  (Belanger, written once; re-exported)
 
 
 def jump_head_loss(y1: float, y2: float) -> float:

@@ -35,7 +35,7 @@ def bisect_root(fn, target: float, lo: float, hi: float, iterations: int = 200, 
     return math.sqrt(lo * hi) if geometric else 0.5 * (lo + hi)
 
 
-from ..reference import critical_depth  # noqa: E402,F401  (d_c, written once; re-exported)
+from ..core.reference import critical_depth  # noqa: E402,F401  (d_c, written once; re-exported)
 
 
 def specific_energy(z_b, depth, theta: float, velocity, g: float = G):

@@ -5,7 +5,7 @@ Reads ``summary.json`` (the case parameters), ``gauges.h5``, ``outflow.csv`` and
 the paper's terms: steady unit discharge by three estimates, specific energy and
 dissipation efficiency along the chute, velocity profiles, step-face pressures, the
 empirical design relations, and the comparison with Gu et al. (2017). A Froude scale
-(:class:`~sphillway.scaling.FroudeScale`) adds the prototype values.
+(:class:`~sphillway.core.scaling.FroudeScale`) adds the prototype values.
 """
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import reference
+from ..core import reference
 from ..cases.spillway import PRESSURE_OFFSETS_DX
 from ..gauges import read_gauges
 from ..io.atomic import write_text_atomic
@@ -33,7 +33,7 @@ from .hydraulic_jump import jump_analysis
 from .hydraulics import critical_depth, normalised_average_error
 from .pressure import step_pressures, step_pressures_at_offsets
 from .rating_curve import rating_curve, total_head
-from ..scaling import FroudeScale
+from ..core.scaling import FroudeScale
 from .velocity import velocity_profile
 from .wall_pressure import wall_pressures
 

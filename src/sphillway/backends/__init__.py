@@ -1,6 +1,6 @@
 """Backends: where the time step runs. ``cpu`` (default, numba threads) or ``cuda`` (one
 NVIDIA GPU, numba-cuda). Both compile the same scalar physics functions
-(:mod:`sphillway.physics`, :mod:`sphillway.kernels`); only the outer loops, the neighbour
+(:mod:`sphillway.physics`, :mod:`sphillway.physics.kernels`); only the outer loops, the neighbour
 search and the data layout differ.
 
 A stepper is made from the particles, the scheme, the EOS, dx and the boundaries

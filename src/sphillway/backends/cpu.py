@@ -2,7 +2,7 @@
 
 One time step: cell list and neighbour list (kept while the particles stay within its
 margin, else rebuilt with the particles reordered by cell), the Shepard
-filter on its steps, the predictor-corrector (:mod:`sphillway.integrators`), the next dt
+filter on its steps, the predictor-corrector (:mod:`sphillway.solver.integrators`), the next dt
 from the corrector's rates, the inlet's buffer update, outflow removal, and the instability
 checks.
 """
@@ -13,14 +13,14 @@ import math
 import numba
 
 from ..boundaries.bounds import Boundaries
-from ..checks import InstabilityError, check_state, floor_lookup, state_limits
-from ..integrators import make_integrator
-from ..model import Model
+from ..solver.checks import InstabilityError, check_state, floor_lookup, state_limits
+from ..solver.integrators import make_integrator
+from ..solver.model import Model
 from ..physics.eos import TaitEOS
-from ..scheme import Scheme
-from ..neighbours import LIST_MARGIN, wrap_periodic
-from ..state import Particles
-from ..timestep import limiting_particle, stable_dt, viscous_dt
+from ..solver.scheme import Scheme
+from ..physics.neighbours import LIST_MARGIN, wrap_periodic
+from ..core.state import Particles
+from ..solver.timestep import limiting_particle, stable_dt, viscous_dt
 
 
 class CpuStepper:
@@ -67,7 +67,7 @@ class CpuStepper:
         self.integrator.resume(dts)
 
     def last_good(self) -> Particles:
-        """The state before the step in progress (:meth:`~sphillway.model.Model.step_start`)."""
+        """The state before the step in progress (:meth:`~sphillway.solver.model.Model.step_start`)."""
         return self.model.step_start()
 
 
@@ -75,7 +75,7 @@ def next_dt(rates, p: Particles, h: float, c0: float, cfl: float, dt_floor: floa
             rows=None, dt_max: float = math.inf) -> tuple[float, InstabilityError | None]:
     """The next stable dt from a step's rates (aligned with the particles as they were
     integrated, before the outlet removes any; ``rows``: the rows of the rates that are
-    ``p``'s), at most ``dt_max`` (the viscous limit, :func:`~sphillway.timestep.viscous_dt`),
+    ``p``'s), at most ``dt_max`` (the viscous limit, :func:`~sphillway.solver.timestep.viscous_dt`),
     and, when it collapsed below ``dt_floor``, the error naming the limiting particle."""
     pick = (lambda a: a) if rows is None else (lambda a: a[rows])
     args = (pick(rates.ax), pick(rates.ay), pick(rates.signal), p.kind, h, c0, cfl)
@@ -92,7 +92,7 @@ def after_step(p: Particles, bounds: Boundaries, floor, eos: TaitEOS, dx: float,
     """What follows the integration of a step: the inlet's buffer update (``inlet``: this
     process holds the inlet's zone), the outlet's removals, the periodic wrap and the
     instability checks (:class:`InstabilityError`; ``floor`` as
-    :func:`~sphillway.checks.check_state` takes it, the state's limits from ``eos``); returns the outlet's (count, mass)."""
+    :func:`~sphillway.solver.checks.check_state` takes it, the state's limits from ``eos``); returns the outlet's (count, mass)."""
     if inlet and bounds.inlet is not None:
         bounds.inlet.update(p, t_new, dt)
     count, mass = (0, 0.0) if bounds.outlet is None else bounds.outlet.remove(p, eos.rho0)

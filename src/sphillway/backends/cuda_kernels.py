@@ -34,9 +34,9 @@ the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F
   CPU backend's first loop does.
 * **A stage is one kernel**: the interaction sums, the per-particle finish (kernel
   correction, gravity, XSPH factor, SPS stress) and the predictor-corrector update
-  (:mod:`sphillway.integrators`) of particle a, writing the next block. The corrector also
+  (:mod:`sphillway.solver.integrators`) of particle a, writing the next block. The corrector also
   reduces dt (block minimum in shared memory, one atomic a block), marks fluid in the outlet
-  and finds bad particles (:func:`sphillway.checks.bad_code`), into a small status array the
+  and finds bad particles (:func:`sphillway.solver.checks.bad_code`), into a small status array the
   host reads once a step.
 * **pec** (``integrator = "pec"``): the predictor is :func:`kept_predictor_kernel`, no
   interactions, stepping with the rates the previous corrector kept in the rate rows (the
@@ -44,7 +44,7 @@ the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F
   stage, writing its rates into the rate rows.
 * **ab3** (``integrator = "ab3"``): one stage a step, the corrector's (status, dt, outlet,
   checks) with its rates taken at the step's start (``cur`` = ``base``) and the update
-  :func:`sphillway.integrators.adams_bashforth_update` with the weights of the step and the
+  :func:`sphillway.solver.integrators.adams_bashforth_update` with the weights of the step and the
   two rate histories, which it shifts (RATE2 <- RATE <- this evaluation's).
 """
 from __future__ import annotations
@@ -58,8 +58,8 @@ from numba import (  # imported once a GPU (or the simulator) was found
     int32,
 )
 
-from ..checks import bad_code
-from ..integrators import adams_bashforth_update, particle_update
+from ..solver.checks import bad_code
+from ..solver.integrators import adams_bashforth_update, particle_update
 from ..boundaries.dynamic import wall_density
 from ..boundaries.mdbc import extrapolated_density
 from ..boundaries.outflow import in_outlet
@@ -70,8 +70,8 @@ from ..physics.mls import MLS_SUMS, mls_add, mls_fit
 from ..physics.pair import pair_continuity, pair_contribution, particle_finish
 from ..physics.rates import term_constants
 from ..physics.shifting import shift_displacement, shifting_pair
-from ..state import BUFFER, FLUID, WALL
-from ..timestep import particle_dt
+from ..core.state import BUFFER, FLUID, WALL
+from ..solver.timestep import particle_dt
 from .cuda_device import device_function
 
 X, Y, U, V, RHO, M, SXX, SXY, SYY, GHOST_DX, GHOST_DY, DBC_RHO = range(12)
@@ -329,9 +329,9 @@ def status_reset_kernel():
 
 @lru_cache(maxsize=None)
 def kept_predictor_kernel():
-    """pec's predictor (:class:`sphillway.integrators.PredictEvaluateCorrect`), no evaluation:
+    """pec's predictor (:class:`sphillway.solver.integrators.PredictEvaluateCorrect`), no evaluation:
     ``out = base + c * (the rates kept in base's rate rows)`` through the CPU's
-    :func:`~sphillway.integrators.particle_update` (moving walls displaced by c times, and
+    :func:`~sphillway.solver.integrators.particle_update` (moving walls displaced by c times, and
     taking, their midpoint velocity); every other row passes through. Like the evaluating
     predictor, it resets the status the corrector reduces into."""
     update = device_function(particle_update)

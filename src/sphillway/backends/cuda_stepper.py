@@ -28,14 +28,14 @@ import numpy as np
 
 from ..boundaries.motion import group_velocities
 from ..boundaries.bounds import Box, Boundaries
-from ..integrators import INTEGRATORS, StepSizes
-from ..checks import BAD_WHAT, ESCAPE_DEPTH, InstabilityError, bad_code, floor_lookup, state_limits
-from ..kernels import SUPPORT
-from ..neighbours import SKIN
+from ..solver.integrators import INTEGRATORS, StepSizes
+from ..solver.checks import BAD_WHAT, ESCAPE_DEPTH, InstabilityError, bad_code, floor_lookup, state_limits
+from ..physics.kernels import SUPPORT
+from ..physics.neighbours import SKIN
 from ..physics.eos import TaitEOS
-from ..scheme import Scheme
-from ..state import FLUID, Particles
-from ..timestep import viscous_dt
+from ..solver.scheme import Scheme
+from ..core.state import FLUID, Particles
+from ..solver.timestep import viscous_dt
 from . import cuda_kernels as K
 from .cuda_device import device_name, require_cuda
 

@@ -27,7 +27,7 @@ computed level):
   inside the DBC stand-off and kicks; docs/validation/paper_resolution.md, "Fast eddies").
   Each row keeps its own phase.
   Buffer particles are neighbours of the fluid as fluid; their own rates are discarded
-  (:mod:`sphillway.integrators`), and their density is reset every step:
+  (:mod:`sphillway.solver.integrators`), and their density is reset every step:
   hydrostatic from the level, rho = rho0 max[1, (1 + rho0 g (z_s - y) / B)^(1/7)], or
   extrapolated from the fluid by first-order MLS at the ghost point mirrored through the
   inlet line (x_g = 2 x_line - x_b), rho_b = rho_g + d rho/dx (x_b - x_g), with the Shepard
@@ -68,11 +68,11 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from ..inputs import read_number_table
+from ..core.inputs import read_number_table
 from ..physics.eos import GAMMA
 from ..physics.interpolation import kernel_average
 from ..physics.mls import MLS_SUMS, mls_add, mls_fit
-from ..state import BUFFER, FLUID, Particles
+from ..core.state import BUFFER, FLUID, Particles
 
 log = logging.getLogger(__name__)
 

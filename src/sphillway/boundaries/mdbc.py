@@ -16,7 +16,7 @@ and inlet buffer particles within 2h of the ghost, the Shepard average where the
 singular (the ghost near a free surface), rho_b^DBC alone where no fluid is within 2h. Within
 the step the wall densities advance by their continuity rate through the predictor and the
 corrector, clamped to >= rho0, as dynamic boundary particles do
-(:func:`sphillway.integrators.particle_update`; DualSPHysics too applies mDBC in the
+(:func:`sphillway.solver.integrators.particle_update`; DualSPHysics too applies mDBC in the
 predictor only). Under a still column the walls carry rho0 g (H - y_b), the hydrostatic
 pressure continued through the wall.
 
@@ -45,9 +45,9 @@ from functools import lru_cache
 import numpy as np
 from numba import njit, prange
 
-from ..neighbours import minimum_image
+from ..physics.neighbours import minimum_image
 from ..physics.mls import MLS_SUMS, mls_add, mls_fit
-from ..state import WALL
+from ..core.state import WALL
 from .dynamic import wall_density
 
 BOUNDARIES = ("dbc", "mdbc")

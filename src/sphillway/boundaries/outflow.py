@@ -2,7 +2,7 @@
 computation; its count, mass (kg per m of depth) and time are recorded.
 
 Fluid that leaves anywhere else has gone through a wall: that is a leak, reported by
-:mod:`sphillway.checks` as an instability (SPHysics stops at 100 exits in one step and
+:mod:`sphillway.solver.checks` as an instability (SPHysics stops at 100 exits in one step and
 silently loses mass; sphillway never does).
 
 Wall particles inside the outlet region rest at rho0 (:func:`rest_walls`): the fluid that
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from ..state import FLUID, WALL, Particles
+from ..core.state import FLUID, WALL, Particles
 
 
 @njit(cache=True, inline="always")

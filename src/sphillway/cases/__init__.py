@@ -9,7 +9,7 @@ from typing import Callable
 from . import channel, dahua, dam_break, hydraulic_jump, hydrostatic_tank, meireles_matos, own_spillway, poiseuille
 from .case import Box, Case, CaseError
 from .params import unknown_key
-from ..scheme import Scheme
+from ..solver.scheme import Scheme
 
 @dataclass(frozen=True)
 class Preset:
@@ -87,7 +87,7 @@ def build_preset(name: str, **kwargs) -> Case:
 
 def rebuild(spec: dict) -> Case:
     """The case a spec (``Case.spec``) describes: a preset with its options and scheme."""
-    from ..scheme import Scheme
+    from ..solver.scheme import Scheme
     return build_preset(spec["preset"], scheme=Scheme.from_dict(spec["scheme"]), **spec["options"])
 
 

@@ -9,12 +9,12 @@ import numpy as np
 
 from ..boundaries.bounds import Box, Boundaries
 from ..boundaries.inlet import Inlet
-from ..inputs import CaseError  # noqa: F401  (re-exported: cases raise it)
+from ..core.inputs import CaseError  # noqa: F401  (re-exported: cases raise it)
 from ..boundaries.motion import Motion
 from ..boundaries.outflow import Outlet
 from ..physics.eos import TaitEOS
-from ..scheme import Scheme
-from ..state import Particles
+from ..solver.scheme import Scheme
+from ..core.state import Particles
 
 BYTES_PER_PARTICLE = 700  # state, integrator copies, rates, neighbour list (measured ~500)
 

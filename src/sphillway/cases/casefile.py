@@ -25,7 +25,7 @@ from pathlib import Path
 
 from ..backends import BACKENDS
 from ..io.atomic import write_text_atomic
-from ..kernels import KERNELS
+from ..physics.kernels import KERNELS
 from ..physics.correction import KernelCorrection
 from ..physics.diffusion import DensityDiffusion
 from ..boundaries.mdbc import BOUNDARIES
@@ -34,7 +34,7 @@ from ..physics.sps import SPSTurbulence
 from ..physics.viscosity import ArtificialViscosity, LaminarViscosity
 from ..physics.xsph import XSPH
 from ..physics.shifting import ParticleShifting
-from ..scheme import (ALPHA, CFL, DELTA, H_FACTOR, INTEGRATOR, NU0, SHEPARD_EVERY, SHIFTING, SHIFTING_SURFACE, WALL_SLIP,
+from ..solver.scheme import (ALPHA, CFL, DELTA, H_FACTOR, INTEGRATOR, NU0, SHEPARD_EVERY, SHIFTING, SHIFTING_SURFACE, WALL_SLIP,
                       XSPH_EPS, Scheme)
 from . import PRESET_PARAMETERS, PRESET_SCHEME, build_preset
 from .case import Case, CaseError

@@ -27,8 +27,8 @@ from ..boundaries import Outlet
 from ..gauges import DischargeGauge, FreeSurfaceGauge
 from ..geometry import fill_above, hydrostatic_density, wall_ghosts, wall_layers
 from ..physics.eos import TaitEOS
-from ..scheme import Scheme
-from ..state import FLUID, WALL, Particles
+from ..solver.scheme import Scheme
+from ..core.state import FLUID, WALL, Particles
 from .case import Box, Case, check_memory, check_resolution, check_t_end
 from ..boundaries.inlet import DEFAULTS as INLET
 from .params import Param, check_params, common, inflow_params

@@ -33,7 +33,7 @@ from functools import partial
 
 from ..gauges import Chute
 from ..geometry import join, stepped_chute, wes_ogee
-from ..scheme import Scheme
+from ..solver.scheme import Scheme
 from .case import Case, CaseError, check_resolution
 from ..boundaries.inlet import DEFAULTS as INLET
 from .params import Param, check_inflow, check_params, common, inflow_params

@@ -21,9 +21,9 @@ import math
 import numpy as np
 
 from ..gauges import WallPressureGauge
-from ..inputs import CaseError, number
-from ..scheme import Scheme
-from ..state import FLUID
+from ..core.inputs import CaseError, number
+from ..solver.scheme import Scheme
+from ..core.state import FLUID
 from .case import Case
 from .params import Param, common, check_params
 from .tank import Tank, tank_case

@@ -42,9 +42,9 @@ from ..geometry import fill_above, hydrostatic_density, wall_ghosts, wall_layers
 from ..physics.diffusion import DensityDiffusion
 from ..physics.eos import TaitEOS
 from ..physics.shifting import ParticleShifting
-from ..reference import conjugate_depth_ratio, critical_depth
-from ..scheme import Scheme
-from ..state import FLUID, WALL, Particles
+from ..core.reference import conjugate_depth_ratio, critical_depth
+from ..solver.scheme import Scheme
+from ..core.state import FLUID, WALL, Particles
 from .case import Box, Case, CaseError, check_memory, check_resolution, check_t_end
 from ..boundaries.inlet import DEFAULTS as INLET
 from .params import Param, check_params, common, inflow_params

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from ..scheme import Scheme
-from ..state import FLUID
+from ..solver.scheme import Scheme
+from ..core.state import FLUID
 from .case import Case
 from .params import common, check_params
 from .tank import Tank, tank_case

@@ -21,7 +21,7 @@ import math
 
 from ..gauges import Chute
 from ..geometry import broad_crested_weir, join, stepped_chute
-from ..scheme import Scheme
+from ..solver.scheme import Scheme
 from .case import Case, CaseError, check_resolution
 from ..boundaries.inlet import DEFAULTS as INLET
 from .params import Param, check_inflow, check_params, common, inflow_params

@@ -23,7 +23,7 @@ the chute and along the tailwater floor to the downstream end. From it:
   beyond the chute's toe).
 
 **Prototype units** (``scale`` = lambda > 1, a 1:lambda model; Froude similarity,
-:mod:`sphillway.scaling`): the profile, q, dx, t_end and every length, time and
+:mod:`sphillway.core.scaling`): the profile, q, dx, t_end and every length, time and
 discharge key are prototype values; the case is built and run at model scale (lengths /
 lambda, times / lambda^0.5, q / lambda^1.5) and the report shows both (its default scale is
 the case's). ``sphillway resume --t-end`` is in the run's (model) seconds.
@@ -39,12 +39,12 @@ from dataclasses import replace
 from functools import partial
 from pathlib import Path
 
-from ..scaling import SCALE, FroudeScale
+from ..core.scaling import SCALE, FroudeScale
 from ..geometry import join
-from ..inputs import number
+from ..core.inputs import number
 from ..geometry.drawing import ProfileError, find_steps, read_profile, uniform_run
 from ..gauges import Chute
-from ..scheme import Scheme
+from ..solver.scheme import Scheme
 from .case import Case, CaseError, check_resolution, check_t_end
 from .params import Param, check_inflow, check_params, inflow_params
 from .spillway import Spillway, buffer_start, inlet_options, spillway_case, weir_head

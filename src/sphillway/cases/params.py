@@ -5,7 +5,7 @@ from __future__ import annotations
 
 
 from ..boundaries.inlet import DEFAULTS as INLET, PROFILES
-from ..inputs import CaseError, Param, check_params, unknown_key  # noqa: F401  (re-exported)
+from ..core.inputs import CaseError, Param, check_params, unknown_key  # noqa: F401  (re-exported)
 
 
 def common(dx: float, t_end: float) -> list[Param]:

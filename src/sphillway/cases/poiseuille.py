@@ -11,7 +11,7 @@ no SPS: the closed form knows one viscosity), G and NU chosen for a slow laminar
 c0 defaults to 20 u_max, raised where needed (fine dx) so that the acoustic time step also
 keeps the explicit viscous limit dt <= 0.125 h^2 / NU (checked: the time step of DESIGN §1
 has no viscous term). The series records the error of the velocity profile
-against :func:`sphillway.reference.poiseuille_start_up`.
+against :func:`sphillway.core.reference.poiseuille_start_up`.
 """
 from __future__ import annotations
 
@@ -20,9 +20,9 @@ import numpy as np
 from ..geometry import wall_ghosts
 from ..physics.eos import TaitEOS
 from ..physics.viscosity import LaminarViscosity
-from ..reference import poiseuille_start_up
-from ..scheme import Scheme
-from ..state import FLUID, WALL, Particles
+from ..core.reference import poiseuille_start_up
+from ..solver.scheme import Scheme
+from ..core.state import FLUID, WALL, Particles
 from .case import Box, Case, CaseError, check_resolution, check_t_end
 from .params import check_params, common
 

@@ -38,8 +38,8 @@ from ..gauges import (Chute, ChuteSectionsGauge, DischargeGauge, FreeSurfaceGaug
                       VelocityProfileGauge)
 from ..geometry import fill_above, ghost_offsets, hydrostatic_density, wall_layers
 from ..physics.eos import TaitEOS
-from ..scheme import Scheme
-from ..state import FLUID, WALL, Particles
+from ..solver.scheme import Scheme
+from ..core.state import FLUID, WALL, Particles
 from .case import Box, Case, CaseError, check_memory, check_t_end
 
 

@@ -7,9 +7,9 @@ import numpy as np
 
 from ..geometry import fill_rectangle, hydrostatic_density, wall_ghosts, wall_layers
 from ..physics.eos import TaitEOS
-from ..scheme import Scheme
-from ..inputs import CaseError, number
-from ..state import FLUID, WALL, Particles
+from ..solver.scheme import Scheme
+from ..core.inputs import CaseError, number
+from ..core.state import FLUID, WALL, Particles
 from .case import Box, Case, check_memory, check_resolution, check_t_end
 
 

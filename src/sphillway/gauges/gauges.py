@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from ..state import FLUID
+from ..core.state import FLUID
 from .chute import Chute
 from .sampling import MIN_FILL, column_top, kernel_average
 

@@ -21,7 +21,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..schedules import TimeInterval
+from ..core.schedules import TimeInterval
 
 NAME = "gauges.h5"
 

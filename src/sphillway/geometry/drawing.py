@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..inputs import read_number_table
+from ..core.inputs import read_number_table
 
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft": 0.3048}  # metres a drawing unit
 DXF_UNITS = {1: "in", 2: "ft", 4: "mm", 5: "cm", 6: "m"}  # $INSUNITS codes (0: unitless)

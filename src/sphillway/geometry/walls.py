@@ -211,7 +211,7 @@ def ghost_offsets(x, y, surfaces, chunk: int = 4096) -> tuple[np.ndarray, np.nda
 
 def wall_ghosts(x, y, is_wall, surfaces) -> tuple[np.ndarray, np.ndarray]:
     """:func:`ghost_offsets` of the particles where ``is_wall``, zeros elsewhere: the
-    ``ghost`` argument of :meth:`sphillway.state.Particles.create`."""
+    ``ghost`` argument of :meth:`sphillway.core.state.Particles.create`."""
     is_wall = np.asarray(is_wall, bool)
     gdx, gdy = np.zeros(is_wall.size), np.zeros(is_wall.size)
     if is_wall.any():

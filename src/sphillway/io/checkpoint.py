@@ -17,7 +17,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..state import Particles
+from ..core.state import Particles
 from .hdf5 import verify_checksum, write_state
 
 log = logging.getLogger(__name__)

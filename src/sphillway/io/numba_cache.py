@@ -3,7 +3,7 @@
 Numba (``cache=True``) keys a cached function on its own source file's modification time and
 size only. A function that inlines another module's (``inline="always"``, how the pair terms
 and the wall density reach the loops of :mod:`sphillway.physics.rates` and
-:mod:`sphillway.integrators`) keeps the old machine code when only that other file changes:
+:mod:`sphillway.solver.integrators`) keeps the old machine code when only that other file changes:
 measured here, after the wall-density clamp in ``boundaries/dynamic.py`` was edited, a run
 reproduced the previous code's result bitwise until the ``integrators`` cache files were
 removed. A ``git pull`` or an edit that touches one module would run stale physics silently.

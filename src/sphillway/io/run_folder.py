@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
-from ..version import __version__
+from ..core.version import __version__
 from .atomic import write_text_atomic
 
 log = logging.getLogger(__name__)

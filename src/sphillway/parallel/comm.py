@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 
-from ..inputs import CaseError
+from ..core.inputs import CaseError
 
 LAUNCHER_VARIABLES = ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "MPI_LOCALNRANKS")
 

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..inputs import CaseError
+from ..core.inputs import CaseError
 
 REBALANCE_AT = 1.2      # max count / mean count above which the bounds move
 MIN_SLAB_SUPPORTS = 4   # the narrowest slab, in kernel supports (2h): wider than the halo

@@ -9,12 +9,12 @@ import time
 import numpy as np
 
 from ..backends.cpu import after_step, next_dt
-from ..checks import InstabilityError, floor_lookup
-from ..integrators import make_integrator
-from ..model import Model
-from ..neighbours import SKIN
-from ..state import Particles
-from ..timestep import viscous_dt
+from ..solver.checks import InstabilityError, floor_lookup
+from ..solver.integrators import make_integrator
+from ..solver.model import Model
+from ..physics.neighbours import SKIN
+from ..core.state import Particles
+from ..solver.timestep import viscous_dt
 from .decomposition import DecompositionError, halo_for, migrants, needs_rebalance, owner, slab_bounds
 
 
@@ -144,7 +144,7 @@ class RankStepper:
 
     def last_good(self) -> Particles:
         """The state before the failed step, all ranks' owned particles (collective): each
-        rank's part of the model's :meth:`~sphillway.model.Model.step_start` (its own and
+        rank's part of the model's :meth:`~sphillway.solver.model.Model.step_start` (its own and
         its halo), its own kept (``own`` is replaced only when a step completes)."""
         local = self.model.step_start()
         return self._gathered(local.take(np.nonzero(np.isin(local.pid, self.own.pid))[0]))

@@ -14,7 +14,7 @@ interior S_a = 1 and nothing changes. This is *not* a kernel-gradient correction
 Lok's matrix L_a = (sum_b V_b grad_a W_ab (x) r_ba)^-1, which makes the gradient of a linear
 field exact; not implemented): it restores the kernel sum, not the gradient's first moment,
 and the corrected form is no longer anti-symmetric, so momentum is conserved only to
-O(1 - S_a). The presets run without it (:meth:`sphillway.scheme.Scheme.standard` measures
+O(1 - S_a). The presets run without it (:meth:`sphillway.solver.scheme.Scheme.standard` measures
 why). The scheme key keeps its name, ``kernel_correction``.
 """
 from __future__ import annotations

@@ -20,9 +20,9 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
-from ..kernels import Kernel
-from ..neighbours import minimum_image
-from ..state import FLUID, WALL
+from .kernels import Kernel
+from .neighbours import minimum_image
+from ..core.state import FLUID, WALL
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ Normalised (Shepard) kernel average of the fluid particles b around a point r:
     A(r) = sum_b A_b V_b W(|r - r_b|, h) / sum_b V_b W(|r - r_b|, h),   V_b = m_b / rho_b
 
 with the run's own kernel W (the scheme's ``kernel``: Wendland in the paper, h = 1.3 dx;
-:mod:`sphillway.kernels`), so that the average weighs the particles as the SPH sums of the
+:mod:`sphillway.physics.kernels`), so that the average weighs the particles as the SPH sums of the
 run do. The denominator S(r) is the filled
 fraction of the kernel support (1 inside the water, about 1/2 at a free surface or against
 a wall). Points with S < ``MIN_FILL`` have too little water around them to say anything:
@@ -21,8 +21,8 @@ from functools import lru_cache
 import numpy as np
 from numba import njit, prange
 
-from ..kernels import KERNELS, SUPPORT
-from ..state import FLUID
+from .kernels import KERNELS, SUPPORT
+from ..core.state import FLUID
 
 MIN_FILL = 0.3
 
@@ -63,7 +63,7 @@ def _make_kernel_average(kernel: str):
 def kernel_average(points_x, points_y, p, fields: list[np.ndarray], h: float, kernel: str = "wendland",
                    min_fill: float = MIN_FILL) -> tuple[np.ndarray, np.ndarray]:
     """Normalised kernel averages of ``fields`` (arrays over all particles) at the points,
-    weighted with ``kernel`` (a name of :data:`sphillway.kernels.KERNELS`: the run's).
+    weighted with ``kernel`` (a name of :data:`sphillway.physics.kernels.KERNELS`: the run's).
 
     Returns (averages with one row per field, filled fraction S per point). Only fluid
     particles within the points' bounding box widened by 2h are visited.

@@ -11,7 +11,7 @@ their own rates. Optional terms are compiled in or out (:func:`make_rates`), nev
 at run time.
 
 Parallelism: alternate chunks of the cell-sorted particles run at once (see
-:mod:`sphillway.neighbours`), so no two threads write the same particle.
+:mod:`sphillway.physics.neighbours`), so no two threads write the same particle.
 """
 from __future__ import annotations
 
@@ -20,8 +20,8 @@ from functools import lru_cache
 
 from numba import njit, prange
 
-from ..neighbours import minimum_image
-from ..state import WALL
+from .neighbours import minimum_image
+from ..core.state import WALL
 from .eos import tait_pressure
 from .diffusion import diffusion_difference, diffusion_weight
 from .pair import pair_contribution, particle_finish

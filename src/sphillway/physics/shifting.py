@@ -26,7 +26,7 @@ concentration (the fluid keeps its spacing from a wall) and are not shifted them
 
 The shift is capped at the step's own travel, |delta r_a| <= |u_a| dt: it binds only where
 A h |grad C_a| > 1 (a void), and keeps the neighbour list's margin test a bound
-(:mod:`sphillway.neighbours`: a particle moves at most dt (3 |u| + dt |a|) in a step with
+(:mod:`sphillway.physics.neighbours`: a particle moves at most dt (3 |u| + dt |a|) in a step with
 shifting). Density and velocity are not corrected by the Taylor term delta r . grad phi (Lind
 et al. 2012 do; DualSPHysics does not): at |delta r| <= |u| dt it is of the order of one
 step's advection. Mass is unchanged: only positions move.
@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 from numba import njit, prange
 
-from ..state import FLUID
+from ..core.state import FLUID
 
 #: the divergence of position of a full kernel support in 2D
 FULL_DIVERGENCE = 2.0

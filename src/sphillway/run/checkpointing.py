@@ -17,7 +17,7 @@ from ..cases.case import T_END_MAX
 from ..io.checkpoint import NAME, write_checkpoint
 from ..io.hdf5 import write_state
 from ..io.run_folder import RunFolder, RunFolderError, check_folder_path
-from ..schedules import WallTimeInterval
+from ..core.schedules import WallTimeInterval
 
 log = logging.getLogger(__name__)
 
@@ -91,7 +91,7 @@ def check_extension(spec: dict, t_end: float) -> None:
     if spec.get("options", {}).get("t_end") == t_end:
         return
     from ..cases import rebuild
-    from ..inputs import CaseError
+    from ..core.inputs import CaseError
     try:
         rebuild(spec | {"options": {**spec.get("options", {}), "t_end": t_end}})
     except CaseError as e:

@@ -23,8 +23,8 @@ import math
 
 from numba import njit
 
-from ..schedules import IterationInterval
-from ..state import FLUID
+from ..core.schedules import IterationInterval
+from ..core.state import FLUID
 from .outputs import Output
 
 log = logging.getLogger(__name__)

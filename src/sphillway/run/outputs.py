@@ -1,4 +1,4 @@
-"""What a run records, each on its schedule (:mod:`sphillway.schedules`).
+"""What a run records, each on its schedule (:mod:`sphillway.core.schedules`).
 
 An output is an object with
 
@@ -22,7 +22,7 @@ from ..gauges import GaugeRecorder
 from ..io.hdf5 import SnapshotFile, state_arrays
 from ..io.series import write_series
 from ..io.vtk import VTKSeries
-from ..schedules import TimeInterval
+from ..core.schedules import TimeInterval
 
 
 class Output:

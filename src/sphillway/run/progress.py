@@ -7,7 +7,7 @@ import logging
 import math
 import time
 
-from ..schedules import WallTimeInterval
+from ..core.schedules import WallTimeInterval
 
 log = logging.getLogger(__name__)
 

@@ -1,7 +1,7 @@
 """When a run ends. A stop rule has ``check(sim)``, asked before every step: None to go on,
 or a :class:`Stop` with the status the run ends with and the record ``summary.json`` keeps
 under ``stop``. The first rule that answers ends the run. An instability is not a rule: the
-step raises :class:`~sphillway.checks.InstabilityError`.
+step raises :class:`~sphillway.solver.checks.InstabilityError`.
 """
 from __future__ import annotations
 

@@ -20,7 +20,7 @@ import numba
 import numpy as np
 
 from ..analysis.key_results import key_results
-from ..state import WALL
+from ..core.state import WALL
 
 
 class StepTiming:

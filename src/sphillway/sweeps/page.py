@@ -9,10 +9,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..plotting import save_figure, plt
+from ..outputs.plotting import save_figure, plt
 from ..io.atomic import write_text_atomic
-from ..report import STYLE, SCRIPT, figure_html, html_table
-from ..reference import GU_DAHUA_DISSIPATION_PCT, GU_SOURCE
+from ..outputs.report import STYLE, SCRIPT, figure_html, html_table
+from ..core.reference import GU_DAHUA_DISSIPATION_PCT, GU_SOURCE
 from .runner import COLUMNS
 from .spec import RANKINGS, SweepSpec, Variant
 

@@ -141,8 +141,8 @@ def run_variant(name: str, spec: dict, out_dir: str, steady: dict | None, checkp
 
     from ..analysis.steady_stop import SteadyStop
     from ..cases import rebuild
-    from ..checks import InstabilityError
-    from ..schedules import WallTimeInterval
+    from ..solver.checks import InstabilityError
+    from ..core.schedules import WallTimeInterval
     from ..simulation import Simulation
     numba.set_num_threads(1)
     out = Path(out_dir)
@@ -160,7 +160,7 @@ def run_variant(name: str, spec: dict, out_dir: str, steady: dict | None, checkp
             summary = sim.run()
         except InstabilityError:
             summary = json.loads((out / "summary.json").read_text())
-        from ..report import write_report
+        from ..outputs.report import write_report
         write_report(out)
         return {"variant": name, **row_from_output(out, summary)}
     except Exception as e:  # noqa: BLE001 - the sweep records the failure and goes on
@@ -217,7 +217,7 @@ def _cluster(scheduler: str | None, workers: int | None):
         try:
             return Client(scheduler, timeout=SCHEDULER_TIMEOUT_S), None
         except (OSError, ValueError, TypeError, TimeoutError) as e:
-            from ..inputs import CaseError
+            from ..core.inputs import CaseError
             raise CaseError(f"--scheduler {scheduler!r}: no Dask scheduler answered there within "
                             f"{SCHEDULER_TIMEOUT_S:g} s ({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}); "
                             f"give its address (e.g. tcp://10.0.0.5:8786), or leave --scheduler out for a "

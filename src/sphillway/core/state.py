@@ -47,13 +47,13 @@ class Particles:
     ``rate_ax, rate_ay, rate_drho, rate_xu, rate_xv``: the rates (m/s^2, kg/m^3/s, m/s) of the
     last force evaluation of the step before, kept with the particle through the reorder,
     the inlet, the outlet and MPI migration: the one-evaluation integrator's predictor
-    (:class:`sphillway.integrators.PredictEvaluateCorrect`) steps with them. Zero until a
+    (:class:`sphillway.solver.integrators.PredictEvaluateCorrect`) steps with them. Zero until a
     step has set them. ``rate2_ax, rate2_ay, rate2_drho``: the same rates of the evaluation
     before that (the third-order Adams-Bashforth integrator's second history level,
-    :class:`sphillway.integrators.AdamsBashforth3`, whose ``rate_ax, rate_ay, rate_drho`` are
+    :class:`sphillway.solver.integrators.AdamsBashforth3`, whose ``rate_ax, rate_ay, rate_drho`` are
     those of the last evaluation and whose ``rate_xu, rate_xv`` stay zero).
     ``list_x, list_y``: the position (m) the particle had when the neighbour list now in use
-    was built (:class:`sphillway.neighbours.NeighbourList`, reused while no particle has
+    was built (:class:`sphillway.physics.neighbours.NeighbourList`, reused while no particle has
     moved more than its margin from there); NaN when no list was built for this state.
     """
 

@@ -3,7 +3,7 @@
 Particle figures (model units): the final state coloured by speed and by pressure, a
 sequence of snapshots, and for a spillway a zoom on the step cavities (Gu et al. 2017 Figs.
 4, 8). Case figures: the dam-break front against Koshizuka & Oka (1996); for a spillway the
-hydraulic figures of :mod:`sphillway.hydraulic_figures` (prototype units with ``scale``).
+hydraulic figures of :mod:`sphillway.outputs.hydraulic_figures` (prototype units with ``scale``).
 """
 from __future__ import annotations
 
@@ -13,11 +13,11 @@ from pathlib import Path
 import numpy as np
 
 from . import hydraulic_figures as hf
-from .analysis.run import RunOutput, analyse
-from .scaling import FroudeScale
-from .io.checkpoint import read_checkpoint
-from .io.hdf5 import read_snapshots, snapshot_times, state_arrays
-from .physics.eos import TaitEOS
+from ..analysis.run import RunOutput, analyse
+from ..core.scaling import FroudeScale
+from ..io.checkpoint import read_checkpoint
+from ..io.hdf5 import read_snapshots, snapshot_times, state_arrays
+from ..physics.eos import TaitEOS
 from .plotting import (cavity_figure, dam_break_front_figure, snapshot_figure, snapshot_sequence_figure,
                        wall_pressure_figure)
 

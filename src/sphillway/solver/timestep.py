@@ -24,7 +24,7 @@ import math
 
 from numba import njit, prange
 
-from .state import FLUID
+from ..core.state import FLUID
 
 
 @njit(cache=True, fastmath=True, inline="always")
@@ -48,7 +48,7 @@ def stable_dt(ax, ay, signal, kind, h, c0, cfl):
 def viscous_dt(scheme, h: float, c0: float, real_axis_bound: float) -> float:
     """The viscous limit C h^2 / nu (s) of the module docstring for ``scheme`` and an
     integrator stable on the negative real axis to z = -``real_axis_bound`` (its class's
-    ``real_axis_bound``, :mod:`sphillway.integrators`); inf without a physical or artificial
+    ``real_axis_bound``, :mod:`sphillway.solver.integrators`); inf without a physical or artificial
     viscosity."""
     nu = (scheme.laminar.nu0 if scheme.laminar is not None else 0.0) + (
         scheme.artificial.alpha * h * c0 / 8.0 if scheme.artificial is not None else 0.0)

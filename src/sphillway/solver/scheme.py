@@ -4,7 +4,7 @@ Defaults are the paper's (Gu et al. 2017 §2, SPHysics v2): Wendland kernel with
 h = 1.3 dx, laminar viscosity + SPS turbulence, XSPH eps = 0.5, Shepard filter every
 30 steps, the constant kernel correction (:mod:`sphillway.physics.correction`); the paper's predictor-corrector (CFL 0.2) is
 ``integrator = "predictor-corrector"``, the default integrator third-order Adams-Bashforth at
-CFL 0.3 (:mod:`sphillway.integrators`). Every optional
+CFL 0.3 (:mod:`sphillway.solver.integrators`). Every optional
 term is an object or ``None``; the wall particles are the paper's dynamic boundary (DBC) or
 the modified one (mDBC, ``boundary = "mdbc"``). Beyond the paper: density diffusion
 (``diffusion``, :mod:`sphillway.physics.diffusion`) and particle shifting (``shifting``,
@@ -15,16 +15,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
-from .boundaries.mdbc import BOUNDARIES
-from .inputs import Param
-from .kernels import KERNELS, WENDLAND, Kernel
-from .physics.correction import KernelCorrection
-from .physics.diffusion import DensityDiffusion
-from .physics.filters import ShepardFilter
-from .physics.shifting import ParticleShifting
-from .physics.sps import SPSTurbulence
-from .physics.viscosity import ArtificialViscosity, LaminarViscosity
-from .physics.xsph import XSPH
+from ..boundaries.mdbc import BOUNDARIES
+from ..core.inputs import Param
+from ..physics.kernels import KERNELS, WENDLAND, Kernel
+from ..physics.correction import KernelCorrection
+from ..physics.diffusion import DensityDiffusion
+from ..physics.filters import ShepardFilter
+from ..physics.shifting import ParticleShifting
+from ..physics.sps import SPSTurbulence
+from ..physics.viscosity import ArtificialViscosity, LaminarViscosity
+from ..physics.xsph import XSPH
 
 
 #: the scheme's keys and their bounds, one definition for the API, case files and sweeps
@@ -52,7 +52,7 @@ SHIFTING = Param("shifting", 0.0, "-", "particle shifting coefficient A (Fick's 
 SHIFTING_SURFACE = Param("shifting_surface", 1.5, "-", "particle shifting: the divergence of position below "
                          "which a particle is at the free surface and is not shifted (2 in the bulk in 2D; "
                          "Mokos et al. 2017: 1.5)", 1.0, 2.0)
-#: the time integrators (sphillway.integrators.INTEGRATORS): two force evaluations a step, or one
+#: the time integrators (sphillway.solver.integrators.INTEGRATORS): two force evaluations a step, or one
 INTEGRATOR = Param("integrator", "ab3", "-", "time integrator: pec (predict-evaluate-correct, one force "
                    "evaluation a step: the predictor steps with the previous step's rates), ab3 (third-order "
                    "Adams-Bashforth, one evaluation a step, damps acoustic noise: a larger stable CFL) or "
@@ -81,7 +81,7 @@ class Scheme:
     diffusion: DensityDiffusion | None = None  # delta-SPH (physics.diffusion); off in the paper's scheme
     shifting: ParticleShifting | None = None  # particle shifting (physics.shifting); off in the paper's scheme
     boundary: str = "dbc"  # wall particles: "dbc" (the paper's) or "mdbc" (boundaries.mdbc)
-    integrator: str = "ab3"  # INTEGRATOR's choices (sphillway.integrators; measured: BENCHMARKS.md)
+    integrator: str = "ab3"  # INTEGRATOR's choices (sphillway.solver.integrators; measured: BENCHMARKS.md)
     wall_slip: str = "no-slip"  # WALL_SLIP's choices: "free-slip" drops the viscous terms of fluid-wall pairs
 
     def __post_init__(self):

@@ -11,9 +11,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .state import BUFFER, FLUID  # noqa: E402
-from .io.atomic import atomic_path  # noqa: E402
-from .reference import (KOSHIZUKA_OKA_SOURCE, KOSHIZUKA_OKA_T, KOSHIZUKA_OKA_Z,  # noqa: E402
+from ..core.state import BUFFER, FLUID  # noqa: E402
+from ..io.atomic import atomic_path  # noqa: E402
+from ..core.reference import (KOSHIZUKA_OKA_SOURCE, KOSHIZUKA_OKA_T, KOSHIZUKA_OKA_Z,  # noqa: E402
                          dam_break_nondimensional, ritter_front)
 
 log = logging.getLogger(__name__)

@@ -15,11 +15,11 @@ import math
 from datetime import datetime, timezone
 from pathlib import Path
 
-from .reference import DAHUA_45_CONVERGENCE
-from .version import __version__
-from .io.atomic import write_text_atomic
-from .analysis.run import analyse, RunOutput
-from .scaling import FroudeScale
+from ..core.reference import DAHUA_45_CONVERGENCE
+from ..core.version import __version__
+from ..io.atomic import write_text_atomic
+from ..analysis.run import analyse, RunOutput
+from ..core.scaling import FroudeScale
 from .figures import plot_run
 
 NAME = "report.html"

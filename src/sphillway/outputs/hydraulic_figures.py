@@ -3,7 +3,7 @@ discharge hydrograph (Gu et al. 2017 Fig. 7), velocity profiles (Fig. 5), pressu
 horizontal and vertical step faces (Figs. 10-11), energy dissipation along the chute
 (Fig. 12), flow depth along the chute and the free-surface profile.
 
-Every function takes a :class:`~sphillway.scaling.FroudeScale`; with a ratio other
+Every function takes a :class:`~sphillway.core.scaling.FroudeScale`; with a ratio other
 than 1 the axes read in prototype units (Froude similarity).
 """
 from __future__ import annotations
@@ -12,10 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .scaling import FroudeScale
-from .analysis.steady import block_means
+from ..core.scaling import FroudeScale
+from ..analysis.steady import block_means
 from .plotting import save_figure, plt
-from .reference import GU_DAHUA_DISSIPATION_PCT
+from ..core.reference import GU_DAHUA_DISSIPATION_PCT
 
 
 def _unit(fs: FroudeScale, unit: str) -> str:
@@ -144,7 +144,7 @@ def depth_figure(energy: dict, free_surface: dict | None, profile: list, t0: flo
     """Left: depth d and clear-water depth d_w normal to the pseudo-bottom at the step
     edges, with the uniform-flow clear-water depth of Boes & Hager; right: the mean
     free-surface elevation over the flume above the wall profile."""
-    from .analysis.steady import window_mean
+    from ..analysis.steady import window_mean
     kl = fs.factor("length")
     fig, (ax_d, ax_s) = plt.subplots(1, 2, figsize=(11, 4.0), constrained_layout=True)
     s = np.asarray(energy["distance_along_m"], float) * kl
@@ -188,7 +188,7 @@ def boundary_layer_figure(bl: dict, relations: list[dict], path: Path, fs: Froud
     fig, ax = plt.subplots(figsize=(7.5, 4.5), constrained_layout=True)
     ax.plot(L, depth, "s-", ms=3, color="0.3", label="flow depth d (this run)")
     ax.plot(L, delta, "o-", ms=4, label="boundary layer delta, u = 0.99 U_max (this run)")
-    from .analysis.boundary_layer import chanson_thickness
+    from ..analysis.boundary_layer import chanson_thickness
     Lf = np.linspace(0.0, L.max() / kl, 100)
     ax.plot(Lf * kl, [chanson_thickness(x, bl["theta_rad"], bl["k_s_m"]) * kl for x in Lf], "k--", lw=1,
             label="delta, Chanson (2002) (unverified constants)")
@@ -210,7 +210,7 @@ def rating_curve_figure(curve: dict, path: Path, fs: FroudeScale, steady: list[d
     """Head over the crest H_e against the discharge q: the one run's blocks (filled where
     quasi-steady), steady runs' points (``steady``, from ``sphillway rating``), and the
     broad-crested weir relation at C_d = 1 and at the run's mean C_d."""
-    from .analysis.rating_curve import weir_head
+    from ..analysis.rating_curve import weir_head
     kq, kl = fs.factor("unit_discharge"), fs.factor("length")
     rows = curve["blocks"]
     q = np.array([r["q_m2_per_s"] for r in rows], float)

@@ -49,7 +49,7 @@ import numpy as np
 from numba import njit, prange
 
 from .kernels import SUPPORT
-from .state import WALL, Particles
+from ..core.state import WALL, Particles
 
 log = logging.getLogger(__name__)
 

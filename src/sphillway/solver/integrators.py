@@ -73,7 +73,7 @@ predictor-corrector at 0.2 but for the push-paddle spillway (958-1030 against 98
 Poiseuille, whose step is the viscous limit's (AB3 is stable on the negative real axis only to
 z = -0.545) and which breaks at 0.4; and at dx 0.01 m make run's case (the inlet-fed
 Meireles-Matos, 12 s) breaks at 0.4 (t = 9.3 s, a fluid particle into the last step's nook)
-and runs at 0.3. So ab3 runs at CFL 0.3 (:data:`sphillway.scheme.STABLE_CFL`): 1.5 times
+and runs at 0.3. So ab3 runs at CFL 0.3 (:data:`sphillway.solver.scheme.STABLE_CFL`): 1.5 times
 pec's step with the same one evaluation, a third of the predictor-corrector's evaluations.
 """
 from __future__ import annotations
@@ -81,9 +81,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .boundaries.dynamic import wall_density
-from .boundaries.mdbc import advance_dbc_density
-from .state import BUFFER, FLUID
+from ..boundaries.dynamic import wall_density
+from ..boundaries.mdbc import advance_dbc_density
+from ..core.state import BUFFER, FLUID
 
 
 @njit(cache=True, fastmath=True, inline="always")
@@ -134,7 +134,7 @@ class PredictorCorrector:
 
     name = "predictor-corrector"
     evaluations_per_step = 2
-    real_axis_bound = 2.0  # |1 + z + z^2/2| <= 1 for -2 <= z <= 0 (sphillway.timestep.viscous_dt)
+    real_axis_bound = 2.0  # |1 + z + z^2/2| <= 1 for -2 <= z <= 0 (sphillway.solver.timestep.viscous_dt)
 
     def __init__(self):
         self._saved = None

@@ -9,15 +9,15 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .boundaries.mdbc import make_mdbc
-from .boundaries.motion import Motion, group_velocities
-from .neighbours import NeighbourList, chunk_bounds
-from .physics.eos import TaitEOS
-from .physics.filters import make_shepard
-from .physics.rates import make_rates
-from .physics.shifting import apply_shifting
+from ..boundaries.mdbc import make_mdbc
+from ..boundaries.motion import Motion, group_velocities
+from ..physics.neighbours import NeighbourList, chunk_bounds
+from ..physics.eos import TaitEOS
+from ..physics.filters import make_shepard
+from ..physics.rates import make_rates
+from ..physics.shifting import apply_shifting
 from .scheme import Scheme
-from .state import Particles
+from ..core.state import Particles
 
 
 @dataclass
@@ -47,7 +47,7 @@ class Model:
                  list_margin: float = 0.0):
         """``period_y``: (y0, L) of a domain periodic in y; ``list_margin`` (in units of h):
         how far a particle may move before the neighbour list is rebuilt, 0: every step
-        (:mod:`sphillway.neighbours`)."""
+        (:mod:`sphillway.physics.neighbours`)."""
         self.particles = particles
         self.scheme = scheme
         self.eos = eos

@@ -17,9 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .io.atomic import atomic_path
-from .io.hdf5 import iter_snapshots, read_snapshots, snapshot_times
-from .state import BUFFER, FLUID
+from ..io.atomic import atomic_path
+from ..io.hdf5 import iter_snapshots, read_snapshots, snapshot_times
+from ..core.state import BUFFER, FLUID
 
 log = logging.getLogger(__name__)
 

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .state import FLUID
+from ..core.state import FLUID
 
 BAD_WHAT = {1: "non-finite state (NaN/inf)", 2: "fluid particle escaped through a wall",
             3: "fluid density outside 0.5-1.5 rho0", 4: "fluid faster than the sound speed c0"}

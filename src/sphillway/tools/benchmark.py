@@ -20,8 +20,8 @@ from dataclasses import replace
 
 import numba
 
-from .cases import build_preset
-from .simulation import Simulation
+from ..cases import build_preset
+from ..simulation import Simulation
 
 log = logging.getLogger(__name__)
 
@@ -47,7 +47,7 @@ VERSIONS = {"before": {"integrator": "predictor-corrector", "cfl": 0.2, "list_ma
 @contextlib.contextmanager
 def _list_margin(margin: float | None):
     """The CPU stepper's neighbour-list margin (in h) for the runs inside; None: the default."""
-    from .backends import cpu
+    from ..backends import cpu
     kept = cpu.LIST_MARGIN
     cpu.LIST_MARGIN = kept if margin is None else margin
     try:
@@ -133,7 +133,7 @@ def _timed_steps(case, steps: int, warmup: int = 3) -> dict:
     (the step ends with the host reading the step's status, so the GPU has finished)."""
     import time
 
-    from .schedules import IterationInterval
+    from ..core.schedules import IterationInterval
 
     sim = Simulation(case, snapshots=False, backend="cuda", progress_seconds=60.0)
     mark = {}
@@ -159,7 +159,7 @@ def run_gpu_benchmark(sizes=(20_000, 160_000, 1_000_000), steps: int = 200,
     Raises :class:`~sphillway.backends.BackendError` when no GPU is usable."""
     import math
 
-    from .backends.cuda_device import require_cuda
+    from ..backends.cuda_device import require_cuda
     require_cuda()
     rows = []
     for target in sizes:

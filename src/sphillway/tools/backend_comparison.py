@@ -20,7 +20,7 @@ from typing import Callable
 
 import numpy as np
 
-from .state import FLUID
+from ..core.state import FLUID
 
 log = logging.getLogger(__name__)
 
@@ -31,7 +31,7 @@ AGREEMENT = {"position_over_dx": 1e-9, "velocity_over_max_speed": 1e-9, "density
 def run_steps(case, backend: str, steps: int):
     """The Simulation of ``case`` on ``backend`` after ``steps`` steps (no files written),
     and the wall time the steps took."""
-    from .simulation import Simulation
+    from ..simulation import Simulation
     sim = Simulation(case, snapshots=False, backend=backend, progress_seconds=60.0)
     wall = time.perf_counter()
     sim.run(stop_step=steps)
@@ -60,7 +60,7 @@ def compare_backends(build: Callable[[], object], steps: int, backends=("cpu", "
     with the differences, the simulated times and each backend's wall time."""
     cases = [build() for _ in backends]  # built, so validated (the preset, dx), before the GPU is asked for
     if "cuda" in backends:
-        from .backends.cuda_device import require_cuda
+        from ..backends.cuda_device import require_cuda
         require_cuda()  # before any compute
     out = {"steps": steps}
     sims = []

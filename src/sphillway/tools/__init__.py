@@ -1,0 +1,1 @@
+"""Developer tools: the benchmark and the CPU/CUDA backend comparison."""
