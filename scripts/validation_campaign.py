@@ -147,32 +147,33 @@ def wall_density(folder: Path) -> float | None:
     return float(p.rho[walls].max() / rho0) if walls.any() else None
 
 
-def candidate_table() -> str:
-    """The campaign's runs so far as a Markdown table: per run its status (where and why it
-    stopped), the flow watch's fast-flow episodes, the mass balance, the largest wall density
-    at its end, q and the end-of-chute
-    dissipation (spillways) or the dam-break front, and the CPU time."""
+def candidate_table(folders: list[Path] | None = None) -> str:
+    """The campaign's runs so far (or the run ``folders``) as a Markdown table: per run its
+    status (where and why it stopped), the flow watch's fast-flow episodes, the mass balance,
+    the largest wall density at its end, q and the end-of-chute dissipation (spillways) or the
+    dam-break front, and the CPU time."""
     rows = ["| run | status | fast-flow episodes | mass balance (kg/m) | largest wall density (rho0) | q vs target | "
             "dissipation at the chute's end | dam-break front vs K&O (normalised error) | CPU (h) |",
             "|---|---|---|---|---|---|---|---|---|"]
-    for lane in ("S1", "F", "S3", "S2"):
-        for name, _ in LANES[lane]:
-            folder = OUT / name
-            s = state(folder)
-            if s == "new":
-                continue
-            summary = json.loads((folder / "summary.json").read_text()) if (folder / "summary.json").exists() else {}
-            analysis = json.loads((folder / "analysis.json").read_text()) if (folder / "analysis.json").exists() else {}
-            status = s if s != "unstable" else f"unstable at t = {summary.get('error', {}).get('t', float('nan')):.3g} s"
-            episodes = len(summary.get("fast_flow", {}).get("episodes", [])) if summary else "-"
-            balance = summary.get("mass_balance_error_kg_per_m")
-            q = analysis.get("discharge", {}).get("q_mass_error_pct")
-            eff = analysis.get("energy", {}).get("efficiency_chute_end")
-            front = analysis.get("front", {}).get("normalised_average_error")
-            rows.append(f"| {name} | {status} | {episodes} | {_cell(balance, '{:.1e}')} | "
-                        f"{_cell(wall_density(folder), '{:.3f}')} | {_cell(q, '{:+.2f} %')} | "
-                        f"{_cell(None if eff is None else 100 * eff, '{:.1f} %')} | {_cell(None if front is None else 100 * front, '{:.2f} %')} | "
-                        f"{_cell(summary.get('cpu_s') and summary['cpu_s'] / 3600, '{:.2f}')} |")
+    if folders is None:
+        folders = [OUT / name for lane in ("S1", "F", "S3", "S2") for name, _ in LANES[lane]]
+    for folder in folders:
+        name = folder.name
+        s = state(folder)
+        if s == "new":
+            continue
+        summary = json.loads((folder / "summary.json").read_text()) if (folder / "summary.json").exists() else {}
+        analysis = json.loads((folder / "analysis.json").read_text()) if (folder / "analysis.json").exists() else {}
+        status = s if s != "unstable" else f"unstable at t = {summary.get('error', {}).get('t', float('nan')):.3g} s"
+        episodes = len(summary.get("fast_flow", {}).get("episodes", [])) if summary else "-"
+        balance = summary.get("mass_balance_error_kg_per_m")
+        q = analysis.get("discharge", {}).get("q_mass_error_pct")
+        eff = analysis.get("energy", {}).get("efficiency_chute_end")
+        front = analysis.get("front", {}).get("normalised_average_error")
+        rows.append(f"| {name} | {status} | {episodes} | {_cell(balance, '{:.1e}')} | "
+                    f"{_cell(wall_density(folder), '{:.3f}')} | {_cell(q, '{:+.2f} %')} | "
+                    f"{_cell(None if eff is None else 100 * eff, '{:.1f} %')} | {_cell(None if front is None else 100 * front, '{:.2f} %')} | "
+                    f"{_cell(summary.get('cpu_s') and summary['cpu_s'] / 3600, '{:.2f}')} |")
     return "\n".join(rows)
 
 
@@ -212,7 +213,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="command", required=True)
     sub.add_parser("list", help="every run and where it stands")
-    sub.add_parser("table", help="the scheme campaign's runs so far (lanes S1, S3, S2), as Markdown")
+    table = sub.add_parser("table", help="the scheme campaign's runs so far (lanes S1, F, S3, S2), as Markdown")
+    table.add_argument("folders", nargs="*", type=Path, help="these run folders instead")
     run = sub.add_parser("run", help="run one lane's queue")
     run.add_argument("--lane", choices=sorted(LANES), required=True)
     args = ap.parse_args()
@@ -223,7 +225,7 @@ def main() -> int:
                 print(f"{lane} {name:24s} {state(OUT / name):9s} sphillway run {' '.join(cmd)}")
         return 0
     if args.command == "table":
-        print(candidate_table())
+        print(candidate_table(args.folders or None))
         return 0
     run_lane(args.lane)
     return 0

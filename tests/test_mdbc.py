@@ -1,6 +1,7 @@
 """mDBC walls (issue 17): the ghost points against the geometry (a face, a step's edge, a
-nook), the layers on the lattice, the MLS extrapolation exact for a linear density, the DBC
-floor pushing back water that arrives without pressure, the still tank's floor carrying the
+nook), the layers on the lattice, the first-order fit exact for a linear density and
+zeroth order at a free surface, the slip options' wall velocities, the DBC floor pushing back
+water that arrives without pressure, the still tank's floor carrying the
 column's weight, the scheme key, and a resumed mDBC run continuing bitwise."""
 import numpy as np
 import pytest
@@ -54,42 +55,95 @@ def test_mdbc_layers_continue_the_fluid_lattice_over_the_kernel_support():
     assert sorted(set(np.round(ys[ys < 0] / DX, 6))) == [-1.0, -0.5]
 
 
-def _tank(rho_of):
-    """A 1 m x 0.4 m block of fluid in the box, densities rho_of(x, y), walls with ghosts."""
+def _tank(rho_of, velocity=(0.0, 0.0), **mdbc):
+    """A 1 m x 0.4 m block of fluid in the box, densities rho_of(x, y), moving at
+    ``velocity``, walls with ghosts; ``mdbc``: the Scheme's mdbc_slip / mdbc_floor."""
     eos = TaitEOS(c0=20.0)
     fx, fy = fill_rectangle(0.0, 0.0, 1.0, 0.4, DX)
     wx, wy = wall_layers(BOX, DX, layers=3)
     x, y = np.concatenate([fx, wx]), np.concatenate([fy, wy])
     kind = np.concatenate([np.full(fx.size, FLUID), np.full(wx.size, WALL)])
     rho = np.where(kind == FLUID, rho_of(x, y), eos.rho0)
+    fluid = kind == FLUID
     p = Particles.create(x, y, rho, eos.rho0 * DX * DX * np.ones(x.size), kind,
+                         u=np.where(fluid, velocity[0], 0.0), v=np.where(fluid, velocity[1], 0.0),
                          ghost=wall_ghosts(x, y, kind == WALL, [BOX]))
-    model = Model(p, Scheme(boundary="mdbc"), eos, DX)
+    model = Model(p, Scheme(boundary="mdbc", **mdbc), eos, DX)
     model.prepare_step(1)
     return model
 
 
-def test_the_wall_takes_a_linear_density_exactly_and_never_goes_below_its_dbc_density():
+def test_the_wall_takes_a_linear_density_exactly_as_published_or_at_least_its_dbc_density():
     linear = lambda x, y: 1003.0 - 4.0 * y + 1.5 * x  # kg/m^3, rising with depth
-    model = _tank(linear)  # prepare_step set the walls
-    p = model.particles
-    under = (p.kind == WALL) & (p.y < 0.0) & (p.x > 0.1) & (p.x < 0.9)  # ghosts with the full support
-    assert np.max(np.abs(p.rho[under] - linear(p.x[under], p.y[under]))) < 1e-9 * 1000.0
+    for floor in ("none", "dbc"):
+        model = _tank(linear, mdbc_floor=floor)  # prepare_step set the walls
+        p = model.particles
+        under = (p.kind == WALL) & (p.y < 0.0) & (p.x > 0.1) & (p.x < 0.9)  # ghosts with the full support
+        assert np.max(np.abs(p.rho[under] - linear(p.x[under], p.y[under]))) < 1e-9 * 1000.0
+        side = (p.kind == WALL) & (p.x < 0.0) & (p.y > 0.1) & (p.y < 0.3)
+        assert np.max(np.abs(p.rho[side] - linear(p.x[side], p.y[side]))) < 1e-9 * 1000.0
+        above = (p.kind == WALL) & (p.y > 0.4 + 2.6 * 1.3 * DX)  # no fluid within 2h of their ghosts
+        assert above.any() and np.all(p.rho[above] == 1000.0)
+    # lighter than rho0: as published the wall continues the fluid's density (it pulls until
+    # the step's continuity update clamps it); with the DBC floor it never goes below its DBC density
+    walls = lambda model: model.particles.rho[model.particles.kind == WALL]
+    assert np.any(np.abs(walls(_tank(lambda x, y: 995.0 + 0.0 * x, mdbc_floor="none")) - 995.0) < 1e-9)
+    assert np.all(walls(_tank(lambda x, y: 995.0 + 0.0 * x, mdbc_floor="dbc")) == 1000.0)
+    assert np.all(walls(_tank(lambda x, y: 995.0 + 0.0 * x, mdbc_floor="rho0")) == 1000.0)
+    assert Scheme(boundary="mdbc").mdbc_floor == "dbc"  # the default: the measured need (boundaries.mdbc)
+
+
+def test_where_the_fluid_cannot_fix_a_gradient_the_fit_is_the_shepard_average():
+    """Fluid on one row only (a thin sheet over the ghost): the first-order matrix is singular
+    (its first and third columns proportional), and the fit returns the zeroth-order value
+    sum m W / sum V W with no gradient; with the support full of a linear field it returns
+    the field and its gradient."""
+    import math
+    from sphillway.physics.ghost_fit import FIT_SUMS, fit_add, fit_solve
+    h = 1.3 * DX
+    def fit(points, rho_of):
+        s = np.zeros(FIT_SUMS)
+        for ex, ey in points:
+            q = math.hypot(ex, ey) / h
+            if q < 2.0:
+                rho = rho_of(ex, ey)
+                fit_add(s, ex, ey, WENDLAND.value(q, h), WENDLAND.grad_factor(q, h), rho * DX * DX, rho, 0.3, 0.0, h)
+        return s, fit_solve(s, h)
+    row = [(k * DX, 1.2 * h) for k in range(-3, 4)]
+    s, (rho, gx, gy, u, v) = fit(row, lambda ex, ey: 1000.0 + 50.0 * ex)
+    assert gx == 0.0 and gy == 0.0 and rho == pytest.approx(s[9] / s[0], rel=1e-12)
+    assert u == pytest.approx(0.3) and v == 0.0
+    full = [(i * DX, j * DX) for i in range(-3, 4) for j in range(-3, 4)]
+    _, (rho, gx, gy, _, _) = fit(full, lambda ex, ey: 1000.0 + 50.0 * ex - 20.0 * ey)
+    assert (rho, gx, gy) == pytest.approx((1000.0, 50.0, -20.0), rel=1e-9)
+
+
+def test_mdbc_slip_mirrors_the_fluids_velocity_through_the_wall():
+    """A uniform stream (1, -0.2) m/s over the floor: no-slip gives the floor's walls
+    2 u_w - u_g = (-1, 0.2) (zero velocity at the surface), free-slip (1, 0.2) (the
+    tangential part kept, the normal part mirrored: no flow through it), none leaves them at
+    rest; the side wall's (normal x) free-slip velocity is (-1, -0.2)."""
+    stream = (1.0, -0.2)
+    rho = lambda x, y: 1000.0 + 0.0 * x
+    expected = {"none": (0.0, 0.0), "no-slip": (-1.0, 0.2), "free-slip": (1.0, 0.2)}
+    for slip, (u, v) in expected.items():
+        p = _tank(rho, velocity=stream, mdbc_slip=slip).particles
+        floor = (p.kind == WALL) & (p.y < 0.0) & (p.x > 0.1) & (p.x < 0.9)
+        assert np.allclose(p.u[floor], u, atol=1e-9) and np.allclose(p.v[floor], v, atol=1e-9), slip
+    p = _tank(rho, velocity=stream, mdbc_slip="free-slip").particles
     side = (p.kind == WALL) & (p.x < 0.0) & (p.y > 0.1) & (p.y < 0.3)
-    assert np.max(np.abs(p.rho[side] - linear(p.x[side], p.y[side]))) < 1e-9 * 1000.0
-    above = (p.kind == WALL) & (p.y > 0.4 + 2.6 * 1.3 * DX)  # no fluid within 2h of their ghosts
-    assert above.any() and np.all(p.rho[above] == 1000.0)
-    light = _tank(lambda x, y: 995.0 + 0.0 * x)  # lighter than rho0: a wall never pulls
-    assert np.all(light.particles.rho[light.particles.kind == WALL] == 1000.0)
+    assert np.allclose(p.u[side], -1.0, atol=1e-9) and np.allclose(p.v[side], -0.2, atol=1e-9)
+    with pytest.raises(Exception, match="mdbc_slip"):
+        Scheme(boundary="dbc", mdbc_slip="no-slip")
 
 
-def test_water_falling_on_a_wall_at_rho0_raises_its_dbc_floor_so_the_wall_pushes_back():
+def test_with_the_dbc_floor_water_falling_on_a_wall_at_rho0_makes_the_wall_push_back():
     """A block at rho0 (no pressure of its own) moving down at 1 m/s onto the floor: the
     extrapolation alone leaves the floor at rho0 and no force; the floor's DBC density rises
     by its continuity (a fraction of rho0 |u| dt / dx a step) and the walls take it, so the lowest
     water is pushed back up (boundaries.mdbc: the measured need)."""
     from sphillway.solver.integrators import PredictorCorrector
-    model = _tank(lambda x, y: 1000.0 + 0.0 * x)
+    model = _tank(lambda x, y: 1000.0 + 0.0 * x, mdbc_floor="dbc")
     p = model.particles
     p.v[p.kind == FLUID] = -1.0
     stepper, dt = PredictorCorrector(), 5e-5

@@ -23,11 +23,12 @@ the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F
   device (:func:`sphillway.backends.cuda_device.device_function`), composed exactly as in
   :mod:`sphillway.physics.rates`.
 * **mDBC** (``boundary = "mdbc"``, :mod:`sphillway.boundaries.mdbc`): after the cell sort
-  (and the Shepard filter), :func:`mdbc_kernel` sets every wall particle's density in the
-  step's start state from the fluid around its ghost point (the 3 x 3 cells around the
-  ghost's cell, the same MLS sums and fit as the CPU, :mod:`sphillway.physics.mls`); it
-  writes walls and reads fluid only, never below the wall's DBC density (a row of its own,
-  advanced by the corrector). The stages then advance it as DBC does.
+  (and the Shepard filter), :func:`mdbc_kernel` sets every wall particle's density (and, with
+  ``mdbc_slip``, velocity) in the step's start state from the fluid around its ghost point
+  (the 3 x 3 cells around the ghost's cell, the same sums and fit as the CPU,
+  :mod:`sphillway.physics.ghost_fit`); it writes walls and reads fluid only (with
+  ``mdbc_floor = "dbc"`` never below the wall's DBC density, a row of its own advanced by the
+  corrector). The stages then advance it as DBC does.
 * **Per-particle terms first**: :func:`particle_terms` writes P/rho^2 and 1/rho of every
   particle of the state a stage takes its rates at (one launch a stage), so the pair loop
   reads them instead of evaluating the Tait equation (rho/rho0)^7 for every pair, as the
@@ -61,12 +62,12 @@ from numba import (  # imported once a GPU (or the simulator) was found
 from ..solver.checks import bad_code
 from ..solver.integrators import adams_bashforth_update, particle_update
 from ..boundaries.dynamic import wall_density
-from ..boundaries.mdbc import extrapolated_density
+from ..boundaries.mdbc import MDBC_FLOORS, MDBC_SLIPS, density_floor, extrapolated_density, wall_velocity
 from ..boundaries.outflow import in_outlet
 from ..physics.eos import tait_pressure
 from ..physics.filters import shepard_terms
 from ..physics.diffusion import diffusion_pair
-from ..physics.mls import MLS_SUMS, mls_add, mls_fit
+from ..physics.ghost_fit import FIT_SUMS, fit_add, fit_solve
 from ..physics.pair import pair_continuity, pair_contribution, particle_finish
 from ..physics.rates import term_constants
 from ..physics.shifting import shift_displacement, shifting_pair
@@ -245,26 +246,33 @@ def shepard_kernel(kernel):
 
 
 @lru_cache(maxsize=None)
-def mdbc_kernel(kernel):
-    """mDBC wall densities (:mod:`sphillway.boundaries.mdbc`) in the block ``F``, in place:
-    a wall particle's ghost point x_b + (ghost_dx, ghost_dy), the MLS sums over the fluid
-    (and inlet buffer) within 2h of it in the 3 x 3 cells around the ghost's cell, the fit
-    extrapolated back, at least the wall's DBC density (that alone with no fluid there)."""
+def mdbc_kernel(kernel, slip: str = "none", floor: str = "none"):
+    """mDBC wall densities (and, with a slip option, velocities; :mod:`sphillway.boundaries.mdbc`)
+    in the block ``F``, in place: a wall particle's ghost point x_b + (ghost_dx, ghost_dy), the
+    first-order fit over the fluid (and inlet buffer) within 2h of it in the 3 x 3 cells around
+    the ghost's cell (:mod:`sphillway.physics.ghost_fit`, the CPU's functions), extrapolated
+    back, at least the floor of ``floor``; with no fluid there the wall keeps its density
+    (``floor = "dbc"``: takes its DBC density)."""
     w_of = device_function(kernel.value)
-    add = device_function(mls_add)
-    fit = device_function(mls_fit)
+    f_of = device_function(kernel.grad_factor)
+    add = device_function(fit_add)
+    solve = device_function(fit_solve)
     extrapolate = device_function(extrapolated_density)
+    velocity = device_function(wall_velocity)
+    slip_code = MDBC_SLIPS.index(slip)
+    floor_code = MDBC_FLOORS.index(floor)
+    least = device_function(density_floor)
 
     @cuda.jit
-    def mdbc(n, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, h):
+    def mdbc(n, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, h, rho0):
         i = cuda.grid(1)
         if i < n and ints[KIND, i] == WALL:
             inv_h = 1.0 / h
             reach2 = 4.0 * h * h
             gx = F[X, i] + F[GHOST_DX, i]
             gy = F[Y, i] + F[GHOST_DY, i]
-            sums = cuda.local.array(MLS_SUMS, float64)
-            for k in range(MLS_SUMS):
+            sums = cuda.local.array(FIT_SUMS, float64)
+            for k in range(FIT_SUMS):
                 sums[k] = 0.0
             cx, cy = cell_of(gx, gy, gx0, gy0, inv_cell, ncx, ncy)
             for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
@@ -276,11 +284,18 @@ def mdbc_kernel(kernel):
                     ey = F[Y, j] - gy
                     d2 = ex * ex + ey * ey
                     if d2 < reach2:
-                        add(sums, ex, ey, w_of(math.sqrt(d2) * inv_h, h), F[M, j], F[RHO, j], inv_h)
+                        q = math.sqrt(d2) * inv_h
+                        add(sums, ex, ey, w_of(q, h), f_of(q, h), F[M, j], F[RHO, j], F[U, j], F[V, j], h)
             if sums[0] > 0.0:
-                rho_g, grad_x, grad_y = fit(sums, h)
-                F[RHO, i] = extrapolate(rho_g, grad_x, grad_y, F[GHOST_DX, i], F[GHOST_DY, i], F[DBC_RHO, i])
-            else:
+                rho_g, grad_x, grad_y, u_g, v_g = solve(sums, h)
+                F[RHO, i] = extrapolate(rho_g, grad_x, grad_y, F[GHOST_DX, i], F[GHOST_DY, i],
+                                        least(floor_code, rho0, F[DBC_RHO, i]))
+                if slip_code != 0:
+                    moving = ints[GROUP, i] >= 0
+                    u_w = F[U, i] if moving else 0.0
+                    v_w = F[V, i] if moving else 0.0
+                    F[U, i], F[V, i] = velocity(slip_code, u_w, v_w, u_g, v_g, F[GHOST_DX, i], F[GHOST_DY, i])
+            elif floor_code == 2:
                 F[RHO, i] = F[DBC_RHO, i]
 
     return mdbc

@@ -87,7 +87,7 @@ class CudaStepper:
                  scheme.diffusion)
         self._particle_terms = K.particle_terms_kernel()
         mdbc = scheme.boundary == "mdbc"
-        self._mdbc = K.mdbc_kernel(scheme.kernel) if mdbc else None
+        self._mdbc = K.mdbc_kernel(scheme.kernel, scheme.mdbc_slip, scheme.mdbc_floor) if mdbc else None
         self._pec = scheme.integrator == "pec"
         self._ab3 = scheme.integrator == "ab3"
         self._steps = StepSizes()  # ab3's step sizes
@@ -207,7 +207,7 @@ class CudaStepper:
         physics = (self.h, self.dx, eos.c0, eos.rho0, eos.b, scheme.gravity, self._motion,
                    self._status, self._limit, self._box, self._outlet, *self._floor_dev, *self._limits)
         if self._mdbc is not None:
-            self._mdbc[nb, K.BLOCK](n, self.F0, self.I, self._start, *g.args(), self.h)
+            self._mdbc[nb, K.BLOCK](n, self.F0, self.I, self._start, *g.args(), self.h, self.eos.rho0)
         if self._ab3:  # one stage: the rates at the step's start, AB3's update
             self._status_reset[1, 1](self._status)
             self._particle_terms[nb, K.BLOCK](n, self.F0, eos.rho0, eos.b, self._terms)

@@ -29,9 +29,10 @@ computed level):
   Buffer particles are neighbours of the fluid as fluid; their own rates are discarded
   (:mod:`sphillway.solver.integrators`), and their density is reset every step:
   hydrostatic from the level, rho = rho0 max[1, (1 + rho0 g (z_s - y) / B)^(1/7)], or
-  extrapolated from the fluid by first-order MLS at the ghost point mirrored through the
-  inlet line (x_g = 2 x_line - x_b), rho_b = rho_g + d rho/dx (x_b - x_g), with the Shepard
-  average where the moment matrix is near singular (det < 1e-3 in units of h).
+  (``density = "mls"``) extrapolated from the fluid by mDBC's first-order fit
+  (:mod:`sphillway.physics.ghost_fit`) at the ghost point mirrored through the inlet line
+  (x_g = 2 x_line - x_b), rho_b = rho_g + d rho/dx (x_b - x_g), with the Shepard average where
+  the fit's matrix is near singular (|det| < 1e-3).
 * A buffer particle that crosses the line becomes fluid (keeping u, rho); its mass is
   counted as mass in. A row gets a new particle at its back each time it has moved by dx,
   and every column holds exactly the rows below the level: rows above it are removed,
@@ -71,7 +72,7 @@ from numba import njit
 from ..core.inputs import read_number_table
 from ..physics.eos import GAMMA
 from ..physics.interpolation import kernel_average
-from ..physics.mls import MLS_SUMS, mls_add, mls_fit
+from ..physics.ghost_fit import FIT_SUMS, fit_add, fit_solve
 from ..core.state import BUFFER, FLUID, Particles
 
 log = logging.getLogger(__name__)
@@ -169,16 +170,17 @@ class Hydrograph:
 
 @lru_cache(maxsize=None)
 def make_mls_density(kernel):
-    """Compile the buffer's MLS density extrapolation for ``kernel``."""
+    """Compile the buffer's extrapolated density for ``kernel`` (``density = "mls"``)."""
     w_of = kernel.value
+    f_of = kernel.grad_factor
 
     @njit(cache=False)
     def mls_density(bx, by, x_line, x, y, m, rho, h, fallback):
-        """First-order MLS density (:mod:`sphillway.physics.mls`) at the mirror of each buffer
-        point through the inlet line, extrapolated back to the point."""
+        """The first-order fit (:mod:`sphillway.physics.ghost_fit`, mDBC's) at the mirror of
+        each buffer point through the inlet line, extrapolated back to the point."""
         out = fallback.copy()
         reach2 = 4.0 * h * h
-        sums = np.empty(MLS_SUMS)
+        sums = np.empty(FIT_SUMS)
         for b in range(bx.shape[0]):
             gx = 2.0 * x_line - bx[b]
             gy = by[b]
@@ -188,9 +190,10 @@ def make_mls_density(kernel):
                 ey = y[j] - gy
                 d2 = ex * ex + ey * ey
                 if d2 < reach2:
-                    mls_add(sums, ex, ey, w_of(math.sqrt(d2) / h, h), m[j], rho[j], 1.0 / h)
+                    q = math.sqrt(d2) / h
+                    fit_add(sums, ex, ey, w_of(q, h), f_of(q, h), m[j], rho[j], 0.0, 0.0, h)
             if sums[0] > 0.0:
-                rho_g, grad_x, _ = mls_fit(sums, h)
+                rho_g, grad_x, _, _, _ = fit_solve(sums, h)
                 out[b] = rho_g + grad_x * (bx[b] - gx)
         return out
 

@@ -4,38 +4,52 @@ Lind, Chiapponi & Gomez-Gesteira 2022, Comput. Part. Mech. 9:1-15), the scheme k
 
 With DBC (:mod:`.dynamic`, the paper's walls) a wall particle's density comes from the
 continuity equation and is clamped at rho0, so the first fluid layers next to a wall feel a
-pressure that is not the fluid's. With mDBC the same wall particles (same velocity: fixed or their motion's) take, at the start
-of every step (after the Shepard filter), the density the fluid has at their ghost point
+pressure that is not the fluid's. With mDBC a wall particle takes, at the start of every step
+(after the Shepard filter), the density the fluid has at its ghost point
 x_g = x_b + (ghost_dx, ghost_dy), the particle mirrored through the wall surface into the
-fluid (:func:`sphillway.geometry.walls.ghost_offsets`):
+fluid (:func:`sphillway.geometry.walls.ghost_offsets`), extrapolated back to it:
 
-    rho_b = max(rho_b^DBC, rho_g + grad rho_g . (x_b - x_g)),
+    rho_b = rho_g + grad rho_g . (x_b - x_g),
 
-rho_g and its gradient the first-order MLS fit (:mod:`sphillway.physics.mls`) over the fluid
-and inlet buffer particles within 2h of the ghost, the Shepard average where the fit is
-singular (the ghost near a free surface), rho_b^DBC alone where no fluid is within 2h. Within
-the step the wall densities advance by their continuity rate through the predictor and the
-corrector, clamped to >= rho0, as dynamic boundary particles do
-(:func:`sphillway.solver.integrators.particle_update`; DualSPHysics too applies mDBC in the
-predictor only). Under a still column the walls carry rho0 g (H - y_b), the hydrostatic
-pressure continued through the wall.
+rho_g and its gradient the paper's first-order fit over the fluid and inlet buffer
+particles within 2h of the ghost, with the kernel-gradient rows (the corrected SPH of Liu &
+Liu 2006; :mod:`sphillway.physics.ghost_fit`), the zeroth-order (Shepard) value where its
+matrix is near singular (the ghost near a free surface), and, with no fluid within 2h, the
+density the wall particle has from its own continuity. Within the step the wall densities
+advance by their continuity rate, clamped to >= rho0, as dynamic boundary particles do
+(:func:`sphillway.solver.integrators.particle_update`; DualSPHysics applies the fit once a
+step too). Under a still column the walls carry rho0 g (H - y_b), the hydrostatic pressure
+continued through the wall. The ghost's neighbours are found in the step's cell list (cells
+of side >= 2h; the ghost's cell and the eight around it, a ghost outside the grid clamped
+into its edge cells: no particle lies within 2h of a ghost more than a cell beyond the grid).
 
-rho_b^DBC (``Particles.dbc_rho``) is the density the particle would have as a plain dynamic
-boundary particle: advanced by its continuity rate every step (:func:`advance_dbc_density`),
-clamped to >= rho0, never reset. Fluid that presses on a wall raises it, as it raises a DBC
-wall's, so the wall pushes back however little pressure the fluid itself carries; under a
-still column it stays near rho0, below the extrapolation, and the wall carries the fluid's
-pressure. Measured need, the inlet-fed Meireles-Matos case at dx 0.01 m: with the
-extrapolation alone, before each force evaluation, five variants (with or without delta-SPH
-and the Shepard filter) stopped at t = 1.5-4.3 s with fluid inside the steps' or the floor's
-wall layers, and once a step with delta-SPH at 3.1 s (with the Shepard filter alone it ran
-the 7 s tried): the first water falling from the crest onto step 1 at about rho0 met tread
-particles at rho0 (no pressure on either side, no force) and passed in; in the nooks slow
-water sank in the same way. With the DBC floor, mDBC + delta-SPH runs the case's 12 s.
+The wall's velocity, scheme key ``mdbc_slip`` (:data:`MDBC_SLIP`):
 
-The ghost's neighbours are found in the step's cell list (cells of side >= 2h; the ghost's
-cell and the eight around it, a ghost outside the grid clamped into its edge cells: no
-particle lies within 2h of a ghost more than a cell beyond the grid).
+* ``"none"`` (the paper's): the wall particle keeps its own velocity (0, or its motion's);
+* ``"no-slip"``: u_b = 2 u_w - u_g, u_g the fluid's velocity at the ghost (zeroth order) and
+  u_w the wall's own: the velocity field mirrored through the wall, zero at the surface;
+* ``"free-slip"``: the normal part mirrored, the tangential part the fluid's,
+  u_b = u_g + 2 ((u_w - u_g) . n) n, n the unit normal toward the ghost: no flow through the
+  wall, no shear along it.
+
+The velocity enters every pair term of the wall's fluid neighbours (DualSPHysics' mDBC
+does the same: it overwrites the boundary particle's velocity); a moving wall still moves
+with its motion (the integrators take a wall's motion from the motion, not from its u, v).
+
+``mdbc_floor = "rho0"`` (not the paper's): the density is at least rho0, so that a wall never
+pulls on the fluid (no suction at the wall: the fluid's own tension is left to the fluid).
+``mdbc_floor = "dbc"`` (the default; not the paper's): the density is at least
+``Particles.dbc_rho``, the density the particle would have as a plain dynamic boundary
+particle (its continuity, clamped to >= rho0, never reset; :func:`advance_dbc_density`), so
+that fluid that presses on a wall raises it as it raises a DBC wall's. Measured need with the
+earlier W-weighted fit (no kernel-gradient rows), the inlet-fed Meireles-Matos case at dx
+0.01 m: with the extrapolation alone five variants stopped at t = 1.5-4.3 s with fluid inside
+the steps' or the floor's wall layers (the first water falling from the crest onto step 1 at
+about rho0 met tread particles at rho0: no pressure on either side, no force). With the
+paper's fit (2026-12-23, the same case, alpha 0, delta 0.1, shifting 2, 1 thread): the paper's
+floor (none) stopped at t = 6.29 s and rho0's at 7.16 s, each on a splash particle over a
+step whose density fell below 0.5 rho0 (the density check); the DBC floor runs the 12 s
+(the campaign, docs/validation/README.md).
 """
 from __future__ import annotations
 
@@ -46,18 +60,49 @@ import numpy as np
 from numba import njit, prange
 
 from ..physics.neighbours import minimum_image
-from ..physics.mls import MLS_SUMS, mls_add, mls_fit
+from ..physics.ghost_fit import FIT_SUMS, fit_add, fit_solve
 from ..core.state import WALL
 from .dynamic import wall_density
 
 BOUNDARIES = ("dbc", "mdbc")
+MDBC_SLIPS = ("none", "no-slip", "free-slip")  # the wall velocity options (module docstring)
+MDBC_FLOORS = ("none", "rho0", "dbc")  # the density floor options (module docstring)
 
 
 @njit(cache=True, fastmath=True, inline="always")
 def extrapolated_density(rho_g, grad_x, grad_y, ghost_dx, ghost_dy, floor):
-    """rho_b = max(floor, rho_g + grad rho_g . (x_b - x_g)), x_b - x_g = -(ghost offset)."""
+    """rho_b = max(floor, rho_g + grad rho_g . (x_b - x_g)), x_b - x_g = -(ghost offset)
+    (``floor`` -inf: none)."""
     rho = rho_g - grad_x * ghost_dx - grad_y * ghost_dy
     return rho if rho > floor else floor
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def density_floor(floor_code, rho0, dbc_rho):
+    """The least density a wall takes from the fit for the floor option ``floor_code`` (the
+    index in :data:`MDBC_FLOORS`): none (-inf), rho0, or the wall's DBC density."""
+    if floor_code == 1:
+        return rho0
+    if floor_code == 2:
+        return dbc_rho
+    return -np.inf
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def wall_velocity(slip, u_w, v_w, u_g, v_g, ghost_dx, ghost_dy):
+    """The wall particle's velocity for ``slip`` (0 none, 1 no-slip, 2 free-slip; the module
+    docstring) from its own (u_w, v_w) and the fluid's at the ghost (u_g, v_g)."""
+    if slip == 1:
+        return 2.0 * u_w - u_g, 2.0 * v_w - v_g
+    if slip == 2:
+        d = (ghost_dx * ghost_dx + ghost_dy * ghost_dy) ** 0.5
+        if d == 0.0:
+            return u_w, v_w
+        nx = ghost_dx / d
+        ny = ghost_dy / d
+        un = 2.0 * ((u_w - u_g) * nx + (v_w - v_g) * ny)
+        return u_g + un * nx, v_g + un * ny
+    return u_w, v_w
 
 
 @njit(parallel=True, cache=True)
@@ -71,16 +116,20 @@ def advance_dbc_density(kind, dbc_rho, drho, dt, rho0):
 
 
 @lru_cache(maxsize=None)
-def make_mdbc(kernel, period: float = 0.0):
-    """Compile the wall-density pass for ``kernel``; ``period`` > 0: periodic in y (the cell
-    rows wrap, separations by minimum image)."""
+def make_mdbc(kernel, period: float = 0.0, slip: str = "none", floor: str = "none"):
+    """Compile the wall pass for ``kernel``, ``slip`` (:data:`MDBC_SLIPS`) and ``floor``
+    (:data:`MDBC_FLOORS`); ``period`` > 0: periodic in y (the cell rows wrap, separations by
+    minimum image)."""
     w_of = kernel.value
+    f_of = kernel.grad_factor
+    slip_code = MDBC_SLIPS.index(slip)
+    floor_code = MDBC_FLOORS.index(floor)
 
     @njit(parallel=True, fastmath=True)
-    def wall_densities(x, y, m, rho, kind, ghost_dx, ghost_dy, dbc_rho, cell_start, ncx, ncy, xmin, ymin, cell,
-                       row_h, h):
-        """Set rho of every wall particle from the fluid at its ghost point, at least its
-        DBC density ``dbc_rho`` (in place)."""
+    def wall_densities(x, y, u, v, m, rho, kind, group, ghost_dx, ghost_dy, dbc_rho, rho0, cell_start, ncx, ncy,
+                       xmin, ymin, cell, row_h, h):
+        """Set rho (and, with a slip option, u and v) of every wall particle from the fluid
+        at its ghost point (in place; the module docstring)."""
         inv_h = 1.0 / h
         reach2 = 4.0 * h * h
         for b in prange(x.shape[0]):
@@ -92,7 +141,7 @@ def make_mdbc(kernel, period: float = 0.0):
             c0 = max(cx - 1, 0)
             c1 = min(cx + 1, ncx - 1)
             cy = int(math.floor((gy - ymin) / row_h))
-            sums = np.zeros(MLS_SUMS)
+            sums = np.zeros(FIT_SUMS)
             for ry in range(cy - 1, cy + 2):
                 if period > 0.0:
                     ry = ry % ncy
@@ -105,11 +154,17 @@ def make_mdbc(kernel, period: float = 0.0):
                     ey = minimum_image(y[j] - gy, period)
                     d2 = ex * ex + ey * ey
                     if d2 < reach2:
-                        mls_add(sums, ex, ey, w_of(math.sqrt(d2) * inv_h, h), m[j], rho[j], inv_h)
+                        q = math.sqrt(d2) * inv_h
+                        fit_add(sums, ex, ey, w_of(q, h), f_of(q, h), m[j], rho[j], u[j], v[j], h)
             if sums[0] > 0.0:
-                rho_g, grad_x, grad_y = mls_fit(sums, h)
-                rho[b] = extrapolated_density(rho_g, grad_x, grad_y, ghost_dx[b], ghost_dy[b], dbc_rho[b])
-            else:
+                rho_g, grad_x, grad_y, u_g, v_g = fit_solve(sums, h)
+                rho[b] = extrapolated_density(rho_g, grad_x, grad_y, ghost_dx[b], ghost_dy[b],
+                                              density_floor(floor_code, rho0, dbc_rho[b]))
+                if slip_code != 0:
+                    u_w = u[b] if group[b] >= 0 else 0.0  # a fixed wall's own velocity is 0
+                    v_w = v[b] if group[b] >= 0 else 0.0
+                    u[b], v[b] = wall_velocity(slip_code, u_w, v_w, u_g, v_g, ghost_dx[b], ghost_dy[b])
+            elif floor_code == 2:
                 rho[b] = dbc_rho[b]
 
     return wall_densities

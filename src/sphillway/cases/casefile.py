@@ -34,8 +34,8 @@ from ..physics.sps import SPSTurbulence
 from ..physics.viscosity import ArtificialViscosity, LaminarViscosity
 from ..physics.xsph import XSPH
 from ..physics.shifting import ParticleShifting
-from ..solver.scheme import (ALPHA, CFL, DELTA, H_FACTOR, INTEGRATOR, NU0, SHEPARD_EVERY, SHIFTING, SHIFTING_SURFACE, WALL_SLIP,
-                      XSPH_EPS, Scheme)
+from ..solver.scheme import (ALPHA, CFL, DELTA, H_FACTOR, INTEGRATOR, MDBC_FLOOR, MDBC_SLIP, NU0, SHEPARD_EVERY,
+                             SHIFTING, SHIFTING_SURFACE, WALL_SLIP, XSPH_EPS, Scheme)
 from . import PRESET_PARAMETERS, PRESET_SCHEME, build_preset
 from .case import Case, CaseError
 from .params import Param, check_params, unknown_key
@@ -68,6 +68,8 @@ def scheme_parameters(base: Scheme) -> list[Param]:
               "(density extrapolated from the fluid at a ghost point, English et al. 2022)", choices=BOUNDARIES),
         replace(INTEGRATOR, default=base.integrator),
         replace(WALL_SLIP, default=base.wall_slip),
+        replace(MDBC_SLIP, default=base.mdbc_slip),
+        replace(MDBC_FLOOR, default=base.mdbc_floor),
     ]
 
 
@@ -97,6 +99,7 @@ def scheme_from_values(values: dict, base: Scheme) -> Scheme:
         diffusion=DensityDiffusion(float(v["delta"]), bool(v["delta_hydrostatic"])) if v["delta"] > 0 else None,
         shifting=ParticleShifting(float(v["shifting"]), float(v["shifting_surface"])) if v["shifting"] > 0 else None,
         boundary=str(v["boundary"]), integrator=str(v["integrator"]), wall_slip=str(v["wall_slip"]),
+        mdbc_slip=str(v["mdbc_slip"]), mdbc_floor=str(v["mdbc_floor"]),
     )
 
 

@@ -61,7 +61,8 @@ class Model:
                                       scheme.correction, period, scheme.diffusion, scheme.shifting,
                                       scheme.wall_slip == "free-slip")
         self._shepard = make_shepard(scheme.kernel, period) if scheme.shepard is not None else None
-        self._wall_densities = make_mdbc(scheme.kernel, period) if scheme.boundary == "mdbc" else None
+        self._wall_densities = (make_mdbc(scheme.kernel, period, scheme.mdbc_slip, scheme.mdbc_floor)
+                                if scheme.boundary == "mdbc" else None)
         self._scratch_n = -1
         self._step_start: Particles | None = None
         self._before_buffers: dict[str, np.ndarray] = {}
@@ -92,8 +93,8 @@ class Model:
                           self._work[0], self._work[1])
         if self._wall_densities is not None:
             p = self.particles
-            self._wall_densities(p.x, p.y, p.m, p.rho, p.kind, p.ghost_dx, p.ghost_dy, p.dbc_rho,
-                                 *self.neighbours.grid, self.h)
+            self._wall_densities(p.x, p.y, p.u, p.v, p.m, p.rho, p.kind, p.group, p.ghost_dx, p.ghost_dy,
+                                 p.dbc_rho, self.eos.rho0, *self.neighbours.grid, self.h)
 
     def _unchanged_by(self, update) -> Particles:
         """Run ``update(particles)`` (the neighbour search) and return the state as it was

@@ -15,8 +15,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
-from ..boundaries.mdbc import BOUNDARIES
-from ..core.inputs import Param
+from ..boundaries.mdbc import BOUNDARIES, MDBC_FLOORS, MDBC_SLIPS
+from ..core.inputs import CaseError, Param
 from ..physics.kernels import KERNELS, WENDLAND, Kernel
 from ..physics.correction import KernelCorrection
 from ..physics.diffusion import DensityDiffusion
@@ -62,6 +62,14 @@ WALL_SLIP = Param("wall_slip", "no-slip", "-", "walls: no-slip (the fluid-wall p
                   "artificial, laminar and SPS, as fluid pairs do) or free-slip (they take none: the wall pushes "
                   "by its pressure only; a frictionless bed, as Belanger's momentum balance assumes)",
                   choices=("no-slip", "free-slip"))
+#: mDBC's wall velocity and density floor (sphillway.boundaries.mdbc)
+MDBC_SLIP = Param("mdbc_slip", "none", "-", "mDBC walls' velocity: none (their own, 0 or their motion's: English "
+                  "et al. 2022), no-slip (2 u_wall - u_ghost: the fluid's velocity mirrored through the wall) or "
+                  "free-slip (the normal part mirrored, the tangential the fluid's)", choices=MDBC_SLIPS)
+MDBC_FLOOR = Param("mdbc_floor", "dbc", "-", "mDBC walls' density: none (the fluid's extrapolated, English et al. "
+                   "2022), rho0 (at least rho0: a wall never pulls) or dbc (at least the density the wall would "
+                   "have as a DBC wall); the last two are not the paper's",
+                   choices=MDBC_FLOORS)
 SHEPARD_EVERY = Param("shepard_every", 30, "steps", "Shepard density filter period (0 = off)", 0, 10000,
                       integer=True)
 
@@ -83,11 +91,15 @@ class Scheme:
     boundary: str = "dbc"  # wall particles: "dbc" (the paper's) or "mdbc" (boundaries.mdbc)
     integrator: str = "ab3"  # INTEGRATOR's choices (sphillway.solver.integrators; measured: BENCHMARKS.md)
     wall_slip: str = "no-slip"  # WALL_SLIP's choices: "free-slip" drops the viscous terms of fluid-wall pairs
+    mdbc_slip: str = "none"  # MDBC_SLIP's choices (boundary = "mdbc" only)
+    mdbc_floor: str = "dbc"  # MDBC_FLOOR's choices (boundary = "mdbc" only; "none" is the paper's)
 
     def __post_init__(self):
         H_FACTOR.check(self.h_factor)
         INTEGRATOR.check(self.integrator)
         WALL_SLIP.check(self.wall_slip)
+        MDBC_SLIP.check(self.mdbc_slip)
+        MDBC_FLOOR.check(self.mdbc_floor)
         if self.cfl is None:
             object.__setattr__(self, "cfl", STABLE_CFL[self.integrator])
         CFL.check(self.cfl)
@@ -106,6 +118,9 @@ class Scheme:
                 raise ValueError("shifting = 0: no shifting is Scheme(shifting=None), a coefficient is > 0")
         if self.boundary not in BOUNDARIES:
             raise ValueError(f"boundary = {self.boundary!r}: allowed {' or '.join(map(repr, BOUNDARIES))}")
+        if self.boundary != "mdbc" and self.mdbc_slip != "none":
+            raise CaseError(f"mdbc_slip = {self.mdbc_slip!r}: an option of boundary = 'mdbc' (boundary = "
+                            f"{self.boundary!r} here): leave it 'none'")
         if self.shepard is not None:
             SHEPARD_EVERY.check(self.shepard.every)
             if self.shepard.every < 1:
@@ -167,7 +182,8 @@ class Scheme:
         integrator = integrator if integrator in INTEGRATOR.choices else "predictor-corrector"
         return cls(kernel=cls.kernel_named(d["kernel"]), h_factor=d["h_factor"], cfl=d["cfl"],
                    gravity=d["gravity"], boundary=d.get("boundary", "dbc"), integrator=integrator,
-                   wall_slip=d.get("wall_slip", "no-slip"), **kw)
+                   wall_slip=d.get("wall_slip", "no-slip"), mdbc_slip=d.get("mdbc_slip", "none"),
+                   mdbc_floor=d.get("mdbc_floor", "dbc"), **kw)
 
     def describe(self) -> dict:
         """The scheme as plain values (for summary.json)."""
@@ -181,4 +197,6 @@ class Scheme:
             "boundary": self.boundary,
             "integrator": self.integrator,
             "wall_slip": self.wall_slip,
+            "mdbc_slip": self.mdbc_slip,
+            "mdbc_floor": self.mdbc_floor,
         }
