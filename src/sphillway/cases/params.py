@@ -40,7 +40,8 @@ def inflow_params(approach_length: float, approach_depth: float, depth_hi: float
         Param("inlet_columns", INLET.columns, "-", "inlet: buffer columns behind the line (width >= the kernel support 2h "
               "= 2.6 dx)", 3, 12, integer=True),
         Param("inlet_density", INLET.density, "-", "inlet: buffer density, hydrostatic from the level or "
-              "first-order MLS extrapolation from the fluid", choices=("hydrostatic", "mls")),
+              "the first-order fit of mDBC from the fluid at the mirror point (physics.ghost_fit)",
+              choices=("hydrostatic", "mls")),
         Param("inlet_profile", INLET.profile, "-", "inlet: the buffer rows' speeds, in the shape of the fluid's "
               "velocity profile near the line (scaled to q), uniform, or the 1/7 power law of fully developed "
               "open-channel flow (scaled to q)", choices=PROFILES),
