@@ -31,11 +31,13 @@ run: install
 run-dam-break: install
 	$(BIN)/sphillway run dam-break --dx 0.01 --t-end 0.62 --out runs/dam-break --overwrite
 
+# The fast tests (CI), one pytest worker a core, each test file on one worker (pytest-xdist);
+# the long validation runs are marked slow and left to test-slow.
 test: install chromium
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadfile
 
 test-slow: install
-	$(BIN)/python -m pytest -q -m slow
+	$(BIN)/python -m pytest -q -m slow -n auto --dist loadfile
 
 # CPU: dam break and make run's inlet-fed spillway, 1 and 2 threads, the time stepping before
 # issue 26 against today's. GPU (when one is usable here, else it says why): dam break

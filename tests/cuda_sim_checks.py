@@ -63,21 +63,20 @@ def tiny_case(scheme: Scheme) -> Case:
 SCHEMES = {
     # every term on: the paper's scheme + artificial viscosity, kernel correction on
     "all_terms": Scheme(artificial=ArtificialViscosity(0.05), shepard=ShepardFilter(2)),
-    # the presets' scheme (no kernel correction) with the cubic spline
-    "validated_cubic": Scheme.standard(0.02).with_(kernel=CUBIC, shepard=ShepardFilter(2)),
-    # density diffusion (delta-SPH, hydrostatic part subtracted) instead of the Shepard filter
-    "delta_sph": Scheme.standard(0.02).with_(shepard=None, diffusion=DensityDiffusion(0.1)),
-    # mDBC walls as published (the moving one too), no-slip velocities, with density diffusion
-    # and the Shepard filter
-    "mdbc": Scheme.standard(0.02).with_(boundary="mdbc", mdbc_slip="no-slip", shepard=ShepardFilter(2),
-                                        diffusion=DensityDiffusion(0.1)),
+    # mDBC walls as published (the moving one too: no floor, no-slip velocities), with density
+    # diffusion and the Shepard filter
+    "mdbc": Scheme.standard(0.02).with_(boundary="mdbc", mdbc_floor="none", mdbc_slip="no-slip",
+                                        shepard=ShepardFilter(2), diffusion=DensityDiffusion(0.1)),
     # the schemes above run ab3 (the default: one stage a step, two rate histories); the
     # predictor-corrector's two evaluations, and pec's (from step 2 the predictor steps with the
-    # kept rates) with mDBC's DBC densities
-    "predictor_corrector": Scheme.standard(0.02).with_(integrator="predictor-corrector", shepard=ShepardFilter(2)),
+    # kept rates) with mDBC's DBC floor and free-slip velocities
+    # (with the cubic spline: the presets' scheme, no kernel correction, on the other kernel)
+    "predictor_corrector": Scheme.standard(0.02).with_(integrator="predictor-corrector", kernel=CUBIC,
+                                                       shepard=ShepardFilter(2)),
     "pec": Scheme.standard(0.02).with_(integrator="pec", boundary="mdbc", mdbc_floor="dbc", mdbc_slip="free-slip",
                                        shepard=ShepardFilter(2), diffusion=DensityDiffusion(0.1)),
     # particle shifting (ab3), the paper's scheme without artificial viscosity, with delta-SPH
+    # (DBC walls taking its diffusion; delta with artificial viscosity: "mdbc")
     "shifting": Scheme.standard(0.02).with_(artificial=None, shepard=None, diffusion=DensityDiffusion(0.1),
                                             shifting=ParticleShifting()),
 }

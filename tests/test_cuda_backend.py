@@ -35,8 +35,7 @@ def simulated():
     return json.loads(done.stdout)
 
 
-@pytest.mark.parametrize("scheme", ["all_terms", "validated_cubic", "delta_sph", "mdbc", "predictor_corrector", "pec",
-                                    "shifting"])
+@pytest.mark.parametrize("scheme", ["all_terms", "mdbc", "predictor_corrector", "pec", "shifting"])
 def test_cuda_kernels_match_cpu_backend(simulated, scheme):
     r = simulated["schemes"][scheme]
     assert (r["cuda_device"] != SIMULATOR) if ON_HARDWARE else (r["cuda_device"] == SIMULATOR)
@@ -176,8 +175,8 @@ def test_every_kernel_compiles_for_the_gpu():
     compiled = json.loads(done.stdout)
     expected = {"cell_keys", "scan_blocks", "scan_totals", "add_offsets", "place", "sort_cells",
                 "gather", "shepard", "particle_terms", "mdbc", "kept_predictor", "status_reset"} | {
-                    f"corrector[{scheme}]" for scheme in ("all_terms", "validated_cubic", "delta_sph", "mdbc",
-                                                          "predictor_corrector", "pec", "shifting")} | {
+                    f"corrector[{scheme}]" for scheme in ("all_terms", "mdbc", "predictor_corrector", "pec",
+                                                          "shifting")} | {
                     f"predictor[{scheme}]" for scheme in ("predictor_corrector", "pec")}  # (ab3 has one stage)
     assert set(compiled) == expected
     for name, ptx in compiled.items():  # a kernel compiled whole: an entry point taking every launch argument

@@ -181,6 +181,7 @@ def test_one_evaluation_resumes_bitwise(tmp_path, one_thread, name):
         assert np.array_equal(getattr(b.particles, k)[order_b], arr[order_r]), k
 
 
+@pytest.mark.slow  # four runs to t = 1.5 s, one at CFL 0.1: ~130 s (make test-slow)
 def test_one_evaluation_on_the_inlet_fed_spillway_is_within_the_schemes_own_time_step_error():
     """The inlet-fed Meireles-Matos case (dx 0.025 m, 1.5 s: the inlet adds and converts
     particles, the first water pours over the crest), against the predictor-corrector at CFL
