@@ -124,6 +124,10 @@ LANES["S3"] = _candidates(ZHOU)
 LANES["F"] = [(f"s27_{label}_{_mm(0.0716, 0.005)[0]}", _mm(0.0716, 0.005)[1] + CANDIDATES[label])
               for label in ("alpha0_delta_shift", "alpha0_delta", "alpha0_delta_shift_mdbc", "alpha0.01_delta",
                             "preset")]
+#: the candidate that held lane F's first run (alpha 0 + delta + shifting) on the other two
+#: discharges at dx 0.005 m, then the dam break at 0.005 m (S1's names)
+LANES["G"] = [(f"s27_alpha0_delta_shift_{name}", args + CANDIDATES["alpha0_delta_shift"])
+              for name, args in (_mm(0.07935, 0.005), _mm(0.0635, 0.005), _dam_break(0.005))]
 LANES["S2"] = [r for run in (_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01),
                              _dahua(62, 0.01), _dahua(31, 0.01)) for r in _candidates(run)]
 
@@ -153,8 +157,9 @@ def candidate_table(folders: list[Path] | None = None) -> str:
     the largest wall density at its end, q and the end-of-chute dissipation (spillways) or the
     dam-break front, and the CPU time."""
     rows = ["| run | status | fast-flow episodes | mass balance (kg/m) | largest wall density (rho0) | q vs target | "
-            "dissipation at the chute's end | dam-break front vs K&O (normalised error) | CPU (h) |",
-            "|---|---|---|---|---|---|---|---|---|"]
+            "crest depth vs h_c | dissipation at the chute's end | cavities with an eddy | dam-break front vs K&O "
+            "(normalised error) | CPU (h) |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
     if folders is None:
         folders = [OUT / name for lane in ("S1", "F", "S3", "S2") for name, _ in LANES[lane]]
     for folder in folders:
@@ -170,9 +175,13 @@ def candidate_table(folders: list[Path] | None = None) -> str:
         q = analysis.get("discharge", {}).get("q_mass_error_pct")
         eff = analysis.get("energy", {}).get("efficiency_chute_end")
         front = analysis.get("front", {}).get("normalised_average_error")
+        crest = analysis.get("crest", {}).get("d_critical_error_pct")
+        cav = analysis.get("cavities", {})
+        eddies = f"{cav['cavities_with_eddy']} of {len(cav['steps'])}" if "cavities_with_eddy" in cav else "-"
         rows.append(f"| {name} | {status} | {episodes} | {_cell(balance, '{:.1e}')} | "
-                    f"{_cell(wall_density(folder), '{:.3f}')} | {_cell(q, '{:+.2f} %')} | "
-                    f"{_cell(None if eff is None else 100 * eff, '{:.1f} %')} | {_cell(None if front is None else 100 * front, '{:.2f} %')} | "
+                    f"{_cell(wall_density(folder), '{:.3f}')} | {_cell(q, '{:+.2f} %')} | {_cell(crest, '{:+.1f} %')} | "
+                    f"{_cell(None if eff is None else 100 * eff, '{:.1f} %')} | {eddies} | "
+                    f"{_cell(None if front is None else 100 * front, '{:.2f} %')} | "
                     f"{_cell(summary.get('cpu_s') and summary['cpu_s'] / 3600, '{:.2f}')} |")
     return "\n".join(rows)
 
