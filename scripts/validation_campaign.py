@@ -161,7 +161,7 @@ def candidate_table(folders: list[Path] | None = None) -> str:
             "(normalised error) | CPU (h) |",
             "|---|---|---|---|---|---|---|---|---|---|---|"]
     if folders is None:
-        folders = [OUT / name for lane in ("S1", "F", "S3", "S2") for name, _ in LANES[lane]]
+        folders = [OUT / name for lane in ("S1", "F", "G", "S3", "S2") for name, _ in LANES[lane]]
     for folder in folders:
         name = folder.name
         s = state(folder)
