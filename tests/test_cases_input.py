@@ -125,6 +125,23 @@ def test_cli_scheme_keys(tmp_path, capsys):
     assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
 
 
+def test_the_scheme_base_names_the_campaigns_candidate_and_the_other_keys_change_it():
+    """``[scheme] base = "delta-shifting"``: no artificial viscosity and no Shepard filter,
+    delta-SPH 0.1 and shifting A = 2 on the preset's own kernel, h and walls; a key given
+    beside it changes it (alpha 0.01 back on), and an unknown base is refused by name."""
+    from sphillway.cases import PRESET_SCHEME
+    from sphillway.cases.casefile import scheme_from_values
+    preset = PRESET_SCHEME["meireles-matos"]()
+    s = scheme_from_values({"base": "delta-shifting"}, preset)
+    assert s.artificial is None and s.shepard is None and s.diffusion.delta == 0.1 and s.diffusion.hydrostatic
+    assert s.shifting.coefficient == 2.0 and (s.kernel, s.h_factor, s.boundary) == (preset.kernel, preset.h_factor,
+                                                                                     "dbc")
+    assert scheme_from_values({"base": "delta-shifting", "alpha": 0.01}, preset).artificial.alpha == 0.01
+    assert scheme_from_values({}, preset) == preset == scheme_from_values({"base": "preset"}, preset)
+    with pytest.raises(CaseError, match="base.*delta-shifting"):
+        scheme_from_values({"base": "delta"}, preset)
+
+
 def test_option_of_another_preset_is_rejected(capsys):
     assert main(["run", "dam-break", "--hc", "0.07", "--out", "/nonexistent/x"]) == 2
     assert "unknown key 'hc' in dam-break" in capsys.readouterr().err

@@ -34,7 +34,7 @@ from ..physics.sps import SPSTurbulence
 from ..physics.viscosity import ArtificialViscosity, LaminarViscosity
 from ..physics.xsph import XSPH
 from ..physics.shifting import ParticleShifting
-from ..solver.scheme import (ALPHA, CFL, DELTA, H_FACTOR, INTEGRATOR, MDBC_FLOOR, MDBC_SLIP, NU0, SHEPARD_EVERY,
+from ..solver.scheme import (ALPHA, BASE, CFL, DELTA, H_FACTOR, INTEGRATOR, MDBC_FLOOR, MDBC_SLIP, NU0, SHEPARD_EVERY,
                              SHIFTING, SHIFTING_SURFACE, WALL_SLIP, XSPH_EPS, Scheme)
 from . import PRESET_PARAMETERS, PRESET_SCHEME, build_preset
 from .case import Case, CaseError
@@ -44,6 +44,7 @@ from .params import Param, check_params, unknown_key
 def scheme_parameters(base: Scheme) -> list[Param]:
     """The [scheme] keys, with the defaults of ``base`` (the preset's own scheme)."""
     return [
+        BASE,
         Param("kernel", base.kernel.name, "-", "smoothing kernel", choices=tuple(KERNELS)),
         replace(H_FACTOR, default=base.h_factor),
         # the integrator's own CFL unless the preset's scheme set another ("automatic": a case
@@ -84,9 +85,9 @@ RUN_PARAMETERS = [
 def scheme_from_values(values: dict, base: Scheme) -> Scheme:
     """A Scheme from [scheme] values; missing keys keep ``base``'s (the preset's own
     scheme), and so does gravity."""
-    params = scheme_parameters(base)
-    check_params(params, values, "[scheme]")
-    v = {p.name: p.default for p in params} | values
+    check_params(scheme_parameters(base), values, "[scheme]")
+    base = base.based_on(values.get("base", BASE.default))  # the named scheme the other keys change
+    v = {p.name: p.default for p in scheme_parameters(base)} | values
     return Scheme(gravity=base.gravity,
         kernel=Scheme.kernel_named(v["kernel"]), h_factor=float(v["h_factor"]),
         cfl=None if v["cfl"] is None else float(v["cfl"]),

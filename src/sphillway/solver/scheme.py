@@ -70,6 +70,13 @@ MDBC_FLOOR = Param("mdbc_floor", "dbc", "-", "mDBC walls' density: none (the flu
                    "2022), rho0 (at least rho0: a wall never pulls) or dbc (at least the density the wall would "
                    "have as a DBC wall); the last two are not the paper's",
                    choices=MDBC_FLOORS)
+#: the named schemes a case file's [scheme] starts from (``base``): the preset's own, or the
+#: campaign's candidate for the paper's resolution (issue 27, docs/validation/README.md)
+BASES = ("preset", "delta-shifting")
+BASE = Param("base", "preset", "-", "the scheme the other [scheme] keys change: preset (the preset's own: "
+             "artificial viscosity, DBC, the Shepard filter every 30 steps) or delta-shifting (no artificial "
+             "viscosity, delta-SPH 0.1 instead of the Shepard filter, particle shifting A = 2: the one that held "
+             "Meireles-Matos at dx 0.005 m)", choices=BASES)
 SHEPARD_EVERY = Param("shepard_every", 30, "steps", "Shepard density filter period (0 = off)", 0, 10000,
                       integer=True)
 
@@ -137,6 +144,22 @@ class Scheme:
         front is the same either way (within 1 %). Artificial viscosity: DESIGN §6 (laminar
         + SPS alone leaves 2-4x more pressure noise)."""
         return cls(artificial=ArtificialViscosity(alpha=alpha), correction=None)
+
+    def based_on(self, base: str) -> "Scheme":
+        """This scheme (a preset's) turned into the named scheme ``base`` (:data:`BASES`):
+        ``"preset"`` itself; ``"delta-shifting"`` without artificial viscosity and the
+        Shepard filter, with delta-SPH (0.1, Molteni & Colagrossi 2009, hydrostatic part
+        subtracted, Fourtakas et al. 2019) and particle shifting (A = 2, Skillen et al. 2013;
+        DualSPHysics' value): the campaign's candidate for the paper's resolution (the only
+        one of the five that ran the inlet-fed Meireles-Matos 12 s at dx 0.005 m with no
+        fast-flow episode and an eddy in 6 of its 10 cavities; docs/validation/README.md).
+        The kernel, h, CFL, integrator, walls, gravity and the laminar, SPS and XSPH terms
+        stay this scheme's."""
+        BASE.check(base)
+        if base == "preset":
+            return self
+        return self.with_(artificial=None, shepard=None, diffusion=DensityDiffusion(0.1),
+                          shifting=ParticleShifting(2.0))
 
     @property
     def wall_layers(self) -> int | None:
