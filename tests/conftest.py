@@ -2,6 +2,19 @@ import numba
 import numpy as np
 import pytest
 
+#: the test files that take longest (make test, 2-core VM): run first, so that with one
+#: pytest-xdist worker a core (``--dist loadfile``) the others fill in around them; the CUDA
+#: simulator check's subprocess alone takes a few minutes
+LONGEST_FIRST = ("test_cuda_backend.py", "test_mpi.py", "test_integrators.py", "test_input_robustness.py",
+                 "test_sweeps.py", "test_resume.py", "test_mdbc.py", "test_shifting.py", "test_inlet.py")
+
+
+def pytest_collection_modifyitems(items):
+    """Order the tests by :data:`LONGEST_FIRST` (the rest after them, as collected); every
+    xdist worker sorts alike, as its scheduler requires."""
+    rank = {name: k for k, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))
+
 from sphillway.geometry import fill_rectangle
 from sphillway.core.state import FLUID, Particles
 
