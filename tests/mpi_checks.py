@@ -4,7 +4,8 @@
 ``python tests/mpi_checks.py [dam-break|spillway|inlet|periodic|mdbc]``: the dam break at dx =
 0.05 m, the push-paddle Meireles-Matos spillway at dx = 0.025 m (a moving wall group crossing
 slabs), the inlet-fed one (the buffer on rank 0, its state shared), the Poiseuille channel
-(periodic in y, cut along x) or the push-paddle spillway with mDBC walls and delta-SPH, a few hundred steps (``MPI_CHECK_STEPS`` to change), by :class:`sphillway.parallel.stepper.RankStepper`
+(periodic in y, cut along x) or the push-paddle spillway with mDBC walls (no-slip: their
+velocities from the fluid too) and delta-SPH, a few hundred steps (``MPI_CHECK_STEPS`` to change), by :class:`sphillway.parallel.stepper.RankStepper`
 on the ranks, then by the CPU stepper in one process with the same dt rule; the states,
 matched by particle id, are compared as backend_comparison does.
 """
@@ -33,7 +34,7 @@ CASES = {"dam-break": ("dam-break", dict(dx=0.05, t_end=10.0), 300),
          "periodic": ("poiseuille", dict(t_end=10.0), 300),
          # mDBC walls (the paddle's too) with density diffusion: the halo carries the ghosts' reach
          "mdbc": ("meireles-matos", dict(dx=0.025, t_end=10.0, scheme=Scheme.standard(0.02).with_(
-             boundary="mdbc", diffusion=DensityDiffusion(0.1))), 300),
+             boundary="mdbc", mdbc_slip="no-slip", diffusion=DensityDiffusion(0.1))), 300),
          # one force evaluation a step: the rates each particle keeps travel with it between ranks
          "pec": ("meireles-matos", dict(dx=0.025, t_end=10.0, inflow="inlet",
                                         scheme=Scheme.standard(0.05).with_(integrator="pec")), 1500),
