@@ -119,13 +119,12 @@ def behind_left_wall(p):
     p.pid[i] = 123456
 
 
-def resume_matches(out: Path) -> dict:
-    """5 cuda steps in one go against 3, a checkpoint, and 2 more after a resume (the tiny
-    case is no preset: resume rebuilds it through a stand-in for the preset registry)."""
+def resume_matches(out: Path, whole: Simulation) -> dict:
+    """5 cuda steps in one go (``whole``: the all-terms comparison's cuda run) against 3, a
+    checkpoint, and 2 more after a resume (the tiny case is no preset: resume rebuilds it
+    through a stand-in for the preset registry)."""
     import sphillway.cases
     sphillway.cases.rebuild = lambda spec: tiny_case(SCHEMES[spec["scheme"]])
-    whole = Simulation(tiny_case(SCHEMES["all_terms"]), snapshots=False, backend="cuda")
-    whole.run(stop_step=5)
     case = tiny_case(SCHEMES["all_terms"])
     case.spec = {"scheme": "all_terms"}
     first = Simulation(case, out_dir=out, snapshots=False, backend="cuda")
@@ -184,12 +183,12 @@ def tiny_channel() -> Case:
 
 def main() -> int:
     out = {"schemes": {}}
+    kept = {}
     for name, scheme in SCHEMES.items():
-        out["schemes"][name] = compare_backends(lambda s=scheme: tiny_case(s), steps=5)
+        kept[name] = {}
+        out["schemes"][name] = compare_backends(lambda s=scheme: tiny_case(s), steps=5, keep=kept[name])
     for backend, key in (("cuda", "mdbc_floor_over_bottom_row"), ("cpu", "mdbc_floor_over_bottom_row_cpu")):
-        sim = Simulation(tiny_case(SCHEMES["mdbc"]), snapshots=False, backend=backend, progress_seconds=1e9)
-        sim.run(stop_step=5)
-        p = sim.particles
+        p = kept["mdbc"][backend].particles  # the mDBC comparison's 5 steps
         walls = (p.kind == WALL) & (p.y < 0.0) & (p.x > 0.05) & (p.x < 0.25)  # under the water
         bottom = (p.kind == FLUID) & (p.y < DX) & (p.x > 0.05) & (p.x < 0.25)  # the fluid's lowest row
         out[key] = float(np.mean(p.rho[walls]) / np.mean(p.rho[bottom]))
@@ -199,7 +198,7 @@ def main() -> int:
         out["nan"] = spoiled_run(nan_velocity, tmp / "nan")
         out["escape"] = spoiled_run(behind_left_wall, tmp / "escape")
         out["dt_collapse"] = spoiled_run(lambda p: None, tmp / "dt", dt_floor=1.0)
-        out["resume"] = resume_matches(tmp / "resume")
+        out["resume"] = resume_matches(tmp / "resume", kept["all_terms"]["cuda"])
     out["transfers_per_step"] = transfers_per_step()
     out["transfers_per_step_inlet"] = transfers_per_step(tiny_channel)
     from sphillway.tools.benchmark import run_gpu_benchmark

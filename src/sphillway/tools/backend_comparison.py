@@ -55,9 +55,11 @@ def compare_states(a, b, dx: float, rho0: float) -> dict:
     }
 
 
-def compare_backends(build: Callable[[], object], steps: int, backends=("cpu", "cuda")) -> dict:
+def compare_backends(build: Callable[[], object], steps: int, backends=("cpu", "cuda"),
+                     keep: dict | None = None) -> dict:
     """Build the case twice, run ``steps`` steps on each backend, compare; returns a dict
-    with the differences, the simulated times and each backend's wall time."""
+    with the differences, the simulated times and each backend's wall time. ``keep``: a dict
+    that receives each backend's Simulation by name (to look further at the states)."""
     cases = [build() for _ in backends]  # built, so validated (the preset, dx), before the GPU is asked for
     if "cuda" in backends:
         from ..backends.cuda_device import require_cuda
@@ -67,6 +69,8 @@ def compare_backends(build: Callable[[], object], steps: int, backends=("cpu", "
     for name, case in zip(backends, cases):
         sim, wall = run_steps(case, name, steps)
         sims.append(sim)
+        if keep is not None:
+            keep[name] = sim
         out[f"{name}_wall_s"] = wall
         out[f"{name}_device"] = sim.stepper.device
         out[f"{name}_t_s"] = sim.t
