@@ -1,7 +1,8 @@
 """The CUDA backend's kernels under numba's CUDA simulator, against the CPU backend.
 
-Run by tests/test_cuda_backend.py in a subprocess with NUMBA_ENABLE_CUDASIM=1 (the
-simulator must be chosen before numba.cuda is imported); prints one JSON object.
+Run by tests/test_cuda_backend.py in two subprocesses at once (``schemes`` and ``other``),
+with NUMBA_ENABLE_CUDASIM=1 (the simulator must be chosen before numba.cuda is imported);
+without an argument (scripts/gpu_check.sh, on a GPU) both parts; prints one JSON object.
 
 The case is a small tank with every part of a step in play: a push paddle (moving wall
 group), an outlet that removes fluid in the first steps, a floor profile, the Shepard
@@ -181,7 +182,8 @@ def tiny_channel() -> Case:
     return case
 
 
-def main() -> int:
+def schemes_part() -> dict:
+    """Every scheme of :data:`SCHEMES` against the CPU, the mDBC floor's density, the resume."""
     out = {"schemes": {}}
     kept = {}
     for name, scheme in SCHEMES.items():
@@ -192,20 +194,38 @@ def main() -> int:
         walls = (p.kind == WALL) & (p.y < 0.0) & (p.x > 0.05) & (p.x < 0.25)  # under the water
         bottom = (p.kind == FLUID) & (p.y < DX) & (p.x > 0.05) & (p.x < 0.25)  # the fluid's lowest row
         out[key] = float(np.mean(p.rho[walls]) / np.mean(p.rho[bottom]))
-    out["inlet"] = compare_backends(tiny_channel, steps=12)
+    with tempfile.TemporaryDirectory() as tmp:
+        out["resume"] = resume_matches(Path(tmp) / "resume", kept["all_terms"]["cuda"])
+    return out
+
+
+def other_part() -> dict:
+    """The inlet against the CPU, the instability reports, the copies per step, the benchmark."""
+    out = {"inlet": compare_backends(tiny_channel, steps=12)}
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         out["nan"] = spoiled_run(nan_velocity, tmp / "nan")
         out["escape"] = spoiled_run(behind_left_wall, tmp / "escape")
         out["dt_collapse"] = spoiled_run(lambda p: None, tmp / "dt", dt_floor=1.0)
-        out["resume"] = resume_matches(tmp / "resume", kept["all_terms"]["cuda"])
     out["transfers_per_step"] = transfers_per_step()
     out["transfers_per_step_inlet"] = transfers_per_step(tiny_channel)
     from sphillway.tools.benchmark import run_gpu_benchmark
     out["bench"] = run_gpu_benchmark(sizes=(250,), steps=2, spillway_dx=None)
+    return out
+
+
+PARTS = {"schemes": schemes_part, "other": other_part}
+
+
+def main(parts: list[str]) -> int:
+    """Print the JSON of the ``parts`` (all without arguments; two processes can each take
+    one: the simulator runs on one core, tests/test_cuda_backend.py runs both at once)."""
+    out = {}
+    for name in parts or list(PARTS):
+        out.update(PARTS[name]())
     json.dump(out, sys.stdout)
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv[1:]))

@@ -29,10 +29,17 @@ def simulated():
     if ON_HARDWARE:
         return json.loads(Path(ON_HARDWARE).read_text())
     env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
-    done = subprocess.run([sys.executable, str(HERE / "cuda_sim_checks.py")], env=env,
-                          capture_output=True, text=True, timeout=900)
-    assert done.returncode == 0, done.stderr[-3000:]
-    return json.loads(done.stdout)
+    # the two parts at once: the simulator is one Python thread at a time, much of it waiting on
+    # its simulated threads' synchronisation (this file: 417 s with one process, 198 s with two,
+    # 2-core VM, 2026-12-23)
+    jobs = [subprocess.Popen([sys.executable, str(HERE / "cuda_sim_checks.py"), part], env=env,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for part in ("schemes", "other")]
+    out = {}
+    for job in jobs:
+        stdout, stderr = job.communicate(timeout=900)
+        assert job.returncode == 0, stderr[-3000:]
+        out.update(json.loads(stdout))
+    return out
 
 
 @pytest.mark.parametrize("scheme", ["all_terms", "mdbc", "predictor_corrector", "pec", "shifting"])
