@@ -3,7 +3,9 @@ run one one-thread run at a time (two lanes = the two cores of a small machine; 
 the checks of the paper's scheme without artificial viscosity). Lanes S1 and S2 are the
 campaign that chooses the default scheme (issue 27 item 7): every candidate of
 :data:`CANDIDATES` on every preset, the cheap runs first (S1: Meireles-Matos and the dam
-break; S3: the wall impact of Zhou et al. 1999's tank; S2: the Dahua chutes), named
+break; S3: the wall impact of Zhou et al. 1999's tank; S2: the Dahua chutes; F: the fine
+Meireles-Matos runs that separate the candidates; G: the leading candidate on the other
+discharges and the dam break at dx 0.005 m), named
 ``s27_<candidate>_<run>``; ``table`` prints what they
 measured so far.
 
