@@ -62,12 +62,12 @@ from numba import (  # imported once a GPU (or the simulator) was found
 from ..solver.checks import bad_code
 from ..solver.integrators import adams_bashforth_update, particle_update
 from ..boundaries.dynamic import wall_density
-from ..boundaries.mdbc import MDBC_FLOORS, MDBC_SLIPS, density_floor, extrapolated_density, wall_velocity
+from ..boundaries.mdbc import MDBC_FLOORS, MDBC_SLIPS, wall_from_fit
 from ..boundaries.outflow import in_outlet
 from ..physics.eos import tait_pressure
 from ..physics.filters import shepard_terms
 from ..physics.diffusion import diffusion_pair
-from ..physics.ghost_fit import FIT_SUMS, fit_add, fit_solve
+from ..physics.ghost_fit import FIT_SUMS, fit_add
 from ..physics.pair import pair_continuity, pair_contribution, particle_finish
 from ..physics.rates import term_constants
 from ..physics.shifting import shift_displacement, shifting_pair
@@ -256,12 +256,9 @@ def mdbc_kernel(kernel, slip: str = "none", floor: str = "none"):
     w_of = device_function(kernel.value)
     f_of = device_function(kernel.grad_factor)
     add = device_function(fit_add)
-    solve = device_function(fit_solve)
-    extrapolate = device_function(extrapolated_density)
-    velocity = device_function(wall_velocity)
+    finish = device_function(wall_from_fit)  # the CPU pass's own finish
     slip_code = MDBC_SLIPS.index(slip)
     floor_code = MDBC_FLOORS.index(floor)
-    least = device_function(density_floor)
 
     @cuda.jit
     def mdbc(n, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, h, rho0):
@@ -286,17 +283,9 @@ def mdbc_kernel(kernel, slip: str = "none", floor: str = "none"):
                     if d2 < reach2:
                         q = math.sqrt(d2) * inv_h
                         add(sums, ex, ey, w_of(q, h), f_of(q, h), F[M, j], F[RHO, j], F[U, j], F[V, j], h)
-            if sums[0] > 0.0:
-                rho_g, grad_x, grad_y, u_g, v_g = solve(sums, h)
-                F[RHO, i] = extrapolate(rho_g, grad_x, grad_y, F[GHOST_DX, i], F[GHOST_DY, i],
-                                        least(floor_code, rho0, F[DBC_RHO, i]))
-                if slip_code != 0:
-                    moving = ints[GROUP, i] >= 0
-                    u_w = F[U, i] if moving else 0.0
-                    v_w = F[V, i] if moving else 0.0
-                    F[U, i], F[V, i] = velocity(slip_code, u_w, v_w, u_g, v_g, F[GHOST_DX, i], F[GHOST_DY, i])
-            elif floor_code == 2:
-                F[RHO, i] = F[DBC_RHO, i]
+            F[RHO, i], F[U, i], F[V, i] = finish(sums, h, F[RHO, i], F[U, i], F[V, i], ints[GROUP, i] >= 0,
+                                                 F[GHOST_DX, i], F[GHOST_DY, i], F[DBC_RHO, i], rho0, slip_code,
+                                                 floor_code)
 
     return mdbc
 

@@ -115,6 +115,21 @@ def advance_dbc_density(kind, dbc_rho, drho, dt, rho0):
             dbc_rho[i] = wall_density(dbc_rho[i] + dt * drho[i], rho0)
 
 
+@njit(cache=True, fastmath=True, inline="always")
+def wall_from_fit(sums, h, rho, u, v, moving, ghost_dx, ghost_dy, dbc_rho, rho0, slip_code, floor_code):
+    """A wall particle's (rho, u, v) from the fit's ``sums`` at its ghost
+    (:mod:`sphillway.physics.ghost_fit`), shared by both backends: the extrapolated density at least the floor of ``floor_code``, the
+    velocity of ``slip_code`` (from its own, 0 for a fixed wall); with no fluid at the ghost
+    (sums[0] = 0) it keeps ``rho`` (the DBC floor: takes ``dbc_rho``) and its velocity."""
+    if sums[0] <= 0.0:
+        return (dbc_rho if floor_code == 2 else rho), u, v
+    rho_g, grad_x, grad_y, u_g, v_g = fit_solve(sums, h)
+    rho = extrapolated_density(rho_g, grad_x, grad_y, ghost_dx, ghost_dy, density_floor(floor_code, rho0, dbc_rho))
+    if slip_code != 0:
+        u, v = wall_velocity(slip_code, u if moving else 0.0, v if moving else 0.0, u_g, v_g, ghost_dx, ghost_dy)
+    return rho, u, v
+
+
 @lru_cache(maxsize=None)
 def make_mdbc(kernel, period: float = 0.0, slip: str = "none", floor: str = "none"):
     """Compile the wall pass for ``kernel``, ``slip`` (:data:`MDBC_SLIPS`) and ``floor``
@@ -156,15 +171,7 @@ def make_mdbc(kernel, period: float = 0.0, slip: str = "none", floor: str = "non
                     if d2 < reach2:
                         q = math.sqrt(d2) * inv_h
                         fit_add(sums, ex, ey, w_of(q, h), f_of(q, h), m[j], rho[j], u[j], v[j], h)
-            if sums[0] > 0.0:
-                rho_g, grad_x, grad_y, u_g, v_g = fit_solve(sums, h)
-                rho[b] = extrapolated_density(rho_g, grad_x, grad_y, ghost_dx[b], ghost_dy[b],
-                                              density_floor(floor_code, rho0, dbc_rho[b]))
-                if slip_code != 0:
-                    u_w = u[b] if group[b] >= 0 else 0.0  # a fixed wall's own velocity is 0
-                    v_w = v[b] if group[b] >= 0 else 0.0
-                    u[b], v[b] = wall_velocity(slip_code, u_w, v_w, u_g, v_g, ghost_dx[b], ghost_dy[b])
-            elif floor_code == 2:
-                rho[b] = dbc_rho[b]
+            rho[b], u[b], v[b] = wall_from_fit(sums, h, rho[b], u[b], v[b], group[b] >= 0, ghost_dx[b],
+                                               ghost_dy[b], dbc_rho[b], rho0, slip_code, floor_code)
 
     return wall_densities
