@@ -5,7 +5,7 @@ campaign that chooses the default scheme (issue 27 item 7): every candidate of
 :data:`CANDIDATES` on every preset, the cheap runs first (S1: Meireles-Matos and the dam
 break; S3: the wall impact of Zhou et al. 1999's tank; S2: the Dahua chutes; F: the fine
 Meireles-Matos runs that separate the candidates; G: the leading candidate on the other
-discharges and the dam break at dx 0.005 m), named
+discharges and the dam break at dx 0.005 m; H: the leading candidate on the Dahua chutes), named
 ``s27_<candidate>_<run>``; ``table`` prints what they
 measured so far.
 
@@ -130,6 +130,9 @@ LANES["F"] = [(f"s27_{label}_{_mm(0.0716, 0.005)[0]}", _mm(0.0716, 0.005)[1] + C
 #: discharges at dx 0.005 m, then the dam break at 0.005 m (S1's names)
 LANES["G"] = [(f"s27_alpha0_delta_shift_{name}", args + CANDIDATES["alpha0_delta_shift"])
               for name, args in (_mm(0.07935, 0.005), _mm(0.0635, 0.005), _dam_break(0.005))]
+#: the same candidate on the Dahua chutes (S2's names): the three at dx 0.015 m, then 45 at 0.01 m
+LANES["H"] = [(f"s27_alpha0_delta_shift_{name}", args + CANDIDATES["alpha0_delta_shift"])
+              for name, args in (_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01))]
 LANES["S2"] = [r for run in (_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01),
                              _dahua(62, 0.01), _dahua(31, 0.01)) for r in _candidates(run)]
 
@@ -163,7 +166,7 @@ def candidate_table(folders: list[Path] | None = None) -> str:
             "(normalised error) | CPU (h) |",
             "|---|---|---|---|---|---|---|---|---|---|---|"]
     if folders is None:
-        folders = [OUT / name for lane in ("S1", "F", "G", "S3", "S2") for name, _ in LANES[lane]]
+        folders = [OUT / name for lane in ("S1", "F", "G", "H", "S3", "S2") for name, _ in LANES[lane]]
     for folder in folders:
         name = folder.name
         s = state(folder)
