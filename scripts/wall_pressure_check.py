@@ -50,7 +50,7 @@ SENSOR_Y = 0.16  # m above the floor, on the downstream wall
 
 
 def _scheme(preset: str, values: dict):
-    return scheme_from_values(values, PRESET_SCHEME[preset]())
+    return scheme_from_values(values, PRESET_SCHEME[preset])
 
 
 def tank(values: dict, dx: float) -> dict:

@@ -4,6 +4,7 @@ import pytest
 
 from sphillway.cases import PRESETS, CaseError, build_preset
 from sphillway.cli import main
+from sphillway.solver.scheme import Scheme
 
 
 def test_unknown_preset_names_nearest():
@@ -125,21 +126,31 @@ def test_cli_scheme_keys(tmp_path, capsys):
     assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
 
 
-def test_the_scheme_base_names_the_campaigns_candidate_and_the_other_keys_change_it():
-    """``[scheme] base = "delta-shifting"``: no artificial viscosity and no Shepard filter,
-    delta-SPH 0.1 and shifting A = 2 on the preset's own kernel, h and walls; a key given
-    beside it changes it (alpha 0.01 back on), and an unknown base is refused by name."""
+def test_the_scheme_base_names_the_campaigns_choice_and_the_other_keys_change_it():
+    """The presets' own scheme is the campaign's choice, ``base = "delta-shifting"``: no
+    artificial viscosity and no Shepard filter, delta-SPH 0.1 and shifting A = 2 on the
+    preset's own kernel, h and walls; ``base = "artificial-viscosity"`` is the presets' scheme
+    before it (Scheme.standard with the preset's alpha); a key given beside a base changes it
+    (alpha 0.01 back on), and an unknown base is refused by name."""
     from sphillway.cases import PRESET_SCHEME
     from sphillway.cases.casefile import scheme_from_values
-    preset = PRESET_SCHEME["meireles-matos"]()
-    s = scheme_from_values({"base": "delta-shifting"}, preset)
+    from sphillway.cases.meireles_matos import ALPHA
+    named = PRESET_SCHEME["meireles-matos"]
+    s = scheme_from_values({"base": "delta-shifting"}, named)
     assert s.artificial is None and s.shepard is None and s.diffusion.delta == 0.1 and s.diffusion.hydrostatic
-    assert s.shifting.coefficient == 2.0 and (s.kernel, s.h_factor, s.boundary) == (preset.kernel, preset.h_factor,
+    assert s.shifting.coefficient == 2.0 and (s.kernel, s.h_factor, s.boundary) == (named().kernel, named().h_factor,
                                                                                      "dbc")
-    assert scheme_from_values({"base": "delta-shifting", "alpha": 0.01}, preset).artificial.alpha == 0.01
-    assert scheme_from_values({}, preset) == preset == scheme_from_values({"base": "preset"}, preset)
+    assert scheme_from_values({}, named) == named() == s == scheme_from_values({"base": "preset"}, named)
+    assert scheme_from_values({"base": "delta-shifting", "alpha": 0.01}, named).artificial.alpha == 0.01
+    before = scheme_from_values({"base": "artificial-viscosity"}, named)
+    assert before == Scheme.standard(ALPHA) and before.shepard.every == 30 and before.diffusion is None
+    assert scheme_from_values({"base": "artificial-viscosity", "alpha": 0.1}, named).artificial.alpha == 0.1
+    # every preset names all three; the poiseuille's own has no artificial viscosity to keep
+    for name, scheme in PRESET_SCHEME.items():
+        assert [scheme(b) for b in ("preset",)] == [scheme()], name
+        assert scheme("artificial-viscosity").shifting is None and scheme("delta-shifting").artificial is None, name
     with pytest.raises(CaseError, match="base.*delta-shifting"):
-        scheme_from_values({"base": "delta"}, preset)
+        scheme_from_values({"base": "delta"}, named)
 
 
 def test_option_of_another_preset_is_rejected(capsys):

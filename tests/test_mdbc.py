@@ -170,7 +170,7 @@ def test_the_still_tanks_floor_carries_the_discrete_hydrostatic_pressure():
     ratios = {}
     for name, values in {"mdbc": MDBC_DELTA, "dbc": {}}.items():
         case = build_preset("hydrostatic-tank", dx=dx, t_end=t_end,
-                            scheme=scheme_from_values(values, PRESET_SCHEME["hydrostatic-tank"]()))
+                            scheme=scheme_from_values(values, PRESET_SCHEME["hydrostatic-tank"]))
         H, rho0, g = case.parameters["water_depth_m"], case.eos.rho0, case.scheme.gravity
         samples = []
 
@@ -205,7 +205,7 @@ def test_boundary_is_a_scheme_key_of_case_files(tmp_path):
 def test_a_paused_mdbc_run_resumes_bitwise(tmp_path, one_thread):
     """The ghost offsets travel in the checkpoint: 40 steps in one go against 20, a
     checkpoint and 20 more after a resume (the paddle's walls moving, their ghosts with them)."""
-    scheme = scheme_from_values(MDBC_DELTA, PRESET_SCHEME["meireles-matos"]())
+    scheme = scheme_from_values(MDBC_DELTA, PRESET_SCHEME["meireles-matos"])
     whole = Simulation(build_preset("meireles-matos", dx=0.025, t_end=1.0, scheme=scheme), snapshots=False)
     whole.run(stop_step=40)
     first = Simulation(build_preset("meireles-matos", dx=0.025, t_end=1.0, scheme=scheme), out_dir=tmp_path,

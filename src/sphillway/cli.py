@@ -234,7 +234,7 @@ def _scheme(args):
     from .cases.casefile import scheme_from_values
     if args.case not in PRESET_SCHEME:
         return None  # build_preset names the unknown preset
-    return scheme_from_values(values, PRESET_SCHEME[args.case]())
+    return scheme_from_values(values, PRESET_SCHEME[args.case])
 
 
 def _cmd_run(args) -> int:

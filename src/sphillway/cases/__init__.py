@@ -13,21 +13,30 @@ from ..solver.scheme import Scheme
 
 @dataclass(frozen=True)
 class Preset:
-    """A case every user can run by name: its builder, its own scheme (what it runs when no
-    scheme is given; a case file's [scheme] and --alpha/--kernel change this one), the keys
-    it accepts (meaning, unit, default, range), the coarsest dx it accepts (10 particles
-    across the column or depth, 2 a step height) and what it is."""
+    """A case every user can run by name: its builder, its named schemes (``scheme(base)``:
+    :data:`~sphillway.solver.scheme.BASES`; ``scheme()`` its own, what it runs when no scheme
+    is given; a case file's [scheme] and --alpha/--kernel change this one), the keys it
+    accepts (meaning, unit, default, range), the coarsest dx it accepts (10 particles across
+    the column or depth, 2 a step height) and what it is."""
 
     name: str
     build: Callable[..., Case]
-    scheme: Callable[[], Scheme]
+    scheme: Callable[..., Scheme]
     parameters: list
     coarsest_dx: float
     description: str
 
 
-def _standard(alpha: float) -> Callable[[], Scheme]:
-    return lambda: Scheme.standard(alpha)
+def _delta_shifting(alpha: float) -> Callable[..., Scheme]:
+    """The named schemes of a preset whose own is delta-shifting (the campaign's choice, issue
+    27) and whose artificial-viscosity scheme (its own before) has ``alpha``."""
+    return lambda base="preset": Scheme.standard(alpha).based_on("delta-shifting" if base == "preset" else base)
+
+
+def _own(scheme: Callable[[], Scheme], alpha: float) -> Callable[..., Scheme]:
+    """The named schemes of a preset with a scheme of its own (``scheme()``), whose
+    artificial-viscosity scheme has ``alpha``."""
+    return lambda base="preset": scheme().based_on(base, alpha)
 
 
 _DAHUA_STEPS = {62: "62 steps 9 x 6 cm, q = 0.181 m^2/s (Gu et al. 2017 §5)",
@@ -35,26 +44,26 @@ _DAHUA_STEPS = {62: "62 steps 9 x 6 cm, q = 0.181 m^2/s (Gu et al. 2017 §5)",
 
 #: the one registry of presets; the dicts below are views of it
 REGISTRY = [
-    Preset("channel", channel.build, _standard(channel.ALPHA), channel.PARAMETERS, 0.025,
+    Preset("channel", channel.build, _delta_shifting(channel.ALPHA), channel.PARAMETERS, 0.025,
            "open channel fed by an inlet buffer, flat or sloped bed, free overfall (tests the inlet)"),
-    Preset("dam-break", dam_break.build, _standard(dam_break.ALPHA), dam_break.PARAMETERS, 0.1,
+    Preset("dam-break", dam_break.build, _delta_shifting(dam_break.ALPHA), dam_break.PARAMETERS, 0.1,
            "1 m x 2 m water column collapsing in a 4 m wide tank (Koshizuka & Oka 1996)"),
-    Preset("hydraulic-jump", hydraulic_jump.build, hydraulic_jump.own_scheme, hydraulic_jump.PARAMETERS,
+    Preset("hydraulic-jump", hydraulic_jump.build, _own(hydraulic_jump.own_scheme, hydraulic_jump.ALPHA), hydraulic_jump.PARAMETERS,
            0.04 / hydraulic_jump.MIN_ACROSS,  # 8 across the default 4 cm inflow (a deeper one takes a coarser dx)
            "hydraulic jump on a horizontal channel: supercritical inflow (depth and speed imposed) held by a sill"),
-    Preset("hydrostatic-tank", hydrostatic_tank.build, _standard(hydrostatic_tank.ALPHA), hydrostatic_tank.PARAMETERS, 0.05,
+    Preset("hydrostatic-tank", hydrostatic_tank.build, _delta_shifting(hydrostatic_tank.ALPHA), hydrostatic_tank.PARAMETERS, 0.05,
            "still water 0.5 m deep in a 1 m wide tank (p = rho g (H - y))"),
-    Preset("poiseuille", poiseuille.build, poiseuille.own_scheme, poiseuille.PARAMETERS, poiseuille.WIDTH / 10,
+    Preset("poiseuille", poiseuille.build, _own(poiseuille.own_scheme, poiseuille.ALPHA), poiseuille.PARAMETERS, poiseuille.WIDTH / 10,
            "plane Poiseuille flow from rest between plates, periodic along them (Morris et al. 1997; viscous check)"),
-    Preset("meireles-matos", meireles_matos.build, _standard(meireles_matos.ALPHA), meireles_matos.PARAMETERS,
+    Preset("meireles-matos", meireles_matos.build, _delta_shifting(meireles_matos.ALPHA), meireles_matos.PARAMETERS,
            meireles_matos.STEP_HEIGHT / 2,
            "stepped spillway, 10 steps 0.05 x 0.10 m, push-paddle or inlet inflow (Gu et al. 2017 §4)"),
-    *[Preset(f"dahua-{n}", dahua.BUILDERS[f"dahua-{n}"], _standard(dahua.ALPHA), dahua.PARAMETERS, dahua.STEPS[n][1] / 2,
+    *[Preset(f"dahua-{n}", dahua.BUILDERS[f"dahua-{n}"], _delta_shifting(dahua.ALPHA), dahua.PARAMETERS, dahua.STEPS[n][1] / 2,
              f"Dahua 1:10 model, WES ogee, {text}") for n, text in _DAHUA_STEPS.items()],
-    Preset("spillway", own_spillway.build, _standard(own_spillway.ALPHA), own_spillway.PARAMETERS,
+    Preset("spillway", own_spillway.build, _delta_shifting(own_spillway.ALPHA), own_spillway.PARAMETERS,
            own_spillway.EXAMPLE_RISER / 2,  # of the built-in example; a drawing's own steps set its own
            "your own spillway: the wall profile from a CSV, TOML or DXF drawing, prototype units with scale"),
-    Preset("dahua", dahua.BUILDERS["dahua"], _standard(dahua.ALPHA), dahua.CUSTOM_PARAMETERS,
+    Preset("dahua", dahua.BUILDERS["dahua"], _delta_shifting(dahua.ALPHA), dahua.CUSTOM_PARAMETERS,
            dahua.DROP / 45 / 2,  # at the default 45 steps: the riser is 3.72 m / steps
            "Dahua 1:10 model with any number of steps (steps) and chute angle (chute_angle), for sweeps"),
 ]

@@ -15,7 +15,7 @@ Layout::
 
 A key the preset does not know is rejected with the nearest valid name; a value out of
 range with the allowed range; all before anything is built. The Python API does the
-same: ``build_preset(name, scheme=scheme_from_values({...}, PRESET_SCHEME[name]()), **case_values)``.
+same: ``build_preset(name, scheme=scheme_from_values({...}, PRESET_SCHEME[name]), **case_values)``.
 """
 from __future__ import annotations
 
@@ -82,11 +82,14 @@ RUN_PARAMETERS = [
 ]
 
 
-def scheme_from_values(values: dict, base: Scheme) -> Scheme:
-    """A Scheme from [scheme] values; missing keys keep ``base``'s (the preset's own
-    scheme), and so does gravity."""
-    check_params(scheme_parameters(base), values, "[scheme]")
-    base = base.based_on(values.get("base", BASE.default))  # the named scheme the other keys change
+def scheme_from_values(values: dict, named) -> Scheme:
+    """A Scheme from [scheme] values: ``named`` is a preset's named schemes
+    (``PRESET_SCHEME[name]``, called with a base name) or one Scheme (its
+    :meth:`~sphillway.solver.scheme.Scheme.based_on`); missing keys keep the base's
+    (``values["base"]``, the preset's own by default), and so does gravity."""
+    named = named.based_on if isinstance(named, Scheme) else named
+    check_params(scheme_parameters(named()), values, "[scheme]")
+    base = named(values.get("base", BASE.default))  # the named scheme the other keys change
     v = {p.name: p.default for p in scheme_parameters(base)} | values
     return Scheme(gravity=base.gravity,
         kernel=Scheme.kernel_named(v["kernel"]), h_factor=float(v["h_factor"]),
@@ -189,7 +192,7 @@ def load_case_file(path, scheme_overrides: dict | None = None, **overrides) -> C
     for key in ("hydrograph", "profile"):  # a relative path is relative to the case file, kept absolute for resume
         if case_values.get(key):
             case_values[key] = str((path.parent / case_values[key]).resolve())
-    scheme = scheme_from_values(dict(data.get("scheme", {})) | (scheme_overrides or {}), PRESET_SCHEME[name]())
+    scheme = scheme_from_values(dict(data.get("scheme", {})) | (scheme_overrides or {}), PRESET_SCHEME[name])
     case_values.update({k: v for k, v in overrides.items() if v is not None})
     case = build_preset(name, scheme=scheme, **case_values)
     case.backend = backend

@@ -8,7 +8,9 @@ CFL 0.3 (:mod:`sphillway.solver.integrators`). Every optional
 term is an object or ``None``; the wall particles are the paper's dynamic boundary (DBC) or
 the modified one (mDBC, ``boundary = "mdbc"``). Beyond the paper: density diffusion
 (``diffusion``, :mod:`sphillway.physics.diffusion`) and particle shifting (``shifting``,
-:mod:`sphillway.physics.shifting`), both off by default.
+:mod:`sphillway.physics.shifting`), both off in ``Scheme()`` (the paper's); the presets run
+them without artificial viscosity (:meth:`Scheme.based_on` ``"delta-shifting"``, chosen by the
+campaign of issue 27).
 """
 from __future__ import annotations
 
@@ -70,13 +72,15 @@ MDBC_FLOOR = Param("mdbc_floor", "dbc", "-", "mDBC walls' density: none (the flu
                    "2022), rho0 (at least rho0: a wall never pulls) or dbc (at least the density the wall would "
                    "have as a DBC wall); the last two are not the paper's",
                    choices=MDBC_FLOORS)
-#: the named schemes a case file's [scheme] starts from (``base``): the preset's own, or the
-#: campaign's candidate for the paper's resolution (issue 27, docs/validation/README.md)
-BASES = ("preset", "delta-shifting")
+#: the named schemes a case file's [scheme] starts from (``base``): the preset's own, the
+#: campaign's choice for the paper's resolution (issue 27, docs/validation/README.md), or the
+#: presets' earlier one (artificial viscosity, DBC, Shepard)
+BASES = ("preset", "delta-shifting", "artificial-viscosity")
 BASE = Param("base", "preset", "-", "the scheme the other [scheme] keys change: preset (the preset's own: "
-             "artificial viscosity, DBC, the Shepard filter every 30 steps) or delta-shifting (no artificial "
-             "viscosity, delta-SPH 0.1 instead of the Shepard filter, particle shifting A = 2: the one that held "
-             "Meireles-Matos at dx 0.005 m)", choices=BASES)
+             "delta-shifting on the spillways, the channel, the dam break and the tank), delta-shifting (no "
+             "artificial viscosity, delta-SPH 0.1 instead of the Shepard filter, particle shifting A = 2: the only "
+             "candidate that held Meireles-Matos at dx 0.005 m) or artificial-viscosity (the presets' scheme "
+             "before: the preset's alpha, DBC, the Shepard filter every 30 steps)", choices=BASES)
 SHEPARD_EVERY = Param("shepard_every", 30, "steps", "Shepard density filter period (0 = off)", 0, 10000,
                       integer=True)
 
@@ -145,21 +149,32 @@ class Scheme:
         + SPS alone leaves 2-4x more pressure noise)."""
         return cls(artificial=ArtificialViscosity(alpha=alpha), correction=None)
 
-    def based_on(self, base: str) -> "Scheme":
+    def based_on(self, base: str, alpha: float | None = None) -> "Scheme":
         """This scheme (a preset's) turned into the named scheme ``base`` (:data:`BASES`):
         ``"preset"`` itself; ``"delta-shifting"`` without artificial viscosity and the
         Shepard filter, with delta-SPH (0.1, Molteni & Colagrossi 2009, hydrostatic part
         subtracted, Fourtakas et al. 2019) and particle shifting (A = 2, Skillen et al. 2013;
-        DualSPHysics' value): the campaign's candidate for the paper's resolution (the only
-        one of the five that ran the inlet-fed Meireles-Matos 12 s at dx 0.005 m with no
-        fast-flow episode and an eddy in 6 of its 10 cavities; docs/validation/README.md).
-        The kernel, h, CFL, integrator, walls, gravity and the laminar, SPS and XSPH terms
-        stay this scheme's."""
+        DualSPHysics' value): the campaign's choice for the paper's resolution (the only
+        candidate of the five that ran the inlet-fed Meireles-Matos 12 s at dx 0.005 m, at all
+        three discharges, with no fast-flow episode and an eddy in 6-8 of its 10 cavities;
+        docs/validation/README.md); ``"artificial-viscosity"`` the presets' scheme before it
+        (:meth:`standard`'s terms): artificial viscosity ``alpha`` (the preset's; this
+        scheme's own if None), the Shepard filter every 30 steps, neither delta-SPH nor
+        shifting. The kernel, h, CFL, integrator, walls, gravity and the laminar, SPS and XSPH
+        terms stay this scheme's."""
         BASE.check(base)
         if base == "preset":
             return self
-        return self.with_(artificial=None, shepard=None, diffusion=DensityDiffusion(0.1),
-                          shifting=ParticleShifting(2.0))
+        if base == "delta-shifting":
+            return self.with_(artificial=None, shepard=None, diffusion=DensityDiffusion(0.1),
+                              shifting=ParticleShifting(2.0))
+        if alpha is None:
+            if self.artificial is None:
+                raise CaseError("base = 'artificial-viscosity': this scheme has no artificial viscosity to keep; "
+                                "give alpha (0 to 1)")
+            alpha = self.artificial.alpha
+        return self.with_(artificial=ArtificialViscosity(alpha=alpha) if alpha > 0 else None,
+                          shepard=ShepardFilter(), diffusion=None, shifting=None)
 
     @property
     def wall_layers(self) -> int | None:

@@ -137,7 +137,7 @@ class SweepSpec:
                     case = load_case_file(base_file, scheme_values, **values)
                 else:
                     preset = values.pop("preset", self.base)
-                    scheme = scheme_from_values(scheme_values, PRESET_SCHEME[preset]()) if scheme_values and \
+                    scheme = scheme_from_values(scheme_values, PRESET_SCHEME[preset]) if scheme_values and \
                         preset in PRESET_SCHEME else None
                     case = build_preset(preset, scheme=scheme, **values)
             except (CaseError, ValueError) as e:
