@@ -92,13 +92,16 @@ LANES = {
 }
 
 
-#: the schemes the campaign of issue 27 compares, as [scheme] keys on the command line (each
-#: preset's own scheme otherwise: the presets' alpha, DBC, Shepard every 30 steps); constants
-#: from the papers: delta 0.1 (Molteni & Colagrossi 2009, DualSPHysics), shifting A = 2
-#: (Skillen et al. 2013), alpha 0.01 (DualSPHysics' usual with delta-SPH)
-DELTA_ONLY = ["--scheme", "delta=0.1", "--scheme", "shepard_every=0"]
+#: the schemes the campaign of issue 27 compares, as [scheme] keys on the command line, each
+#: from the presets' scheme before the campaign chose (``base = "artificial-viscosity"``: the
+#: presets' alpha, DBC, Shepard every 30 steps); constants from the papers: delta 0.1 (Molteni &
+#: Colagrossi 2009, DualSPHysics), shifting A = 2 (Skillen et al. 2013), alpha 0.01
+#: (DualSPHysics' usual with delta-SPH). "alpha0_delta_shift" is the presets' scheme now
+#: (``base = "delta-shifting"``)
+BEFORE = ["--scheme", "base=artificial-viscosity"]
+DELTA_ONLY = BEFORE + ["--scheme", "delta=0.1", "--scheme", "shepard_every=0"]
 CANDIDATES = {
-    "preset": [],
+    "preset": BEFORE,
     "alpha0_delta": ["--alpha", "0"] + DELTA_ONLY,
     "alpha0_delta_shift": ["--alpha", "0"] + DELTA_ONLY + ["--scheme", "shifting=2"],
     "alpha0_delta_shift_mdbc": ["--alpha", "0"] + DELTA_ONLY + ["--scheme", "shifting=2", "--scheme", "boundary=mdbc"],

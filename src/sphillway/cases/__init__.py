@@ -27,10 +27,10 @@ class Preset:
     description: str
 
 
-def _delta_shifting(alpha: float) -> Callable[..., Scheme]:
-    """The named schemes of a preset whose own is delta-shifting (the campaign's choice, issue
-    27) and whose artificial-viscosity scheme (its own before) has ``alpha``."""
-    return lambda base="preset": Scheme.standard(alpha).based_on("delta-shifting" if base == "preset" else base)
+def _preset(alpha: float) -> Callable[..., Scheme]:
+    """The named schemes of a preset that runs the presets' scheme (:meth:`Scheme.preset`:
+    delta-shifting its own) with ``alpha`` in its artificial-viscosity one."""
+    return lambda base="preset": Scheme.preset(alpha, base)
 
 
 def _own(scheme: Callable[[], Scheme], alpha: float) -> Callable[..., Scheme]:
@@ -44,26 +44,26 @@ _DAHUA_STEPS = {62: "62 steps 9 x 6 cm, q = 0.181 m^2/s (Gu et al. 2017 §5)",
 
 #: the one registry of presets; the dicts below are views of it
 REGISTRY = [
-    Preset("channel", channel.build, _delta_shifting(channel.ALPHA), channel.PARAMETERS, 0.025,
+    Preset("channel", channel.build, _preset(channel.ALPHA), channel.PARAMETERS, 0.025,
            "open channel fed by an inlet buffer, flat or sloped bed, free overfall (tests the inlet)"),
-    Preset("dam-break", dam_break.build, _delta_shifting(dam_break.ALPHA), dam_break.PARAMETERS, 0.1,
+    Preset("dam-break", dam_break.build, _preset(dam_break.ALPHA), dam_break.PARAMETERS, 0.1,
            "1 m x 2 m water column collapsing in a 4 m wide tank (Koshizuka & Oka 1996)"),
     Preset("hydraulic-jump", hydraulic_jump.build, _own(hydraulic_jump.own_scheme, hydraulic_jump.ALPHA), hydraulic_jump.PARAMETERS,
            0.04 / hydraulic_jump.MIN_ACROSS,  # 8 across the default 4 cm inflow (a deeper one takes a coarser dx)
            "hydraulic jump on a horizontal channel: supercritical inflow (depth and speed imposed) held by a sill"),
-    Preset("hydrostatic-tank", hydrostatic_tank.build, _delta_shifting(hydrostatic_tank.ALPHA), hydrostatic_tank.PARAMETERS, 0.05,
+    Preset("hydrostatic-tank", hydrostatic_tank.build, _preset(hydrostatic_tank.ALPHA), hydrostatic_tank.PARAMETERS, 0.05,
            "still water 0.5 m deep in a 1 m wide tank (p = rho g (H - y))"),
     Preset("poiseuille", poiseuille.build, _own(poiseuille.own_scheme, poiseuille.ALPHA), poiseuille.PARAMETERS, poiseuille.WIDTH / 10,
            "plane Poiseuille flow from rest between plates, periodic along them (Morris et al. 1997; viscous check)"),
-    Preset("meireles-matos", meireles_matos.build, _delta_shifting(meireles_matos.ALPHA), meireles_matos.PARAMETERS,
+    Preset("meireles-matos", meireles_matos.build, _preset(meireles_matos.ALPHA), meireles_matos.PARAMETERS,
            meireles_matos.STEP_HEIGHT / 2,
            "stepped spillway, 10 steps 0.05 x 0.10 m, push-paddle or inlet inflow (Gu et al. 2017 §4)"),
-    *[Preset(f"dahua-{n}", dahua.BUILDERS[f"dahua-{n}"], _delta_shifting(dahua.ALPHA), dahua.PARAMETERS, dahua.STEPS[n][1] / 2,
+    *[Preset(f"dahua-{n}", dahua.BUILDERS[f"dahua-{n}"], _preset(dahua.ALPHA), dahua.PARAMETERS, dahua.STEPS[n][1] / 2,
              f"Dahua 1:10 model, WES ogee, {text}") for n, text in _DAHUA_STEPS.items()],
-    Preset("spillway", own_spillway.build, _delta_shifting(own_spillway.ALPHA), own_spillway.PARAMETERS,
+    Preset("spillway", own_spillway.build, _preset(own_spillway.ALPHA), own_spillway.PARAMETERS,
            own_spillway.EXAMPLE_RISER / 2,  # of the built-in example; a drawing's own steps set its own
            "your own spillway: the wall profile from a CSV, TOML or DXF drawing, prototype units with scale"),
-    Preset("dahua", dahua.BUILDERS["dahua"], _delta_shifting(dahua.ALPHA), dahua.CUSTOM_PARAMETERS,
+    Preset("dahua", dahua.BUILDERS["dahua"], _preset(dahua.ALPHA), dahua.CUSTOM_PARAMETERS,
            dahua.DROP / 45 / 2,  # at the default 45 steps: the riser is 3.72 m / steps
            "Dahua 1:10 model with any number of steps (steps) and chute angle (chute_angle), for sweeps"),
 ]
@@ -89,7 +89,7 @@ def build_preset(name: str, **kwargs) -> Case:
     for key in options:
         if key not in known:
             raise unknown_key(key, known, name)
-    case = PRESETS[name](**options, scheme=kwargs.get("scheme"))
+    case = PRESETS[name](**options, scheme=kwargs.get("scheme") or PRESET_SCHEME[name]())
     case.spec = {"preset": name, "options": options, "scheme": case.scheme.describe()}
     return case
 

@@ -34,7 +34,7 @@ from ..boundaries.inlet import DEFAULTS as INLET
 from .params import Param, check_params, common, inflow_params
 from .spillway import buffer_start, inlet_options, inlet_series
 
-ALPHA = 0.02  # artificial viscosity of the preset's scheme
+ALPHA = 0.02  # artificial viscosity of the preset's artificial-viscosity scheme (Scheme.preset; its own: none)
 G = 9.81
 DROP = 0.2  # m, height of the free overfall at the end of the channel
 TAIL = 0.3  # m, floor beyond the overfall (the outlet removes the water before it lands)
@@ -65,7 +65,7 @@ def build(dx: float = 0.01, t_end: float = 4.0, q: float = 0.06, length: float =
     check_resolution(dx, depth, "initial depth", min_particles=4)
     setup = inlet_options(0.0, 0.0, q, inlet_ramp, hydrograph, inlet_columns, inlet_density, level_tau,
                           q_max=0.5, profile=inlet_profile)
-    scheme = scheme or Scheme.standard(alpha=ALPHA)
+    scheme = scheme or Scheme.preset(ALPHA)
     h = scheme.smoothing_length(dx)
     x0 = buffer_start(0.0, setup.columns, dx)
     y_end = -slope * length

@@ -45,7 +45,7 @@ DROP = 3.72  # m, all three chutes
 DESIGN_HEAD = 0.22
 X_FACE = 8.0
 X_PADDLE = 2.4
-ALPHA = 0.05
+ALPHA = 0.05  # artificial viscosity of the preset's artificial-viscosity scheme (Scheme.preset; its own: none)
 
 PARAMETERS = common(dx=0.03, t_end=20.0) + [
     Param("q", 0.181, "m^2/s", "target unit discharge (the paper: 0.181)", 0.01, 0.5),
@@ -102,7 +102,7 @@ def _build(name: str, steps: int, tread: float, riser: float, slope: float, dx: 
         sp, name=name, inlet=inlet,
         description=f"Dahua 1:10 model, {steps} steps {tread * 100:.3g} x {riser * 100:.3g} cm, WES ogee, "
                     f"q = {q} m^2/s",
-        q=q, head=prefill_head, dx=dx, t_end=t_end, scheme=scheme or Scheme.standard(alpha=ALPHA),
+        q=q, head=prefill_head, dx=dx, t_end=t_end, scheme=scheme or Scheme.preset(ALPHA),
         c0=c0, paddle_ramp=paddle_ramp, snapshot_interval=1.0,
         parameters={"steps": steps, "tread_m": tread, "riser_m": riser, "weir_height_m": weir_height,
                     "design_head_m": DESIGN_HEAD, "slope_deg": math.degrees(math.atan(slope)),

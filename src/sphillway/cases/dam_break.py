@@ -33,7 +33,7 @@ COLUMN_HEIGHT = 2.0
 TANK_WIDTH = 4.0
 WALL_HEIGHT_OVER_COLUMN = 1.5  # the tank's walls, by default, 1.5 times the column's height (3 m)
 KOSHIZUKA_OKA_ASPECT = 2.0  # their column's height over its width
-ALPHA = 0.02  # artificial viscosity of the preset's scheme
+ALPHA = 0.02  # artificial viscosity of the preset's artificial-viscosity scheme (Scheme.preset; its own: none)
 PARAMETERS = common(dx=0.02, t_end=0.62) + [
     Param("column_width", COLUMN_WIDTH, "m", "width L of the water column, from the left wall", 0.01, 100.0),
     Param("column_height", COLUMN_HEIGHT, "m", "height H of the water column", 0.01, 100.0),
@@ -93,7 +93,8 @@ def build(dx: float = 0.02, t_end: float = 0.62, scheme: Scheme | None = None, c
           sensor_interval: float = 0.001) -> Case:
     """dx (m), t_end (s); c0 (m/s) defaults to 10 x sqrt(2 g H), the free-fall speed from
     the column height; the column, tank and sensors as the module docstring says. Scheme:
-    :meth:`Scheme.standard` with artificial viscosity ALPHA."""
+    :meth:`Scheme.preset` (delta-shifting; artificial viscosity ALPHA in its artificial-viscosity
+    base)."""
     sensors = [] if sensors is None else sensors
     check_params(PARAMETERS, {"dx": dx, "t_end": t_end, "c0": c0, "column_width": column_width,
                               "column_height": column_height, "tank_length": tank_length,
@@ -109,7 +110,7 @@ def build(dx: float = 0.02, t_end: float = 0.62, scheme: Scheme | None = None, c
                         f"({number(column_height)} m)")
     tank = Tank(tank_length, tank_height, column_width, column_height)
     on_walls = [tank.wall_sensor(pt, dx, f"sensors[{k}]") for k, pt in enumerate(sensors)]
-    scheme = scheme or Scheme.standard(alpha=ALPHA)
+    scheme = scheme or Scheme.preset(ALPHA)
     case = tank_case(
         tank, dx=dx, t_end=t_end, scheme=scheme, c0=c0,
         max_speed=math.sqrt(2.0 * scheme.gravity * column_height),

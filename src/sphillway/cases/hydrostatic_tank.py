@@ -15,7 +15,7 @@ from .tank import Tank, tank_case
 TANK_WIDTH = 1.0
 WATER_DEPTH = 0.5
 TANK_WALL_HEIGHT = 0.7
-ALPHA = 0.1  # artificial viscosity of the preset's scheme
+ALPHA = 0.1  # artificial viscosity of the preset's artificial-viscosity scheme (Scheme.preset; its own: none)
 PARAMETERS = common(dx=0.02, t_end=2.0)
 TANK = Tank(TANK_WIDTH, TANK_WALL_HEIGHT, TANK_WIDTH, WATER_DEPTH)
 
@@ -34,10 +34,10 @@ def tank_series(p, case, t: float) -> dict:
 def build(dx: float = 0.02, t_end: float = 2.0, scheme: Scheme | None = None,
           c0: float | None = None) -> Case:
     """dx (m), t_end (s); c0 (m/s) defaults to 10 sqrt(g H) (SPHysics rule for still water).
-    Scheme: :meth:`Scheme.standard` with artificial viscosity ALPHA to damp the start-up
-    acoustic waves."""
+    Scheme: :meth:`Scheme.preset` (delta-SPH damps the start-up acoustic waves; the
+    artificial-viscosity base damps them with ALPHA)."""
     check_params(PARAMETERS, {"dx": dx, "t_end": t_end, "c0": c0}, "hydrostatic-tank")
-    scheme = scheme or Scheme.standard(alpha=ALPHA)
+    scheme = scheme or Scheme.preset(ALPHA)
     return tank_case(
         TANK, dx=dx, t_end=t_end, scheme=scheme, c0=c0,
         max_speed=math.sqrt(scheme.gravity * WATER_DEPTH),

@@ -35,7 +35,7 @@ STEP_HEIGHT = 0.05
 STEP_LENGTH = 0.10
 X_OUTLET = 8.9
 X_VELOCITY = 8.1  # velocity profile section (Gu et al. 2017 Fig. 5)
-ALPHA = 0.05  # artificial viscosity of the preset's scheme (DESIGN §6 prototype)
+ALPHA = 0.05  # artificial viscosity of the preset's artificial-viscosity scheme (DESIGN §6 prototype; Scheme.preset; its own: none)
 G = 9.81
 HC_MIN, HC_MAX = 0.02, 0.15  # m: h_c from 1/2.5 to 3 step heights (0.05 m)
 
@@ -102,6 +102,6 @@ def build(dx: float = 0.02, t_end: float = 12.0, hc: float | None = None, q: flo
     return spillway_case(
         sp, name="meireles-matos",
         description=f"stepped spillway, 10 steps 0.05 x 0.10 m, h_c = {hc:.4g} m, q = {q:.4g} m^2/s",
-        q=q, head=head, dx=dx, t_end=t_end, scheme=scheme or Scheme.standard(alpha=ALPHA), c0=c0,
+        q=q, head=head, dx=dx, t_end=t_end, scheme=scheme or Scheme.preset(ALPHA), c0=c0,
         paddle_ramp=paddle_ramp, snapshot_interval=0.5, inlet=inlet,
         parameters={"hc_m": hc, "weir_height_m": weir_height, "weir_cd_for_prefill": weir_cd})

@@ -49,7 +49,7 @@ from .case import Case, CaseError, check_resolution, check_t_end
 from .params import Param, check_inflow, check_params, inflow_params
 from .spillway import Spillway, buffer_start, inlet_options, spillway_case, weir_head
 
-ALPHA = 0.05
+ALPHA = 0.05  # artificial viscosity of the preset's artificial-viscosity scheme (Scheme.preset; its own: none)
 MODEL_SIZE_MAX = 50.0  # m: a model larger than this is a drawing in millimetres (or a wrong scale)
 MIN_STEPS = 3
 EXAMPLE_PROFILE = Path(__file__).parent / "data" / "example_spillway.csv"
@@ -168,7 +168,7 @@ def build(profile: str = "", scheme: Scheme | None = None, **values) -> Case:
         description=(f"{Path(profile).name}: {chute.steps} steps {chute.riser * 100:.3g} x {chute.tread * 100:.3g} cm over "
                      f"{drop:.3g} m, q = {q:.4g} m^2/s" + ("" if fs.ratio == 1.0 else
                      f" (1:{fs.ratio:g} model of a {prototype['drop_m']:.3g} m chute, q = {v['q']} m^2/s)")),
-        q=q, head=head, dx=dx, t_end=t_end, scheme=scheme or Scheme.standard(alpha=ALPHA), c0=v["c0"],
+        q=q, head=head, dx=dx, t_end=t_end, scheme=scheme or Scheme.preset(ALPHA), c0=v["c0"],
         paddle_ramp=seconds("paddle_ramp"), snapshot_interval=snapshot,
         parameters={"profile_file": str(profile), "model_scale": fs.ratio, "prototype": prototype,
                     "weir_height_m": crest_y - floor_y, "weir_cd_for_prefill": float(v["weir_cd"]),

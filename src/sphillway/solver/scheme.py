@@ -149,6 +149,14 @@ class Scheme:
         + SPS alone leaves 2-4x more pressure noise)."""
         return cls(artificial=ArtificialViscosity(alpha=alpha), correction=None)
 
+    @classmethod
+    def preset(cls, alpha: float, base: str = "preset") -> "Scheme":
+        """The presets' scheme, named by ``base`` (:data:`BASES`): their own ("preset") is
+        "delta-shifting" (issue 27's campaign, docs/validation/README.md), made from
+        :meth:`standard`; "artificial-viscosity" is :meth:`standard` with ``alpha``, the
+        presets' scheme before."""
+        return cls.standard(alpha).based_on("delta-shifting" if base == "preset" else base)
+
     def based_on(self, base: str, alpha: float | None = None) -> "Scheme":
         """This scheme (a preset's) turned into the named scheme ``base`` (:data:`BASES`):
         ``"preset"`` itself; ``"delta-shifting"`` without artificial viscosity and the
