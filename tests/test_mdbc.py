@@ -165,10 +165,12 @@ def test_the_still_tanks_floor_carries_the_discrete_hydrostatic_pressure():
     """dx 0.05 m (10 rows), 2 s, averaged over 1-2 s: the floor's front layer with mDBC +
     delta carries p = rho0 g (H - y) / kappa, the pressure the SPH gradient (kappa = 0.974
     for the Wendland kernel at h = 1.3 dx: 2.6 % low) needs to hold the column, within 2 %
-    (measured 0.9 %); the DBC floor, clamped near rho0, does not (measured 0.71)."""
+    (measured 0.9 %; 0.14 % with the presets' shifting); the DBC floor without delta-SPH (the
+    artificial-viscosity scheme), clamped near rho0, does not (measured 0.71). (The presets'
+    DBC floor, taking delta-SPH's term from the fluid: 0.986, 4 % under p / kappa.)"""
     dx, t_end = 0.05, 2.0
     ratios = {}
-    for name, values in {"mdbc": MDBC_DELTA, "dbc": {}}.items():
+    for name, values in {"mdbc": MDBC_DELTA, "dbc": {"base": "artificial-viscosity"}}.items():
         case = build_preset("hydrostatic-tank", dx=dx, t_end=t_end,
                             scheme=scheme_from_values(values, PRESET_SCHEME["hydrostatic-tank"]))
         H, rho0, g = case.parameters["water_depth_m"], case.eos.rho0, case.scheme.gravity

@@ -14,7 +14,10 @@ from sphillway.cases import build_preset
 from sphillway.core.schedules import IterationInterval
 from sphillway.simulation import Simulation
 
-ARGS = ["run", "hydrostatic-tank", "--dx", "0.05", "--t-end", "3.0", "--threads", "1"]
+#: the killed run: 200 particles, 24,000 steps (~5 CPU-s of stepping after the ~8 s compile), so that a
+#: kill 1 s after the first checkpoint lands mid-run (at 3 s, 0.7 CPU-s of stepping, it could finish first)
+T_END = 20.0
+ARGS = ["run", "hydrostatic-tank", "--dx", "0.05", "--t-end", str(T_END), "--threads", "1"]
 
 
 def _final(sim):
@@ -68,7 +71,7 @@ def test_kill_9_then_resume_matches_uninterrupted(tmp_path):
     proc.wait()
     with h5py.File(run_dir / "checkpoint.h5") as f:  # the kill left a usable checkpoint
         t_killed = json.loads(f.attrs["state"])["t"]
-    assert 0.0 < t_killed < 3.0
+    assert 0.0 < t_killed < T_END
     r = _cli(["resume", str(run_dir), "--threads", "1"])
     assert r.returncode == 0, r.stderr
     ref = json.loads((ref_dir / "summary.json").read_text())

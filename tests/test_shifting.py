@@ -12,6 +12,7 @@ import pytest
 
 from sphillway.cases import CaseError, build_preset
 from sphillway.cases.casefile import load_case_file
+from sphillway.cases.hydrostatic_tank import ALPHA
 from sphillway.geometry import fill_rectangle
 from sphillway.solver.model import Model
 from sphillway.physics.eos import TaitEOS
@@ -109,9 +110,13 @@ def test_the_displacement_is_ficks_law_ramped_at_the_surface_and_capped():
 
 def _still_tank(shifting):
     """The hydrostatic tank (dx 0.04 m, 3 s): (the columns' top particle heights, the fluid
-    volume sum m / rho over its start's, the largest speed, sqrt(g H))."""
+    volume sum m / rho over its start's, the largest speed, sqrt(g H)), on the tank's
+    artificial-viscosity scheme (alpha 0.1 damps the start-up's acoustic waves within the 3 s;
+    the presets' delta-shifting scheme, without it, still moves at up to 3.6 % of sqrt(g H)
+    then, 0.9 % at 10 s: measured 2026-12-23)."""
     case = build_preset("hydrostatic-tank", dx=0.04, t_end=3.0)
-    case = dataclasses.replace(case, scheme=case.scheme.with_(shifting=shifting))
+    scheme = Scheme.preset(ALPHA, "artificial-viscosity")  # shifting's own effect, on the tank's damped scheme
+    case = dataclasses.replace(case, scheme=scheme.with_(shifting=shifting))
     sim = Simulation(case, progress_seconds=1e9, snapshots=False)
     p = sim.particles
     f = p.kind == FLUID

@@ -188,16 +188,16 @@ def test_a_sweep_varies_the_inflow_and_the_inlet_keys(tmp_path):
 
 
 def test_a_sweep_varies_scheme_keys_on_a_preset_or_a_case_file(tmp_path):
-    """[scheme] keys in [vary]: DBC against mDBC + delta, each variant's scheme in its spec
+    """[scheme] keys in [vary]: DBC against mDBC + delta 0.05, each variant's scheme in its spec
     (what a worker rebuilds); on a case-file base the varied key wins over the file's."""
     from sphillway.cases import rebuild
     spec = tmp_path / "walls.toml"
     spec.write_text(TINY.replace("hc = [0.0635, 0.0716]", 'boundary = ["dbc", "mdbc"]')
                     .replace("c0 = 1.0   # far too soft: the water is squeezed to 1.5 rho0 at the floor, the run stops as unstable",
-                             'boundary = "mdbc"\ndelta = 0.1'))
+                             'boundary = "mdbc"\ndelta = 0.05'))
     cases = {v.name: rebuild(v.spec) for v in SweepSpec.load(spec).variants()}
     assert [c.scheme.boundary for c in cases.values()] == ["dbc", "mdbc", "mdbc"]
-    assert cases["002_boundary-mdbc-delta-0.1"].scheme.diffusion.delta == 0.1
+    assert cases["002_boundary-mdbc-delta-0.05"].scheme.diffusion.delta == 0.05
     assert cases["000_boundary-dbc"].scheme.wall_layers is None and cases["001_boundary-mdbc"].scheme.wall_layers == 3
     base = tmp_path / "mm.toml"
     base.write_text('[case]\npreset = "meireles-matos"\ndx = 0.025\nt_end = 0.1\n[scheme]\nboundary = "mdbc"\n')
