@@ -290,3 +290,20 @@ def test_the_level_and_profile_are_probed_every_fiftieth_of_their_time_constant(
     inlet.probed_at = sim.t
     inlet.restore(state)
     assert math.isnan(inlet.probed_at) and inlet._probe_due(sim.t + 1e-9)
+
+
+def test_near_bed_speed_compares_the_fluid_past_the_line_with_the_buffers_lowest_row():
+    """The measure of issue 27 item 2 on a made-up snapshot: the buffer's lowest row at
+    0.5 m/s (its upper row, faster, left out), the fluid in that band just past the line at
+    0.55 m/s (a particle above the band and one beyond 4 dx left out): ratio 1.1."""
+    from sphillway.analysis.channel import near_bed_speed
+    from sphillway.core.state import BUFFER, FLUID
+    dx = 0.01
+    x = np.array([-0.015, -0.005, -0.015, 0.005, 0.015, 0.005, 0.2])
+    y = np.array([0.005, 0.005, 0.015, 0.005, 0.006, 0.016, 0.005])
+    u = np.array([0.5, 0.5, 0.9, 0.55, 0.55, 2.0, 3.0])
+    kind = np.array([BUFFER, BUFFER, BUFFER, FLUID, FLUID, FLUID, FLUID])
+    got = near_bed_speed([(1.0, {"x": x, "y": y, "u": u, "kind": kind})] * 2, 0.0, dx)
+    assert got["snapshots"] == 2 and got["buffer_row_u_m_per_s"] == 0.5
+    assert abs(got["ratio_mean"] - 1.1) < 1e-12 and got["ratio_min"] == got["ratio_max"]
+    assert near_bed_speed([], 0.0, dx) == {"snapshots": 0}

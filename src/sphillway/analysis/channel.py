@@ -5,6 +5,11 @@ Flatness: the free-surface elevation at each station is averaged over the steady
 the bed (-slope x) is subtracted, and the range (max - min) of that depth over the reach
 ``reach_m`` (4h downstream of the inlet line to 5 h_c upstream of the brink) is reported in
 m and in particle spacings; the depth is compared with h_c.
+
+The inlet's floor (issue 27 item 2, :func:`near_bed_speed`): the mean speed of the fluid in
+the buffer's lowest row's band just past the inlet line against that row's own; a kick where
+the buffer meets the bed shows as a ratio far from 1, a bed that holds the flow back as one
+below it.
 """
 from __future__ import annotations
 
@@ -50,3 +55,32 @@ def channel_summary(gauges: dict, par: dict, outflow: dict | None, rho0: float, 
     if dx is not None and "free_surface" in gauges:
         out["surface"] = surface_profile(gauges["free_surface"], par, dx, win["t0_s"], win["t1_s"])
     return out
+
+
+def near_bed_speed(snapshots, x_line: float, dx: float, reach_dx: float = 4.0) -> dict:
+    """The near-bed flow just past the inlet line against the buffer's lowest row, from the
+    particle snapshots ``[(t, arrays), ...]`` (the steady window's): per snapshot, the mean u
+    of the BUFFER particles in the lowest row (y below the lowest buffer particle + dx / 2)
+    and of the FLUID particles in the same band with x_line < x < x_line + ``reach_dx`` dx;
+    their ratio's mean, smallest and largest over the snapshots (issue 27 item 2's
+    acceptance: within 10 % of 1)."""
+    from ..core.state import BUFFER, FLUID
+    ratios, rows, past = [], [], []
+    for _, a in snapshots:
+        buffer = a["kind"] == BUFFER
+        if not buffer.any():
+            continue
+        top = a["y"][buffer].min() + 0.5 * dx
+        row = buffer & (a["y"] < top)
+        near = (a["kind"] == FLUID) & (a["y"] < top) & (a["x"] > x_line) & (a["x"] < x_line + reach_dx * dx)
+        if not near.any():
+            continue
+        u_row, u_past = float(a["u"][row].mean()), float(a["u"][near].mean())
+        rows.append(u_row)
+        past.append(u_past)
+        ratios.append(u_past / u_row)
+    if not ratios:
+        return {"snapshots": 0}
+    return {"snapshots": len(ratios), "buffer_row_u_m_per_s": float(np.mean(rows)),
+            "near_bed_u_m_per_s": float(np.mean(past)), "ratio_mean": float(np.mean(ratios)),
+            "ratio_min": float(np.min(ratios)), "ratio_max": float(np.max(ratios))}
