@@ -61,11 +61,11 @@ def test_no_pile_up_or_gap_at_the_line(channel_run):
 def test_discharge_downstream_follows_the_inlet(channel_run):
     """q through the mid-channel section over t = 5-8 s, from the mass crossings, against the
     imposed q: within 3 % (the channel has drained its initial storage by then: 1 s block
-    means, the presets' delta-shifting scheme, 1.242, 1.117, 1.065 q over t = 2-5 s, then
-    1.012, 1.022, 1.022, 1.022, 1.012, 1.001, 1.022 to 12 s; at this coarse dx the blocks
-    scatter by +-3.5 %, so the window is 3 s long; with artificial viscosity alpha 0.02 the bed
-    held more water back and the drain ended a second sooner: 1.148, 1.054, 1.033, then
-    within 3.3 %; the 1 % acceptance is the dx 0.01 run in docs/validation)."""
+    means, the presets' delta-shifting scheme, 1.223, 1.109, 1.056 q over t = 2-5 s, then
+    1.035, 1.022, 1.015 to 8 s; at this coarse dx the blocks scatter by +-3.5 %, so the window
+    is 3 s long; with artificial viscosity alpha 0.02 the bed held more water back and the
+    drain ended a second sooner: 1.142, 1.042, then 1.022, 1.035, 1.015, 1.002; the 1 %
+    acceptance is the dx 0.01 run in docs/validation)."""
     sim, _ = channel_run
     g = sim.gauges.samples["discharge"]
     t, qm = np.asarray(g["t"]), np.asarray(g["q_mass"], float)
