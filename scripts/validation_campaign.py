@@ -5,7 +5,8 @@ campaign that chooses the default scheme (issue 27 item 7): every candidate of
 :data:`CANDIDATES` on every preset, the cheap runs first (S1: Meireles-Matos and the dam
 break; S3: the wall impact of Zhou et al. 1999's tank; S2: the Dahua chutes; F: the fine
 Meireles-Matos runs that separate the candidates; G: the leading candidate on the other
-discharges and the dam break at dx 0.005 m; H: the leading candidate on the Dahua chutes), named
+discharges and the dam break at dx 0.005 m; H: the leading candidate on the Dahua chutes; R: the
+rating curve and its steady runs with the presets' scheme), named
 ``s27_<candidate>_<run>``; ``table`` prints what they
 measured so far.
 
@@ -136,6 +137,11 @@ LANES["G"] = [(f"s27_alpha0_delta_shift_{name}", args + CANDIDATES["alpha0_delta
 #: the same candidate on the Dahua chutes (S2's names): the three at dx 0.015 m, then 45 at 0.01 m
 LANES["H"] = [(f"s27_alpha0_delta_shift_{name}", args + CANDIDATES["alpha0_delta_shift"])
               for name, args in (_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01))]
+#: the rating curve (issue 28 item 6) with the presets' scheme (delta-shifting): the one run fed a
+#: slowly rising hydrograph (examples/validation/mm_rating_curve.toml, dx 0.01 m, 34 s), then
+#: the steady runs at the three discharges it is read against (``sphillway rating RUN --steady ...``)
+LANES["R"] = [_case_file("mm_rating_dx0.01", "mm_rating_curve.toml")] + [
+    (f"presets_{name}", args) for name, args in (_mm(0.0635, 0.01), _mm(0.0716, 0.01), _mm(0.07935, 0.01))]
 LANES["S2"] = [r for run in (_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01),
                              _dahua(62, 0.01), _dahua(31, 0.01)) for r in _candidates(run)]
 
