@@ -32,12 +32,14 @@ run-dam-break: install
 	$(BIN)/sphillway run dam-break --dx 0.01 --t-end 0.62 --out runs/dam-break --overwrite
 
 # The fast tests (CI), one pytest worker a core, each test file on one worker (pytest-xdist);
-# the long validation runs are marked slow and left to test-slow.
+# the long validation runs are marked slow and left to test-slow. Each worker runs one numba
+# thread: two workers of two threads on two cores ran 2.1x slower (OpenMP's waiting threads
+# spin); tests/test_threads.py runs the threaded loops with two threads in a process of its own.
 test: install chromium
-	$(BIN)/python -m pytest -q -n auto --dist loadfile
+	NUMBA_NUM_THREADS=1 $(BIN)/python -m pytest -q -n auto --dist loadfile
 
 test-slow: install
-	$(BIN)/python -m pytest -q -m slow -n auto --dist loadfile
+	NUMBA_NUM_THREADS=1 $(BIN)/python -m pytest -q -m slow -n auto --dist loadfile
 
 # CPU: dam break and make run's inlet-fed spillway, 1 and 2 threads, the time stepping before
 # issue 26 against today's. GPU (when one is usable here, else it says why): dam break
