@@ -23,7 +23,7 @@ def main(folder: str) -> dict:
     snaps = iter_snapshots(run / "snapshots.h5", ("x", "y", "u", "kind"), t0=0.5 * t_end)
     out = {"status": summary["status"], "simulated_time_s": t_end,
            "fast_flow_episodes": len(summary.get("fast_flow", {}).get("episodes", [])),
-           "near_bed": near_bed_speed(snaps, par["inlet"]["x_line_m"], par["dx_m"])}
+           "near_bed": near_bed_speed(snaps, par["inlet"]["x_line_m"], summary["dx_m"])}
     return out
 
 
