@@ -142,6 +142,12 @@ LANES["H"] = [(f"s27_alpha0_delta_shift_{name}", args + CANDIDATES["alpha0_delta
 #: the steady runs at the three discharges it is read against (``sphillway rating RUN --steady ...``)
 LANES["R"] = [_case_file("mm_rating_dx0.01", "mm_rating_curve.toml")] + [
     (f"presets_{name}", args) for name, args in (_mm(0.0635, 0.01), _mm(0.0716, 0.01), _mm(0.07935, 0.01))]
+#: the inlet's floor (issue 27 item 2) with the presets' scheme: the channel's 60 s at dx 0.005 m
+#: with the inlet's rows in the 1/7 power law (the default profile, "fluid", fed a near-bed jet
+#: there: the buffer's lowest row 1.4-1.8 times its middle, docs/validation/inlet.md), then the
+#: Meireles-Matos case at dx 0.005 m with the power law (the campaign's ran "fluid")
+LANES["I"] = [_case_file("presets_channel_dx0.005_power", "channel_inlet_power.toml"),
+              _case_file("presets_mm_hc0.0716_dx0.005_power", "mm_inlet_power.toml")]
 LANES["S2"] = [r for run in (_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01),
                              _dahua(62, 0.01), _dahua(31, 0.01)) for r in _candidates(run)]
 
