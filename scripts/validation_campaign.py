@@ -110,6 +110,12 @@ CANDIDATES = {
 }
 
 
+def _leading(*runs: tuple[str, list[str]]) -> list[tuple[str, list[str]]]:
+    """``runs`` with the leading candidate, alpha 0 + delta + shifting (the presets' scheme
+    since), named as :func:`_candidates` names them."""
+    return [(f"s27_alpha0_delta_shift_{name}", args + CANDIDATES["alpha0_delta_shift"]) for name, args in runs]
+
+
 def _candidates(run: tuple[str, list[str]]) -> list[tuple[str, list[str]]]:
     """``run`` once with every candidate scheme (its [scheme] keys after the run's own options)."""
     name, args = run
@@ -132,11 +138,9 @@ LANES["F"] = [(f"s27_{label}_{_mm(0.0716, 0.005)[0]}", _mm(0.0716, 0.005)[1] + C
                             "preset")]
 #: the candidate that held lane F's first run (alpha 0 + delta + shifting) on the other two
 #: discharges at dx 0.005 m, then the dam break at 0.005 m (S1's names)
-LANES["G"] = [(f"s27_alpha0_delta_shift_{name}", args + CANDIDATES["alpha0_delta_shift"])
-              for name, args in (_mm(0.07935, 0.005), _mm(0.0635, 0.005), _dam_break(0.005))]
+LANES["G"] = _leading(_mm(0.07935, 0.005), _mm(0.0635, 0.005), _dam_break(0.005))
 #: the same candidate on the Dahua chutes (S2's names): the three at dx 0.015 m, then 45 at 0.01 m
-LANES["H"] = [(f"s27_alpha0_delta_shift_{name}", args + CANDIDATES["alpha0_delta_shift"])
-              for name, args in (_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01))]
+LANES["H"] = _leading(_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01))
 #: the rating curve (issue 28 item 6) with the presets' scheme (delta-shifting): the one run fed a
 #: slowly rising hydrograph (examples/validation/mm_rating_curve.toml, dx 0.01 m, 34 s), then
 #: the steady runs at the three discharges it is read against (``sphillway rating RUN --steady ...``)

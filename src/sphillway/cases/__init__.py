@@ -89,7 +89,7 @@ def build_preset(name: str, **kwargs) -> Case:
     for key in options:
         if key not in known:
             raise unknown_key(key, known, name)
-    case = PRESETS[name](**options, scheme=kwargs.get("scheme") or PRESET_SCHEME[name]())
+    case = PRESETS[name](**options, scheme=kwargs.get("scheme"))  # None: the builder's own (PRESET_SCHEME[name]())
     case.spec = {"preset": name, "options": options, "scheme": case.scheme.describe()}
     return case
 
