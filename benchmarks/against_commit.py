@@ -6,7 +6,11 @@ the ratios at the end:
     .venv/bin/python benchmarks/against_commit.py db643d8 --repeat 2
 
 The cases: make run's (Meireles-Matos fed by its inlet, dx 0.01 m, to t = 0.5 s) and the
-dam break (dx 0.01 m, to t = 0.1 s); both commits run each case's own defaults.
+dam break (dx 0.01 m, to t = 0.1 s); both commits run each case's own defaults, or, with
+``--scheme EXPR``, the scheme the Python expression EXPR builds in both (``Scheme`` is in
+scope; it must exist in both trees):
+
+    .venv/bin/python benchmarks/against_commit.py 60bebb0 --threads 1 --scheme "Scheme.standard(0.05).with_(boundary='mdbc')"
 """
 import argparse
 import json
@@ -21,8 +25,11 @@ RUN = r'''
 import json, sys, time, numba, sphillway
 from sphillway.cases import build_preset
 from sphillway.simulation import Simulation
+from sphillway.solver.scheme import Scheme
 case, dx, t_end = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
 kw = {"inflow": "inlet"} if case == "meireles-matos" else {}
+if len(sys.argv) > 4:
+    kw["scheme"] = eval(sys.argv[4], {"Scheme": Scheme})
 Simulation(build_preset(case, dx=dx, t_end=0.002, **kw), progress_seconds=1e9, snapshots=False).run()  # compile
 sim = Simulation(build_preset(case, dx=dx, t_end=t_end, **kw), progress_seconds=1e9, snapshots=False)
 s = sim.run()
@@ -39,6 +46,7 @@ def main() -> int:
     ap.add_argument("commit")
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--scheme", help="a Python expression for the scheme both trees run (default: the cases' own)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         old = Path(tmp) / "old"
@@ -51,7 +59,8 @@ def main() -> int:
                     for n in args.threads:
                         for version, src in ((args.commit, old / "src"), ("now", ROOT / "src")):
                             env = dict(os.environ, PYTHONPATH=str(src), NUMBA_NUM_THREADS=str(n))
-                            out = subprocess.run([sys.executable, "-c", RUN, case, str(dx), str(t_end)], env=env,
+                            out = subprocess.run([sys.executable, "-c", RUN, case, str(dx), str(t_end),
+                                                  *([args.scheme] if args.scheme else [])], env=env,
                                                  check=True, capture_output=True, text=True).stdout
                             row = dict(json.loads(out.strip().splitlines()[-1]), version=version)
                             print(json.dumps(row), flush=True)
