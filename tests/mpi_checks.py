@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import os
 import sys
+import time
 
 import numba
 import numpy as np
@@ -157,7 +158,7 @@ def main() -> int:
     got = ranked.particles  # collective
     own_counts = comm.allgather(ranked.own.n)
     if comm.Get_rank() != 0:
-        return 0
+        return idle_until_done(comm)
     ref_case = build(which)
     single = CpuStepper(ref_case.particles, ref_case.scheme, ref_case.eos, ref_case.dx, ref_case.boundaries)
     t_one, dts_one, removed = drive(single, ref_case, steps)
@@ -177,6 +178,17 @@ def main() -> int:
            "inlet_state_same": inlet_state == inlet_one if inlet_one is None else
            all(np.allclose(inlet_state[k], inlet_one[k], rtol=1e-9, atol=1e-12) for k in inlet_one)}
     print(json.dumps(out))
+    comm.Ibarrier().Wait()  # the idle ranks' barrier (a blocking one would not match it)
+    return 0
+
+
+def idle_until_done(comm) -> int:
+    """Wait, asleep, for rank 0 to finish its one-process reference run: a rank leaving at once
+    waits in MPI_Finalize, and Open MPI's blocking calls poll at full speed, so each idle rank
+    took a core for the reference run's length (the 4-rank check ran 3 such spinners on 2 cores)."""
+    done = comm.Ibarrier()
+    while not done.Test():
+        time.sleep(0.02)
     return 0
 
 

@@ -53,6 +53,7 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
+import numba
 from numba import (  # imported once a GPU (or the simulator) was found
     cuda,
     float64,
@@ -81,8 +82,14 @@ RATE2_AX, RATE2_AY, RATE2_DRHO = range(17, 20)  # ab3's rates of the evaluation 
 KIND, GROUP, PID, GONE = range(4)
 FLOAT_ROWS = 20
 INT_ROWS = 4
-BLOCK = 128  # threads per block of the particle kernels
-SCAN_BLOCK = 256  # threads per block (and elements per block) of the scan
+# Threads per block of the particle kernels, and of the scan (also its elements per block): any
+# power of two. Under numba's CUDA simulator every thread is a Python thread and every
+# syncthreads a barrier across them, so one warp a block there: a step of the simulator check's
+# 149-particle tank took 2.3 s with 128 / 256, most of it the scan's 256 threads (their
+# multi-block paths, which a small case never reaches at 256, run there at 32).
+SIMULATED = bool(numba.config.ENABLE_CUDASIM)
+BLOCK = 32 if SIMULATED else 128
+SCAN_BLOCK = 32 if SIMULATED else 256
 # status array: [0] min dt / CFL, [1] particles removed, [2] their mass, [3] first bad index
 DT, REMOVED, REMOVED_MASS, BAD = range(4)
 STATUS_SIZE = 4

@@ -72,6 +72,7 @@ from numba import njit
 from ..core.inputs import read_number_table
 from ..physics.eos import GAMMA
 from ..physics.interpolation import kernel_average
+from ..physics.kernels import kernel_grad_factor, kernel_value
 from ..physics.ghost_fit import FIT_SUMS, fit_add, fit_solve
 from ..core.state import BUFFER, FLUID, Particles
 
@@ -171,10 +172,9 @@ class Hydrograph:
 @lru_cache(maxsize=None)
 def make_mls_density(kernel):
     """Compile the buffer's extrapolated density for ``kernel`` (``density = "mls"``)."""
-    w_of = kernel.value
-    f_of = kernel.grad_factor
+    code = kernel.code
 
-    @njit(cache=False)
+    @njit(cache=True)
     def mls_density(bx, by, x_line, x, y, m, rho, h, fallback):
         """The first-order fit (:mod:`sphillway.physics.ghost_fit`, mDBC's) at the mirror of
         each buffer point through the inlet line, extrapolated back to the point."""
@@ -191,7 +191,7 @@ def make_mls_density(kernel):
                 d2 = ex * ex + ey * ey
                 if d2 < reach2:
                     q = math.sqrt(d2) / h
-                    fit_add(sums, ex, ey, w_of(q, h), f_of(q, h), m[j], rho[j], 0.0, 0.0, h)
+                    fit_add(sums, ex, ey, kernel_value(code, q, h), kernel_grad_factor(code, q, h), m[j], rho[j], 0.0, 0.0, h)
             if sums[0] > 0.0:
                 rho_g, grad_x, _, _, _ = fit_solve(sums, h)
                 out[b] = rho_g + grad_x * (bx[b] - gx)

@@ -59,6 +59,7 @@ from functools import lru_cache
 import numpy as np
 from numba import njit, prange
 
+from ..physics.kernels import kernel_grad_factor, kernel_value
 from ..physics.neighbours import minimum_image
 from ..physics.ghost_fit import FIT_SUMS, fit_add, fit_solve
 from ..core.state import WALL
@@ -135,12 +136,11 @@ def make_mdbc(kernel, period: float = 0.0, slip: str = "none", floor: str = "non
     """Compile the wall pass for ``kernel``, ``slip`` (:data:`MDBC_SLIPS`) and ``floor``
     (:data:`MDBC_FLOORS`); ``period`` > 0: periodic in y (the cell rows wrap, separations by
     minimum image)."""
-    w_of = kernel.value
-    f_of = kernel.grad_factor
+    code = kernel.code
     slip_code = MDBC_SLIPS.index(slip)
     floor_code = MDBC_FLOORS.index(floor)
 
-    @njit(parallel=True, fastmath=True)
+    @njit(parallel=True, fastmath=True, cache=True)
     def wall_densities(x, y, u, v, m, rho, kind, group, ghost_dx, ghost_dy, dbc_rho, rho0, cell_start, ncx, ncy,
                        xmin, ymin, cell, row_h, h):
         """Set rho (and, with a slip option, u and v) of every wall particle from the fluid
@@ -170,7 +170,7 @@ def make_mdbc(kernel, period: float = 0.0, slip: str = "none", floor: str = "non
                     d2 = ex * ex + ey * ey
                     if d2 < reach2:
                         q = math.sqrt(d2) * inv_h
-                        fit_add(sums, ex, ey, w_of(q, h), f_of(q, h), m[j], rho[j], u[j], v[j], h)
+                        fit_add(sums, ex, ey, kernel_value(code, q, h), kernel_grad_factor(code, q, h), m[j], rho[j], u[j], v[j], h)
             rho[b], u[b], v[b] = wall_from_fit(sums, h, rho[b], u[b], v[b], group[b] >= 0, ghost_dx[b],
                                                ghost_dy[b], dbc_rho[b], rho0, slip_code, floor_code)
 

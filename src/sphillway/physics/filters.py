@@ -20,7 +20,7 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
-from .kernels import Kernel
+from .kernels import Kernel, kernel_value
 from .neighbours import minimum_image
 from ..core.state import FLUID, WALL
 
@@ -45,13 +45,13 @@ def shepard_terms(w, m_b, rho_b):
 def make_shepard(kernel: Kernel, period: float = 0.0):
     """Compile the Shepard filter pass for ``kernel`` (serial over the half list: it runs
     once every ``every`` steps, so its cost is small); ``period`` > 0: periodic in y."""
-    w_of = kernel.value
+    code = kernel.code
 
-    @njit(fastmath=True)
+    @njit(fastmath=True, cache=True)
     def shepard(x, y, rho, m, kind, nbl, nbc, h, num, den):
         n = x.shape[0]
         inv_h = 1.0 / h
-        w0 = w_of(0.0, h)
+        w0 = kernel_value(code, 0.0, h)
         for i in range(n):
             num[i], den[i] = shepard_terms(w0, m[i], rho[i])
         for i in range(n):
@@ -63,7 +63,7 @@ def make_shepard(kernel: Kernel, period: float = 0.0):
                     continue
                 dx = x[i] - x[j]
                 dy = minimum_image(y[i] - y[j], period)
-                w = w_of(np.sqrt(dx * dx + dy * dy) * inv_h, h)
+                w = kernel_value(code, np.sqrt(dx * dx + dy * dy) * inv_h, h)
                 a_num, a_den = shepard_terms(w, m[j], rho[j])
                 b_num, b_den = shepard_terms(w, m[i], rho[i])
                 num[i] += a_num

@@ -21,7 +21,7 @@ from functools import lru_cache
 import numpy as np
 from numba import njit, prange
 
-from .kernels import KERNELS, SUPPORT
+from .kernels import KERNELS, SUPPORT, kernel_value
 from ..core.state import FLUID
 
 MIN_FILL = 0.3
@@ -29,10 +29,11 @@ MIN_FILL = 0.3
 
 @lru_cache(maxsize=None)
 def _make_kernel_average(kernel: str):
-    """The compiled average for the kernel named ``kernel`` (compiled once a process)."""
-    value = KERNELS[kernel].value
+    """The compiled average for the kernel named ``kernel`` (cached across processes: the
+    kernel is called through its code, :func:`~sphillway.physics.kernels.kernel_value`)."""
+    code = KERNELS[kernel].code
 
-    @njit(parallel=True)
+    @njit(parallel=True, cache=True)
     def average(qx, qy, x, y, vol, values, h, min_fill):
         nq = qx.shape[0]
         nv = values.shape[0]
@@ -48,7 +49,7 @@ def _make_kernel_average(kernel: str):
                 r2 = rx * rx + ry * ry
                 if r2 >= r_max2:
                     continue
-                w = vol[b] * value(math.sqrt(r2) / h, h)
+                w = vol[b] * kernel_value(code, math.sqrt(r2) / h, h)
                 s += w
                 for c in range(nv):
                     acc[c] += w * values[c, b]

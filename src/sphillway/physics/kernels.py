@@ -70,6 +70,26 @@ def cubic_grad_factor(q, h):
     return 0.0
 
 
+@njit(cache=True, fastmath=True, inline="always")
+def kernel_value(code, q, h):
+    """W of the kernel numbered ``code`` (:attr:`Kernel.code`). The compiled passes call the
+    kernels through these two with the code a compile-time constant, not through the
+    dispatchers themselves: a closure over a dispatcher pickles with the dispatcher's
+    per-process id, which numba's cache keys on, so such a pass compiled anew in every process
+    (7 s for the rates pass); over an int it is cached."""
+    if code == 0:
+        return wendland_value(q, h)
+    return cubic_value(q, h)
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def kernel_grad_factor(code, q, h):
+    """F of the kernel numbered ``code`` (:func:`kernel_value`)."""
+    if code == 0:
+        return wendland_grad_factor(q, h)
+    return cubic_grad_factor(q, h)
+
+
 @dataclass(frozen=True)
 class Kernel:
     """A smoothing kernel: its name and its two compiled scalar functions."""
@@ -77,6 +97,7 @@ class Kernel:
     name: str
     value: Callable
     grad_factor: Callable
+    code: int  # its branch in kernel_value / kernel_grad_factor
 
     def __repr__(self) -> str:
         return f"Kernel({self.name!r}, support={SUPPORT}h)"
@@ -92,7 +113,7 @@ class Kernel:
                     for i in k for j in k if (i, j) != (0, 0))
 
 
-WENDLAND = Kernel("wendland", wendland_value, wendland_grad_factor)
-CUBIC = Kernel("cubic", cubic_value, cubic_grad_factor)
+WENDLAND = Kernel("wendland", wendland_value, wendland_grad_factor, 0)
+CUBIC = Kernel("cubic", cubic_value, cubic_grad_factor, 1)
 
 KERNELS: dict[str, Kernel] = {k.name: k for k in (WENDLAND, CUBIC)}

@@ -23,6 +23,7 @@ from numba import njit, prange
 from .neighbours import minimum_image
 from ..core.state import WALL
 from .eos import tait_pressure
+from .kernels import kernel_grad_factor, kernel_value
 from .diffusion import diffusion_difference, diffusion_weight
 from .pair import pair_contribution, particle_finish
 from .shifting import shifting_pair
@@ -50,15 +51,14 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float
     into the rows of ``shift_sums`` (n x 3, one cache line a particle: three scatters into
     three arrays cost 44 % more a step, BENCHMARKS.md; :mod:`sphillway.physics.shifting`);
     ``free_slip``: wall pairs without viscous terms (:func:`~sphillway.physics.pair.pair_contribution`)."""
-    w_of = kernel.value
-    f_of = kernel.grad_factor
+    code = kernel.code
     (use_lam, use_sps, use_art, use_xsph, use_corr, use_diff,
      nu0, cs, ci, alpha, eps, min_sum, delta, hydro) = term_constants(laminar, sps, artificial, xsph, correction,
                                                                        diffusion)
     use_w = use_xsph or use_corr  # the kernel value is needed
     use_shift = shifting is not None
 
-    @njit(parallel=True, fastmath=True)
+    @njit(parallel=True, fastmath=True, cache=True)
     def rates(x, y, u, v, rho, m, kind, sxx, sxy, syy, nbl, nbc, bounds, pair_radius,
               h, dl, c0, rho0, b, gravity, work,
               ax, ay, drho, xu, xv, signal, shift_sums):
@@ -66,7 +66,7 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float
         inv_h = 1.0 / h
         eta2 = 0.01 * h * h
         r2pair = pair_radius * pair_radius
-        w0 = w_of(0.0, h)
+        w0 = kernel_value(code, 0.0, h)
         dhc = delta * h * c0  # the diffusion's delta h c0
         prho2 = work[0]
         vol = work[1]
@@ -135,8 +135,8 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float
                         if r2 >= r2pair:  # listed within the list's margin, not a neighbour now
                             continue
                         q = math.sqrt(r2) * inv_h
-                        f = f_of(q, h)
-                        w = w_of(q, h) if use_w else 0.0
+                        f = kernel_grad_factor(code, q, h)
+                        w = kernel_value(code, q, h) if use_w else 0.0
                         du = ui - u[j]
                         dv = vi - v[j]
                         mj = m[j]
