@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
+import numpy as np
 from numba import njit, prange
 
 from .neighbours import minimum_image
@@ -42,26 +43,42 @@ def term_constants(laminar, sps, artificial, xsph, correction, diffusion=None) -
             on(diffusion) and diffusion.hydrostatic)
 
 
-@lru_cache(maxsize=None)
 def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float = 0.0, diffusion=None,
                shifting=None, free_slip: bool = False):
-    """Compile the interaction pass for one choice of kernel and optional terms; ``period``
-    > 0: the domain is periodic in y with that length (minimum-image separations);
-    ``shifting``: also sum each particle's concentration gradient and divergence of position
-    into the rows of ``shift_sums`` (n x 3, one cache line a particle: three scatters into
-    three arrays cost 44 % more a step, BENCHMARKS.md; :mod:`sphillway.physics.shifting`);
-    ``free_slip``: wall pairs without viscous terms (:func:`~sphillway.physics.pair.pair_contribution`)."""
-    code = kernel.code
+    """The interaction pass for one choice of kernel and optional terms, as a function of the
+    particle arrays (the arguments of the compiled pass but its coefficients); ``period`` > 0:
+    the domain is periodic in y with that length (minimum-image separations); ``shifting``:
+    also sum each particle's concentration gradient and divergence of position into the rows of
+    ``shift_sums`` (n x 3, one cache line a particle: three scatters into three arrays cost 44 %
+    more a step, BENCHMARKS.md; :mod:`sphillway.physics.shifting`); ``free_slip``: wall pairs
+    without viscous terms (:func:`~sphillway.physics.pair.pair_contribution`).
+
+    Which terms are on is compiled in (:func:`compiled_rates`); their coefficients (nu0, C_s,
+    C_I, alpha, eps, the correction's min_sum, delta) are an argument, so that schemes that
+    differ in a value only share one compiled pass (22 were compiled for the test suite, one for
+    each value of alpha, delta, ... it used)."""
     (use_lam, use_sps, use_art, use_xsph, use_corr, use_diff,
      nu0, cs, ci, alpha, eps, min_sum, delta, hydro) = term_constants(laminar, sps, artificial, xsph, correction,
                                                                        diffusion)
+    compiled = compiled_rates(kernel.code, use_lam, use_sps, use_art, use_xsph, use_corr, use_diff, bool(hydro),
+                              float(period), shifting is not None, bool(free_slip))
+    coefficients = np.array([nu0, cs, ci, alpha, eps, min_sum, delta], dtype=np.float64)
+    return lambda *arrays: compiled(*arrays, coefficients)
+
+
+@lru_cache(maxsize=None)
+def compiled_rates(code: int, use_lam: bool, use_sps: bool, use_art: bool, use_xsph: bool, use_corr: bool,
+                   use_diff: bool, hydro: bool, period: float, use_shift: bool, free_slip: bool):
+    """Compile the interaction pass for the kernel numbered ``code`` and the terms switched on
+    (:func:`make_rates`); cached on disk across processes (its closure holds only these flags)."""
     use_w = use_xsph or use_corr  # the kernel value is needed
-    use_shift = shifting is not None
 
     @njit(parallel=True, fastmath=True, cache=True)
     def rates(x, y, u, v, rho, m, kind, sxx, sxy, syy, nbl, nbc, bounds, pair_radius,
               h, dl, c0, rho0, b, gravity, work,
-              ax, ay, drho, xu, xv, signal, shift_sums):
+              ax, ay, drho, xu, xv, signal, shift_sums, coefficients):
+        nu0, cs, ci, alpha, eps, min_sum, delta = (coefficients[0], coefficients[1], coefficients[2], coefficients[3],
+                                                   coefficients[4], coefficients[5], coefficients[6])
         n = x.shape[0]
         inv_h = 1.0 / h
         eta2 = 0.01 * h * h
