@@ -37,6 +37,13 @@ from sphillway.core.state import BUFFER, FLUID, WALL, Particles
 
 DX = 0.025
 WIDTH, HEIGHT = 0.4, 0.25
+# Steps compared. Each simulator step costs seconds (every thread a Python thread), so the
+# fewest that reach every mechanism: in the tank the outlet removes its 4 particles in step 1,
+# the Shepard filter runs in step 2, ab3 takes both rate histories and pec its kept rates from
+# step 3; in the channel a buffer column crosses the line in step 3, 5 particles have entered by
+# step 6 and the level moved in steps 2 and 5 (measured on the CPU backend)
+SCHEME_STEPS = 3
+INLET_STEPS = 6
 
 
 def tiny_case(scheme: Scheme) -> Case:
@@ -121,17 +128,17 @@ def behind_left_wall(p):
 
 
 def resume_matches(out: Path, whole: Simulation) -> dict:
-    """5 cuda steps in one go (``whole``: the all-terms comparison's cuda run) against 3, a
-    checkpoint, and 2 more after a resume (the tiny case is no preset: resume rebuilds it
+    """SCHEME_STEPS cuda steps in one go (``whole``: the all-terms comparison's cuda run) against
+    all but one, a checkpoint, and the last after a resume (the tiny case is no preset: resume rebuilds it
     through a stand-in for the preset registry)."""
     import sphillway.cases
     sphillway.cases.rebuild = lambda spec: tiny_case(SCHEMES[spec["scheme"]])
     case = tiny_case(SCHEMES["all_terms"])
     case.spec = {"scheme": "all_terms"}
     first = Simulation(case, out_dir=out, snapshots=False, backend="cuda")
-    first.run(stop_step=3)
+    first.run(stop_step=SCHEME_STEPS - 1)
     again = Simulation.resume(out)
-    again.run(stop_step=5)
+    again.run(stop_step=SCHEME_STEPS)
     a, b = whole.particles, again.particles
     ia, ib = np.argsort(a.pid), np.argsort(b.pid)
     same = a.n == b.n and all(np.array_equal(getattr(a, k)[ia], getattr(b, k)[ib])
@@ -183,34 +190,37 @@ def tiny_channel() -> Case:
 
 
 def schemes_part() -> dict:
-    """Every scheme of :data:`SCHEMES` against the CPU, the mDBC floor's density, the resume."""
+    """Every scheme of :data:`SCHEMES` against the CPU, the mDBC floor's density, the resume, the
+    copies per step and the benchmark (the two parts take about as long: 100 and 90 s here)."""
     out = {"schemes": {}}
     kept = {}
     for name, scheme in SCHEMES.items():
         kept[name] = {}
-        out["schemes"][name] = compare_backends(lambda s=scheme: tiny_case(s), steps=5, keep=kept[name])
+        out["schemes"][name] = compare_backends(lambda s=scheme: tiny_case(s), steps=SCHEME_STEPS, keep=kept[name])
     for backend, key in (("cuda", "mdbc_floor_over_bottom_row"), ("cpu", "mdbc_floor_over_bottom_row_cpu")):
-        p = kept["mdbc"][backend].particles  # the mDBC comparison's 5 steps
+        p = kept["mdbc"][backend].particles  # the mDBC comparison's steps
         walls = (p.kind == WALL) & (p.y < 0.0) & (p.x > 0.05) & (p.x < 0.25)  # under the water
         bottom = (p.kind == FLUID) & (p.y < DX) & (p.x > 0.05) & (p.x < 0.25)  # the fluid's lowest row
         out[key] = float(np.mean(p.rho[walls]) / np.mean(p.rho[bottom]))
     with tempfile.TemporaryDirectory() as tmp:
         out["resume"] = resume_matches(Path(tmp) / "resume", kept["all_terms"]["cuda"])
+    out["transfers_per_step"] = transfers_per_step()
+    from sphillway.tools.benchmark import run_gpu_benchmark
+    out["bench"] = run_gpu_benchmark(sizes=(250,), steps=2, spillway_dx=None)
     return out
 
 
 def other_part() -> dict:
-    """The inlet against the CPU, the instability reports, the copies per step, the benchmark."""
-    out = {"inlet": compare_backends(tiny_channel, steps=12)}
+    """The inlet against the CPU, the instability reports, an inlet step's copies."""
+    kept = {}
+    out = {"inlet": compare_backends(tiny_channel, steps=INLET_STEPS, keep=kept)}
+    out["inlet"]["particles_fed"] = {name: sim.case.boundaries.inlet.count_in for name, sim in kept.items()}
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         out["nan"] = spoiled_run(nan_velocity, tmp / "nan")
         out["escape"] = spoiled_run(behind_left_wall, tmp / "escape")
         out["dt_collapse"] = spoiled_run(lambda p: None, tmp / "dt", dt_floor=1.0)
-    out["transfers_per_step"] = transfers_per_step()
     out["transfers_per_step_inlet"] = transfers_per_step(tiny_channel)
-    from sphillway.tools.benchmark import run_gpu_benchmark
-    out["bench"] = run_gpu_benchmark(sizes=(250,), steps=2, spillway_dx=None)
     return out
 
 

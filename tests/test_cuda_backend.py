@@ -71,6 +71,7 @@ def test_cuda_inlet_matches_cpu_backend(simulated):
     the host; the same particles (columns converted and created) and the same state."""
     r = simulated["inlet"]
     assert r["same_particles"], r
+    assert r["particles_fed"]["cuda"] == r["particles_fed"]["cpu"] > 0  # columns crossed the line in the steps
     assert r["relative_time_difference"] < 1e-12
     assert r["position_over_dx"] < 1e-10 and r["velocity_over_max_speed"] < 1e-10
     assert r["density_over_rho0"] < 1e-12 and r["agree"]
