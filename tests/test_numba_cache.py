@@ -37,3 +37,44 @@ def test_the_package_is_stamped_on_import():
     from pathlib import Path
     root = Path(sphillway.__file__).parent
     assert purge_stale(root) == 0  # the import stamped the tree as it is
+
+
+CACHED_PASSES = r"""
+import gc, json
+from numba.core.registry import CPUDispatcher
+from sphillway.cases import build_preset
+from sphillway.physics.kernels import CUBIC
+from sphillway.simulation import Simulation
+from sphillway.solver.scheme import Scheme
+scheme = Scheme.standard(0.05).with_(kernel=CUBIC, boundary="mdbc", mdbc_slip="no-slip")  # Shepard every 30 steps
+case = build_preset("meireles-matos", dx=0.025, inflow="inlet", inlet_density="mls", scheme=scheme)
+Simulation(case, snapshots=False, progress_seconds=1e9).run(stop_step=31)
+names = {"compiled_rates.<locals>.rates": "rates", "make_mdbc.<locals>.wall_densities": "mdbc",
+         "make_shepard.<locals>.shepard": "shepard", "make_mls_density.<locals>.mls_density": "mls_density",
+         "_make_kernel_average.<locals>.average": "kernel_average"}
+out = {}
+for d in gc.get_objects():
+    if isinstance(d, CPUDispatcher) and d.py_func.__qualname__ in names:
+        out[names[d.py_func.__qualname__]] = {"hits": sum(d.stats.cache_hits.values()),
+                                              "misses": sum(d.stats.cache_misses.values())}
+print(json.dumps(out))
+"""
+
+
+def test_every_compiled_pass_is_loaded_from_the_cache_by_the_next_process(tmp_path):
+    """The passes built by factories (rates, mDBC, Shepard, the inlet's MLS density, the kernel
+    average) are cached on disk: a second process compiles none of them. A factory whose
+    closure holds a dispatcher (its pickle carries a per-process id, which numba's cache keys
+    on) compiled anew in every process: 7 s for the rates pass, most of a small test's time."""
+    import json
+    import subprocess
+    import sys
+    script = tmp_path / "passes.py"
+    script.write_text(CACHED_PASSES)
+    runs = [subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=600,
+                           env=dict(os.environ, NUMBA_NUM_THREADS="1")) for _ in range(2)]
+    assert all(r.returncode == 0 for r in runs), runs[-1].stderr[-2000:]
+    second = json.loads(runs[1].stdout.strip().splitlines()[-1])
+    assert set(second) == {"rates", "mdbc", "shepard", "mls_density", "kernel_average"}
+    for name, stats in second.items():
+        assert stats["hits"] > 0 and stats["misses"] == 0, (name, stats)
