@@ -141,6 +141,9 @@ LANES["F"] = [(f"s27_{label}_{_mm(0.0716, 0.005)[0]}", _mm(0.0716, 0.005)[1] + C
 LANES["G"] = _leading(_mm(0.07935, 0.005), _mm(0.0635, 0.005), _dam_break(0.005))
 #: the same candidate on the Dahua chutes (S2's names): the three at dx 0.015 m, then 45 at 0.01 m
 LANES["H"] = _leading(_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01))
+#: the other two chutes at dx 0.01 m (lane H runs 45 there): whether the dx 0.015 m gap, which
+#: follows the particles a step is tall (62: 4 dx, -14 points), closes at 6 dx a step
+LANES["J"] = _leading(_dahua(62, 0.01), _dahua(31, 0.01))
 #: the rating curve (issue 28 item 6) with the presets' scheme (delta-shifting): the one run fed a
 #: slowly rising hydrograph (examples/validation/mm_rating_curve.toml, dx 0.01 m, 34 s), then
 #: the steady runs at the three discharges it is read against (``sphillway rating RUN --steady ...``)
