@@ -74,3 +74,18 @@ def test_lattice_gradient_factor_tends_to_one_with_wider_support(name):
     assert k.lattice_gradient_factor(1.3) == pytest.approx(direct, rel=1e-12)
     assert abs(k.lattice_gradient_factor(2.0) - 1.0) < 0.01
     assert abs(k.lattice_gradient_factor(1.3) - 1.0) < 0.03  # Wendland 0.974, cubic 1.011
+
+
+@pytest.mark.parametrize("name", sorted(KERNELS))
+def test_the_compiled_passes_call_each_kernel_by_its_code(name):
+    """kernel_value / kernel_grad_factor with a kernel's code are that kernel (the passes call
+    kernels this way, so that numba caches them); a kernel added to the registry without its
+    branch there fails here rather than running another kernel."""
+    from sphillway.physics.kernels import kernel_grad_factor, kernel_value
+    k = KERNELS[name]
+    assert sorted(x.code for x in KERNELS.values()) == list(range(len(KERNELS)))
+    h = 0.013
+    for q in np.linspace(0.0, 2.2, 45):
+        assert kernel_value(k.code, q, h) == k.value(q, h)
+        if q > 0.0:
+            assert kernel_grad_factor(k.code, q, h) == k.grad_factor(q, h)

@@ -8,7 +8,9 @@ Each kernel supplies two numba functions of (q, h):
 
 Both have compact support 2h and return exactly 0 beyond it, without a branch where the
 formula allows (Wendland clips 1 - q/2 at 0), so pair loops need no distance test. The registry :data:`KERNELS` lists them by name;
-tests run over every entry.
+tests run over every entry. The compiled passes call a kernel by its number, :attr:`Kernel.code`, through
+:func:`kernel_value` and :func:`kernel_grad_factor` (a new kernel adds its branch there), so that
+numba can cache them.
 """
 from __future__ import annotations
 
