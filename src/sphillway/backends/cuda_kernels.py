@@ -83,10 +83,10 @@ KIND, GROUP, PID, GONE = range(4)
 FLOAT_ROWS = 20
 INT_ROWS = 4
 # Threads per block of the particle kernels, and of the scan (also its elements per block): any
-# power of two. Under numba's CUDA simulator every thread is a Python thread and every
-# syncthreads a barrier across them, so one warp a block there: a step of the simulator check's
-# 149-particle tank took 2.3 s with 128 / 256, most of it the scan's 256 threads (their
-# multi-block paths, which a small case never reaches at 256, run there at 32).
+# power of two. Under numba's CUDA simulator one warp a block, so that the simulator check's small
+# cases run the scan and the block reductions over several blocks, as a GPU's large ones do (at
+# 256 its 145 cells fit one block); its time did not change measurably (BENCHMARKS.md,
+# 2026-12-23 (3)). On hardware 128 / 256, what scripts/gpu_check.sh runs.
 SIMULATED = bool(numba.config.ENABLE_CUDASIM)
 BLOCK = 32 if SIMULATED else 128
 SCAN_BLOCK = 32 if SIMULATED else 256
