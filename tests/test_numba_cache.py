@@ -54,8 +54,9 @@ names = {"compiled_rates.<locals>.rates": "rates", "make_mdbc.<locals>.wall_dens
          "_make_kernel_average.<locals>.average": "kernel_average"}
 out = {}
 for d in gc.get_objects():
-    if isinstance(d, CPUDispatcher) and d.py_func.__qualname__ in names:
-        out[names[d.py_func.__qualname__]] = {"hits": sum(d.stats.cache_hits.values()),
+    name = d.py_func.__qualname__.split("[")[0] if isinstance(d, CPUDispatcher) else None  # name[variant]
+    if name in names:
+        out[names[name]] = {"hits": sum(d.stats.cache_hits.values()),
                                               "misses": sum(d.stats.cache_misses.values())}
 print(json.dumps(out))
 """
@@ -78,3 +79,16 @@ def test_every_compiled_pass_is_loaded_from_the_cache_by_the_next_process(tmp_pa
     assert set(second) == {"rates", "mdbc", "shepard", "mls_density", "kernel_average"}
     for name, stats in second.items():
         assert stats["hits"] > 0 and stats["misses"] == 0, (name, stats)
+
+
+def test_each_variant_of_a_pass_has_a_cache_index_of_its_own():
+    """Two variants of one factory (the rates pass with and without shifting) are cached under
+    two names, so two processes compiling them at once never share an index whose data files
+    they could take from each other (sphillway.core.compiled)."""
+    from sphillway.physics.kernels import WENDLAND
+    from sphillway.physics.rates import compiled_rates
+    a = compiled_rates(WENDLAND.code, True, True, False, True, False, True, True, 0.0, True, False)
+    b = compiled_rates(WENDLAND.code, True, True, False, True, False, True, True, 0.0, False, False)
+    assert a.py_func.__qualname__ != b.py_func.__qualname__
+    assert a.py_func.__qualname__.startswith("compiled_rates.<locals>.rates[kernel0-")
+    assert a._cache._cache_file._index_name != b._cache._cache_file._index_name

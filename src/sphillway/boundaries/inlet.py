@@ -72,6 +72,7 @@ from numba import njit
 from ..core.inputs import read_number_table
 from ..physics.eos import GAMMA
 from ..physics.interpolation import kernel_average
+from ..core.compiled import cached_variant
 from ..physics.kernels import kernel_grad_factor, kernel_value
 from ..physics.ghost_fit import FIT_SUMS, fit_add, fit_solve
 from ..core.state import BUFFER, FLUID, Particles
@@ -174,7 +175,6 @@ def make_mls_density(kernel):
     """Compile the buffer's extrapolated density for ``kernel`` (``density = "mls"``)."""
     code = kernel.code
 
-    @njit(cache=True)
     def mls_density(bx, by, x_line, x, y, m, rho, h, fallback):
         """The first-order fit (:mod:`sphillway.physics.ghost_fit`, mDBC's) at the mirror of
         each buffer point through the inlet line, extrapolated back to the point."""
@@ -197,7 +197,7 @@ def make_mls_density(kernel):
                 out[b] = rho_g + grad_x * (bx[b] - gx)
         return out
 
-    return mls_density
+    return cached_variant(mls_density, f"kernel{code}")
 
 
 @njit(cache=True)

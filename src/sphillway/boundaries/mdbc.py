@@ -59,6 +59,7 @@ from functools import lru_cache
 import numpy as np
 from numba import njit, prange
 
+from ..core.compiled import cached_variant
 from ..physics.kernels import kernel_grad_factor, kernel_value
 from ..physics.neighbours import minimum_image
 from ..physics.ghost_fit import FIT_SUMS, fit_add, fit_solve
@@ -140,7 +141,6 @@ def make_mdbc(kernel, period: float = 0.0, slip: str = "none", floor: str = "non
     slip_code = MDBC_SLIPS.index(slip)
     floor_code = MDBC_FLOORS.index(floor)
 
-    @njit(parallel=True, fastmath=True, cache=True)
     def wall_densities(x, y, u, v, m, rho, kind, group, ghost_dx, ghost_dy, dbc_rho, rho0, cell_start, ncx, ncy,
                        xmin, ymin, cell, row_h, h):
         """Set rho (and, with a slip option, u and v) of every wall particle from the fluid
@@ -174,4 +174,5 @@ def make_mdbc(kernel, period: float = 0.0, slip: str = "none", floor: str = "non
             rho[b], u[b], v[b] = wall_from_fit(sums, h, rho[b], u[b], v[b], group[b] >= 0, ghost_dx[b],
                                                ghost_dy[b], dbc_rho[b], rho0, slip_code, floor_code)
 
-    return wall_densities
+    return cached_variant(wall_densities, f"kernel{code}-slip{slip_code}-floor{floor_code}-period{period!r}",
+                          parallel=True, fastmath=True)

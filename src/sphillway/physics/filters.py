@@ -20,6 +20,7 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
+from ..core.compiled import cached_variant
 from .kernels import Kernel, kernel_value
 from .neighbours import minimum_image
 from ..core.state import FLUID, WALL
@@ -47,7 +48,6 @@ def make_shepard(kernel: Kernel, period: float = 0.0):
     once every ``every`` steps, so its cost is small); ``period`` > 0: periodic in y."""
     code = kernel.code
 
-    @njit(fastmath=True, cache=True)
     def shepard(x, y, rho, m, kind, nbl, nbc, h, num, den):
         n = x.shape[0]
         inv_h = 1.0 / h
@@ -74,4 +74,4 @@ def make_shepard(kernel: Kernel, period: float = 0.0):
             if kind[i] == FLUID:
                 rho[i] = num[i] / den[i]
 
-    return shepard
+    return cached_variant(shepard, f"kernel{code}-period{period!r}", fastmath=True)

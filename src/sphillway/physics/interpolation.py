@@ -19,8 +19,9 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from ..core.compiled import cached_variant
 from .kernels import KERNELS, SUPPORT, kernel_value
 from ..core.state import FLUID
 
@@ -33,7 +34,6 @@ def _make_kernel_average(kernel: str):
     kernel is called through its code, :func:`~sphillway.physics.kernels.kernel_value`)."""
     code = KERNELS[kernel].code
 
-    @njit(parallel=True, cache=True)
     def average(qx, qy, x, y, vol, values, h, min_fill):
         nq = qx.shape[0]
         nv = values.shape[0]
@@ -58,7 +58,7 @@ def _make_kernel_average(kernel: str):
                 for c in range(nv):
                     out[c, k] = acc[c] / s
         return out, fill
-    return average
+    return cached_variant(average, f"kernel{code}", parallel=True)
 
 
 def kernel_average(points_x, points_y, p, fields: list[np.ndarray], h: float, kernel: str = "wendland",

@@ -19,9 +19,10 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from .neighbours import minimum_image
+from ..core.compiled import cached_variant
 from ..core.state import WALL
 from .eos import tait_pressure
 from .kernels import kernel_grad_factor, kernel_value
@@ -73,7 +74,6 @@ def compiled_rates(code: int, use_lam: bool, use_sps: bool, use_art: bool, use_x
     (:func:`make_rates`); cached on disk across processes (its closure holds only these flags)."""
     use_w = use_xsph or use_corr  # the kernel value is needed
 
-    @njit(parallel=True, fastmath=True, cache=True)
     def rates(x, y, u, v, rho, m, kind, sxx, sxy, syy, nbl, nbc, bounds, pair_radius,
               h, dl, c0, rho0, b, gravity, work,
               ax, ay, drho, xu, xv, signal, shift_sums, coefficients):
@@ -231,4 +231,6 @@ def compiled_rates(code: int, use_lam: bool, use_sps: bool, use_art: bool, use_x
                 ax[i], ay[i], xu[i], xv[i], shep[i], g11[i], g12[i], g21[i], g22[i], rho[i], gravity, eps, dl,
                 use_corr, min_sum, use_sps, cs, ci)
 
-    return rates
+    flags = "".join("01"[bool(f)] for f in (use_lam, use_sps, use_art, use_xsph, use_corr, use_diff, hydro, use_shift,
+                                          free_slip))
+    return cached_variant(rates, f"kernel{code}-terms{flags}-period{period!r}", parallel=True, fastmath=True)
