@@ -56,8 +56,7 @@ out = {}
 for d in gc.get_objects():
     name = d.py_func.__qualname__.split("[")[0] if isinstance(d, CPUDispatcher) else None  # name[variant]
     if name in names:
-        out[names[name]] = {"hits": sum(d.stats.cache_hits.values()),
-                                              "misses": sum(d.stats.cache_misses.values())}
+        out[names[name]] = {"hits": sum(d.stats.cache_hits.values()), "misses": sum(d.stats.cache_misses.values())}
 print(json.dumps(out))
 """
 

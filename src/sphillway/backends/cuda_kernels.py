@@ -53,7 +53,6 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
-import numba
 from numba import (  # imported once a GPU (or the simulator) was found
     cuda,
     float64,
@@ -82,14 +81,8 @@ RATE2_AX, RATE2_AY, RATE2_DRHO = range(17, 20)  # ab3's rates of the evaluation 
 KIND, GROUP, PID, GONE = range(4)
 FLOAT_ROWS = 20
 INT_ROWS = 4
-# Threads per block of the particle kernels, and of the scan (also its elements per block): any
-# power of two. Under numba's CUDA simulator one warp a block, so that the simulator check's small
-# cases run the scan and the block reductions over several blocks, as a GPU's large ones do (at
-# 256 its 145 cells fit one block); its time did not change measurably (BENCHMARKS.md,
-# 2026-12-23 (3)). On hardware 128 / 256, what scripts/gpu_check.sh runs.
-SIMULATED = bool(numba.config.ENABLE_CUDASIM)
-BLOCK = 32 if SIMULATED else 128
-SCAN_BLOCK = 32 if SIMULATED else 256
+BLOCK = 128  # threads per block of the particle kernels
+SCAN_BLOCK = 256  # threads per block (and elements per block) of the scan
 # status array: [0] min dt / CFL, [1] particles removed, [2] their mass, [3] first bad index
 DT, REMOVED, REMOVED_MASS, BAD = range(4)
 STATUS_SIZE = 4
@@ -375,7 +368,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
                  mdbc: bool = False, keep_rates: bool = False, adams_bashforth: bool = False, shifting=None,
                  free_slip: bool = False):
     """One predictor-corrector stage for one choice of kernel and optional terms (compiled
-    in or out, as :func:`sphillway.physics.rates.make_rates` does).
+    in or out, as :func:`sphillway.physics.rates.compiled_rates` does).
 
     ``base`` is the state at the start of the step (positions for the pair test, masses,
     the values the update starts from), ``cur`` the state the rates are taken at (``base``

@@ -7,7 +7,7 @@ only iterates and scatters.
 Wall-wall pairs are not in the neighbour list (dynamic boundary particles interact with
 fluid only), so every listed pair has at least one fluid or inlet buffer particle. Buffer
 particles (:mod:`sphillway.boundaries.inlet`) take part as fluid; the integrator discards
-their own rates. Optional terms are compiled in or out (:func:`make_rates`), never tested
+their own rates. Optional terms are compiled in or out (:func:`compiled_rates`), never tested
 at run time.
 
 Parallelism: alternate chunks of the cell-sorted particles run at once (see
