@@ -36,7 +36,7 @@ from ..physics.eos import TaitEOS
 from ..solver.scheme import Scheme
 from ..core.state import FLUID, Particles
 from ..solver.timestep import viscous_dt
-from . import cuda_kernels as K
+from . import BackendError, cuda_kernels as K
 from .cuda_device import device_name, require_cuda
 
 log = logging.getLogger(__name__)
@@ -74,6 +74,9 @@ class CudaStepper:
     name = "cuda"
 
     def __init__(self, particles: Particles, scheme: Scheme, eos: TaitEOS, dx: float, boundaries: Boundaries):
+        if scheme.pair_precision != "float64":
+            raise BackendError(f"pair_precision = {scheme.pair_precision!r}: the CUDA kernels compute in float64 only "
+                               "(float32 is the CPU pass's option); leave pair_precision 'float64' or run --backend cpu")
         self.cuda = require_cuda()
         self.device = device_name()
         self.scheme, self.eos, self.dx, self.bounds = scheme, eos, dx, boundaries

@@ -34,7 +34,8 @@ from ..physics.sps import SPSTurbulence
 from ..physics.viscosity import ArtificialViscosity, LaminarViscosity
 from ..physics.xsph import XSPH
 from ..physics.shifting import ParticleShifting
-from ..solver.scheme import (ALPHA, BASE, CFL, DELTA, H_FACTOR, INTEGRATOR, MDBC_FLOOR, MDBC_SLIP, NU0, SHEPARD_EVERY,
+from ..solver.scheme import (ALPHA, BASE, CFL, DELTA, H_FACTOR, INTEGRATOR, MDBC_FLOOR, MDBC_SLIP, NU0, PAIR_PRECISION,
+                             SHEPARD_EVERY,
                              SHIFTING, SHIFTING_SURFACE, WALL_SLIP, XSPH_EPS, Scheme)
 from . import PRESET_PARAMETERS, PRESET_SCHEME, build_preset
 from .case import Case, CaseError
@@ -71,6 +72,7 @@ def scheme_parameters(base: Scheme) -> list[Param]:
         replace(WALL_SLIP, default=base.wall_slip),
         replace(MDBC_SLIP, default=base.mdbc_slip),
         replace(MDBC_FLOOR, default=base.mdbc_floor),
+        replace(PAIR_PRECISION, default=base.pair_precision),
     ]
 
 
@@ -103,7 +105,7 @@ def scheme_from_values(values: dict, named) -> Scheme:
         diffusion=DensityDiffusion(float(v["delta"]), bool(v["delta_hydrostatic"])) if v["delta"] > 0 else None,
         shifting=ParticleShifting(float(v["shifting"]), float(v["shifting_surface"])) if v["shifting"] > 0 else None,
         boundary=str(v["boundary"]), integrator=str(v["integrator"]), wall_slip=str(v["wall_slip"]),
-        mdbc_slip=str(v["mdbc_slip"]), mdbc_floor=str(v["mdbc_floor"]),
+        mdbc_slip=str(v["mdbc_slip"]), mdbc_floor=str(v["mdbc_floor"]), pair_precision=str(v["pair_precision"]),
     )
 
 

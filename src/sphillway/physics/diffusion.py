@@ -58,7 +58,9 @@ def diffusion_weight(f, r2, eta2):
 
 @njit(cache=True, fastmath=True, inline="always")
 def diffusion_difference(rho_a, rho_b, dy, rho0, b, gravity, hydrostatic):
-    """rho_ba^T (kg/m^3), dy = y_a - y_b; for b: rho_a, rho_b swapped and -dy."""
+    """rho_ba^T (kg/m^3), dy = y_a - y_b; for b: rho_a, rho_b swapped and -dy. Only their
+    difference counts: the CPU pass gives rho - rho0 (exact in its float32 variant, where
+    rho ~ 1000 kg/m^3 would keep 6e-5 kg/m^3 of the ~0.1 kg/m^3 between neighbours)."""
     drho = rho_b - rho_a
     if hydrostatic:
         x = rho0 * gravity * dy / b

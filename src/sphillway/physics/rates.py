@@ -22,7 +22,7 @@ import numpy as np
 from numba import prange
 
 from .neighbours import minimum_image
-from ..core.compiled import cached_variant
+from ..core.compiled import cached_variant, pair_float, single_precision
 from ..core.state import WALL
 from .eos import tait_pressure
 from .kernels import kernel_grad_factor, kernel_value
@@ -45,14 +45,16 @@ def term_constants(laminar, sps, artificial, xsph, correction, diffusion=None) -
 
 
 def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float = 0.0, diffusion=None,
-               shifting=None, free_slip: bool = False):
+               shifting=None, free_slip: bool = False, single: bool = False):
     """The interaction pass for one choice of kernel and optional terms, as a function of the
     particle arrays (the arguments of the compiled pass but its coefficients); ``period`` > 0:
     the domain is periodic in y with that length (minimum-image separations); ``shifting``:
     also sum each particle's concentration gradient and divergence of position into the rows of
     ``shift_sums`` (n x 3, one cache line a particle: three scatters into three arrays cost 44 %
     more a step, BENCHMARKS.md; :mod:`sphillway.physics.shifting`); ``free_slip``: wall pairs
-    without viscous terms (:func:`~sphillway.physics.pair.pair_contribution`).
+    without viscous terms (:func:`~sphillway.physics.pair.pair_contribution`); ``single``: the pair
+    arithmetic in float32 (the scheme's ``pair_precision``, :func:`compiled_rates`), its work
+    arrays, ``shift_sums`` and scalars float32, the state and the rates float64.
 
     Which terms are on is compiled in (:func:`compiled_rates`); their coefficients (nu0, C_s,
     C_I, alpha, eps, the correction's min_sum, delta) are an argument, so that schemes that
@@ -62,16 +64,23 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float
      nu0, cs, ci, alpha, eps, min_sum, delta, hydro) = term_constants(laminar, sps, artificial, xsph, correction,
                                                                        diffusion)
     compiled = compiled_rates(kernel.code, use_lam, use_sps, use_art, use_xsph, use_corr, use_diff, bool(hydro),
-                              float(period), shifting is not None, bool(free_slip))
-    coefficients = np.array([nu0, cs, ci, alpha, eps, min_sum, delta], dtype=np.float64)
+                              float(period), shifting is not None, bool(free_slip), bool(single))
+    coefficients = np.array([nu0, cs, ci, alpha, eps, min_sum, delta], dtype=np.float32 if single else np.float64)
     return lambda *arrays: compiled(*arrays, coefficients)
 
 
 @lru_cache(maxsize=None)
 def compiled_rates(code: int, use_lam: bool, use_sps: bool, use_art: bool, use_xsph: bool, use_corr: bool,
-                   use_diff: bool, hydro: bool, period: float, use_shift: bool, free_slip: bool):
+                   use_diff: bool, hydro: bool, period: float, use_shift: bool, free_slip: bool,
+                   single: bool = False):
     """Compile the interaction pass for the kernel numbered ``code`` and the terms switched on
-    (:func:`make_rates`); cached on disk across processes (its closure holds only these flags)."""
+    (:func:`make_rates`); cached on disk across processes (its closure holds only these flags).
+
+    ``single``: the same source compiled with float32 pair arithmetic
+    (:func:`~sphillway.core.compiled.single_precision`): each pair's differences of position and
+    velocity are taken in the state's float64 and rounded once (:func:`~sphillway.core.compiled.pair_float`),
+    the kernel, the pair terms and the particles' sums are float32; P / rho^2 and the volume are
+    computed in float64 from the state and stored in float32."""
     use_w = use_xsph or use_corr  # the kernel value is needed
 
     def rates(x, y, u, v, rho, m, kind, sxx, sxy, syy, nbl, nbc, bounds, pair_radius,
@@ -122,8 +131,9 @@ def compiled_rates(code: int, use_lam: bool, use_sps: bool, use_art: bool, use_x
                     yi = y[i]
                     ui = u[i]
                     vi = v[i]
-                    rhoi = rho[i]
-                    mi = m[i]
+                    rhoi = pair_float(rho[i])
+                    rdi = pair_float(rho[i] - rho0)  # density differences from these: exact in float32
+                    mi = pair_float(m[i])
                     voli = vol[i]
                     pi2 = prho2[i]
                     sxi = sxx[i]
@@ -146,33 +156,36 @@ def compiled_rates(code: int, use_lam: bool, use_sps: bool, use_art: bool, use_x
                     for k in range(nbc[i]):
                         j = nbl[i, k]
                         fj = isf[j]
-                        dx = xi - x[j]
-                        dy = minimum_image(yi - y[j], period)  # period: a compile-time constant
+                        dx = pair_float(xi - x[j])
+                        dy = pair_float(minimum_image(yi - y[j], period))  # period: a compile-time constant
                         r2 = dx * dx + dy * dy
                         if r2 >= r2pair:  # listed within the list's margin, not a neighbour now
                             continue
                         q = math.sqrt(r2) * inv_h
                         f = kernel_grad_factor(code, q, h)
                         w = kernel_value(code, q, h) if use_w else 0.0
-                        du = ui - u[j]
-                        dv = vi - v[j]
-                        mj = m[j]
+                        du = pair_float(ui - u[j])
+                        dv = pair_float(vi - v[j])
+                        mj = pair_float(m[j])
+                        rhoj = pair_float(rho[j])
                         cf, px, py, xw, mu, gxx, gxy, gyx, gyy = pair_contribution(
-                            f, w, dx, dy, du, dv, rhoi, rho[j], pi2, prho2[j], sxi + sxx[j], sxyi + sxy[j],
-                            syi + syy[j], fi * fj == 0.0, fi * fj != 0.0, h, eta2, c0, alpha, nu0,
+                            f, w, dx, dy, du, dv, rhoi, rhoj, pi2, prho2[j], pair_float(sxi + sxx[j]),
+                            pair_float(sxyi + sxy[j]), pair_float(syi + syy[j]), fi * fj == 0.0, fi * fj != 0.0, h, eta2, c0, alpha, nu0,
                             use_art, use_lam, use_sps, use_xsph, free_slip)
                         dr += mj * cf
                         drho[j] += mi * cf
+                        if use_diff:
+                            rdj = pair_float(rho[j] - rho0)
                         if use_diff and fi * fj != 0.0:  # one weight, a difference for each side
                             dw = dhc * diffusion_weight(f, r2, eta2)
-                            dr += dw * vol[j] * diffusion_difference(rhoi, rho[j], dy, rho0, b, gravity, hydro)
-                            drho[j] += dw * voli * diffusion_difference(rho[j], rhoi, -dy, rho0, b, gravity, hydro)
+                            dr += dw * vol[j] * diffusion_difference(rdi, rdj, dy, rho0, b, gravity, hydro)
+                            drho[j] += dw * voli * diffusion_difference(rdj, rdi, -dy, rho0, b, gravity, hydro)
                         elif use_diff:  # a wall pair: the wall takes the fluid's density, the fluid keeps its own
                             dw = dhc * diffusion_weight(f, r2, eta2)
                             if fi == 0.0:  # i the wall (two walls are never listed together)
-                                dr += dw * vol[j] * diffusion_difference(rhoi, rho[j], dy, rho0, b, gravity, hydro)
+                                dr += dw * vol[j] * diffusion_difference(rdi, rdj, dy, rho0, b, gravity, hydro)
                             else:
-                                drho[j] += dw * voli * diffusion_difference(rho[j], rhoi, -dy, rho0, b, gravity, hydro)
+                                drho[j] += dw * voli * diffusion_difference(rdj, rdi, -dy, rho0, b, gravity, hydro)
                         fx += mj * px
                         fy += mj * py
                         ax[j] -= fj * mi * px
@@ -233,4 +246,6 @@ def compiled_rates(code: int, use_lam: bool, use_sps: bool, use_art: bool, use_x
 
     flags = "".join("01"[bool(f)] for f in (use_lam, use_sps, use_art, use_xsph, use_corr, use_diff, hydro, use_shift,
                                           free_slip))
-    return cached_variant(rates, f"kernel{code}-terms{flags}-period{period!r}", parallel=True, fastmath=True)
+    precision = "-float32" if single else ""
+    return cached_variant(single_precision(rates) if single else rates, f"kernel{code}-terms{flags}-period{period!r}"
+                          f"{precision}", parallel=True, fastmath=True)

@@ -59,7 +59,8 @@ class Model:
         period = period_y[1] if period_y is not None else 0.0
         self._rates_pass = make_rates(scheme.kernel, scheme.laminar, scheme.sps, scheme.artificial, scheme.xsph,
                                       scheme.correction, period, scheme.diffusion, scheme.shifting,
-                                      scheme.wall_slip == "free-slip")
+                                      scheme.wall_slip == "free-slip", single=scheme.pair_precision == "float32")
+        self._pair_float = np.float32 if scheme.pair_precision == "float32" else float
         self._shepard = make_shepard(scheme.kernel, period) if scheme.shepard is not None else None
         self._wall_densities = (make_mdbc(scheme.kernel, period, scheme.mdbc_slip, scheme.mdbc_floor)
                                 if scheme.boundary == "mdbc" else None)
@@ -71,8 +72,8 @@ class Model:
         n = self.particles.n
         if self._scratch_n != n:
             self._rates = Rates(*(np.zeros(n) for _ in range(6)))
-            self._work = np.zeros((8, n))
-            self._shift_sums = np.zeros((n, 3))  # grad C, div r of each particle (physics.shifting)
+            self._work = np.zeros((8, n), dtype=self._pair_float)
+            self._shift_sums = np.zeros((n, 3), dtype=self._pair_float)  # grad C, div r of each particle (physics.shifting)
             self._scratch_n = n
         return self._rates
 
@@ -130,10 +131,12 @@ class Model:
         """One interaction pass at the current positions; updates the lagged SPS stress."""
         p = self.particles
         r = self._scratch()
+        real = self._pair_float  # the scalars in the pass's precision (scheme.pair_precision)
         self._rates_pass(p.x, p.y, p.u, p.v, p.rho, p.m, p.kind, p.sxx, p.sxy, p.syy,
-                         *self.neighbours.lists, self._bounds, self.neighbours.pair_radius, self.h, self.dx,
-                         self.eos.c0, self.eos.rho0, self.eos.b, self.scheme.gravity, self._work,
-                         r.ax, r.ay, r.drho, r.xu, r.xv, r.signal, self._shift_sums)
+                         *self.neighbours.lists, self._bounds, real(self.neighbours.pair_radius), real(self.h),
+                         real(self.dx), real(self.eos.c0), real(self.eos.rho0), real(self.eos.b),
+                         real(self.scheme.gravity), self._work, r.ax, r.ay, r.drho, r.xu, r.xv, r.signal,
+                         self._shift_sums)
         return r
 
     def shift(self, dt: float) -> None:

@@ -72,6 +72,10 @@ MDBC_FLOOR = Param("mdbc_floor", "dbc", "-", "mDBC walls' density: none (the flu
                    "2022), rho0 (at least rho0: a wall never pulls) or dbc (at least the density the wall would "
                    "have as a DBC wall); the last two are not the paper's",
                    choices=MDBC_FLOORS)
+#: the pair arithmetic's precision (issue 26 item 5; BENCHMARKS.md, "float32 pair arithmetic")
+PAIR_PRECISION = Param("pair_precision", "float64", "-", "the CPU interaction pass's arithmetic: float64, or "
+                       "float32 (each pair's separation and velocity difference taken in float64 and rounded once; "
+                       "the state and the time integration stay float64)", choices=("float64", "float32"))
 #: the named schemes a case file's [scheme] starts from (``base``): the preset's own, the
 #: campaign's choice for the paper's resolution (issue 27, docs/validation/README.md), or the
 #: presets' earlier one (artificial viscosity, DBC, Shepard)
@@ -104,6 +108,7 @@ class Scheme:
     wall_slip: str = "no-slip"  # WALL_SLIP's choices: "free-slip" drops the viscous terms of fluid-wall pairs
     mdbc_slip: str = "none"  # MDBC_SLIP's choices (boundary = "mdbc" only)
     mdbc_floor: str = "dbc"  # MDBC_FLOOR's choices (boundary = "mdbc" only; "none" is the paper's)
+    pair_precision: str = "float64"  # PAIR_PRECISION's choices: the CPU pass's pair arithmetic
 
     def __post_init__(self):
         H_FACTOR.check(self.h_factor)
@@ -111,6 +116,7 @@ class Scheme:
         WALL_SLIP.check(self.wall_slip)
         MDBC_SLIP.check(self.mdbc_slip)
         MDBC_FLOOR.check(self.mdbc_floor)
+        PAIR_PRECISION.check(self.pair_precision)
         if self.cfl is None:
             object.__setattr__(self, "cfl", STABLE_CFL[self.integrator])
         CFL.check(self.cfl)
@@ -229,7 +235,7 @@ class Scheme:
         return cls(kernel=cls.kernel_named(d["kernel"]), h_factor=d["h_factor"], cfl=d["cfl"],
                    gravity=d["gravity"], boundary=d.get("boundary", "dbc"), integrator=integrator,
                    wall_slip=d.get("wall_slip", "no-slip"), mdbc_slip=d.get("mdbc_slip", "none"),
-                   mdbc_floor=d.get("mdbc_floor", "dbc"), **kw)
+                   mdbc_floor=d.get("mdbc_floor", "dbc"), pair_precision=d.get("pair_precision", "float64"), **kw)
 
     def describe(self) -> dict:
         """The scheme as plain values (for summary.json)."""
@@ -245,4 +251,5 @@ class Scheme:
             "wall_slip": self.wall_slip,
             "mdbc_slip": self.mdbc_slip,
             "mdbc_floor": self.mdbc_floor,
+            "pair_precision": self.pair_precision,
         }
