@@ -12,6 +12,12 @@ at run time.
 
 Parallelism: alternate chunks of the cell-sorted particles run at once (see
 :mod:`sphillway.physics.neighbours`), so no two threads write the same particle.
+
+Memory: a first loop copies each particle's inputs (position, velocity, density, mass, SPS
+stress) and derived values (P / rho^2, volume, fluid flag) into one row of ``own``; the pairs add
+into one row of ``sums`` a particle, which the last loop makes the rates. A pair then reads one
+row of j and adds to one, where the twelve input arrays and fourteen sums were a cache line each:
+the pass 5-14 % faster on the dam break (BENCHMARKS.md, "One row a particle").
 """
 from __future__ import annotations
 
@@ -29,6 +35,16 @@ from .kernels import kernel_grad_factor, kernel_value
 from .diffusion import diffusion_difference, diffusion_weight
 from .pair import pair_contribution, particle_finish
 from .shifting import shifting_pair
+
+
+#: the columns of the pass's row of inputs per particle (``own``, n x OWN, float64: the pairs'
+#: separations are taken in it) and of its row of sums (``sums``, n x SUMS, the pass's precision):
+#: a pair reads one row of j and adds to one row of j, where twelve arrays and fourteen were one
+#: cache line each (BENCHMARKS.md, "One row a particle")
+X, Y, U, V, RHO, M, PRHO2, VOL, ISF, SXX, SXY, SYY = range(12)
+OWN = 12
+AX, AY, DRHO, XU, XV, SHEP, G11, G12, G21, G22, SGX, SGY, SDIV, SIGNAL = range(14)
+SUMS = 16  # 14 used, a row of 128 bytes in float64
 
 
 def term_constants(laminar, sps, artificial, xsph, correction, diffusion=None) -> tuple:
@@ -53,8 +69,8 @@ def make_rates(kernel, laminar, sps, artificial, xsph, correction, period: float
     ``shift_sums`` (n x 3, one cache line a particle: three scatters into three arrays cost 44 %
     more a step, BENCHMARKS.md; :mod:`sphillway.physics.shifting`); ``free_slip``: wall pairs
     without viscous terms (:func:`~sphillway.physics.pair.pair_contribution`); ``single``: the pair
-    arithmetic in float32 (the scheme's ``pair_precision``, :func:`compiled_rates`), its work
-    arrays, ``shift_sums`` and scalars float32, the state and the rates float64.
+    arithmetic in float32 (the scheme's ``pair_precision``, :func:`compiled_rates`), its scalars
+    float32, the rows of inputs and sums, the state and the rates float64.
 
     Which terms are on is compiled in (:func:`compiled_rates`); their coefficients (nu0, C_s,
     C_I, alpha, eps, the correction's min_sum, delta) are an argument, so that schemes that
@@ -79,12 +95,12 @@ def compiled_rates(code: int, use_lam: bool, use_sps: bool, use_art: bool, use_x
     ``single``: the same source compiled with float32 pair arithmetic
     (:func:`~sphillway.core.compiled.single_precision`): each pair's differences of position and
     velocity are taken in the state's float64 and rounded once (:func:`~sphillway.core.compiled.pair_float`),
-    the kernel, the pair terms and the particles' sums are float32; P / rho^2 and the volume are
-    computed in float64 from the state and stored in float32."""
+    the kernel and the pair terms are float32, added to float64 sums (float32 sums measured as
+    fast, and a dam break's densest particle at 1.08 % over rho0 against 0.49 % in float64)."""
     use_w = use_xsph or use_corr  # the kernel value is needed
 
     def rates(x, y, u, v, rho, m, kind, sxx, sxy, syy, nbl, nbc, bounds, pair_radius,
-              h, dl, c0, rho0, b, gravity, work,
+              h, dl, c0, rho0, b, gravity, own, sums,
               ax, ay, drho, xu, xv, signal, shift_sums, coefficients):
         nu0, cs, ci, alpha, eps, min_sum, delta = (coefficients[0], coefficients[1], coefficients[2], coefficients[3],
                                                    coefficients[4], coefficients[5], coefficients[6])
@@ -94,51 +110,40 @@ def compiled_rates(code: int, use_lam: bool, use_sps: bool, use_art: bool, use_x
         r2pair = pair_radius * pair_radius
         w0 = kernel_value(code, 0.0, h)
         dhc = delta * h * c0  # the diffusion's delta h c0
-        prho2 = work[0]
-        vol = work[1]
-        isf = work[2]
-        shep = work[3]
-        g11 = work[4]
-        g12 = work[5]
-        g21 = work[6]
-        g22 = work[7]
-        for i in prange(n):
-            prho2[i] = tait_pressure(rho[i], rho0, b) / (rho[i] * rho[i])
-            vol[i] = m[i] / rho[i]
-            isf[i] = 0.0 if kind[i] == WALL else 1.0  # inlet buffer particles act as fluid
-            shep[i] = vol[i] * w0
-            ax[i] = 0.0
-            ay[i] = 0.0
-            drho[i] = 0.0
-            xu[i] = 0.0
-            xv[i] = 0.0
-            signal[i] = 0.0
-            g11[i] = 0.0
-            g12[i] = 0.0
-            g21[i] = 0.0
-            g22[i] = 0.0
-            if use_shift:
-                shift_sums[i, 0] = 0.0
-                shift_sums[i, 1] = 0.0
-                shift_sums[i, 2] = 0.0
+        for i in prange(n):  # each particle's inputs in one row, its sums in another (module docstring)
+            own[i, X] = x[i]
+            own[i, Y] = y[i]
+            own[i, U] = u[i]
+            own[i, V] = v[i]
+            own[i, RHO] = rho[i]
+            own[i, M] = m[i]
+            own[i, PRHO2] = tait_pressure(rho[i], rho0, b) / (rho[i] * rho[i])
+            own[i, VOL] = m[i] / rho[i]
+            own[i, ISF] = 0.0 if kind[i] == WALL else 1.0  # inlet buffer particles act as fluid
+            own[i, SXX] = sxx[i]
+            own[i, SXY] = sxy[i]
+            own[i, SYY] = syy[i]
+            for k in range(SUMS):
+                sums[i, k] = 0.0
+            sums[i, SHEP] = m[i] / rho[i] * w0
         chunks = bounds.shape[0] - 1
         for colour in range(2):
             for c in prange((chunks - colour + 1) // 2):
                 ch = 2 * c + colour
                 for i in range(bounds[ch], bounds[ch + 1]):
-                    fi = isf[i]
-                    xi = x[i]
-                    yi = y[i]
-                    ui = u[i]
-                    vi = v[i]
-                    rhoi = pair_float(rho[i])
-                    rdi = pair_float(rho[i] - rho0)  # density differences from these: exact in float32
-                    mi = pair_float(m[i])
-                    voli = vol[i]
-                    pi2 = prho2[i]
-                    sxi = sxx[i]
-                    sxyi = sxy[i]
-                    syi = syy[i]
+                    fi = pair_float(own[i, ISF])
+                    xi = own[i, X]
+                    yi = own[i, Y]
+                    ui = own[i, U]
+                    vi = own[i, V]
+                    rhoi = pair_float(own[i, RHO])
+                    rdi = pair_float(own[i, RHO] - rho0)  # density differences from these: exact in float32
+                    mi = pair_float(own[i, M])
+                    voli = pair_float(own[i, VOL])
+                    pi2 = pair_float(own[i, PRHO2])
+                    sxi = own[i, SXX]
+                    sxyi = own[i, SXY]
+                    syi = own[i, SYY]
                     fx = 0.0
                     fy = 0.0
                     dr = 0.0
@@ -155,94 +160,104 @@ def compiled_rates(code: int, use_lam: bool, use_sps: bool, use_art: bool, use_x
                     sdiv = 0.0
                     for k in range(nbc[i]):
                         j = nbl[i, k]
-                        fj = isf[j]
-                        dx = pair_float(xi - x[j])
-                        dy = pair_float(minimum_image(yi - y[j], period))  # period: a compile-time constant
+                        dx = pair_float(xi - own[j, X])
+                        dy = pair_float(minimum_image(yi - own[j, Y], period))  # period: a compile-time constant
                         r2 = dx * dx + dy * dy
                         if r2 >= r2pair:  # listed within the list's margin, not a neighbour now
                             continue
+                        fj = pair_float(own[j, ISF])
                         q = math.sqrt(r2) * inv_h
                         f = kernel_grad_factor(code, q, h)
                         w = kernel_value(code, q, h) if use_w else 0.0
-                        du = pair_float(ui - u[j])
-                        dv = pair_float(vi - v[j])
-                        mj = pair_float(m[j])
-                        rhoj = pair_float(rho[j])
+                        du = pair_float(ui - own[j, U])
+                        dv = pair_float(vi - own[j, V])
+                        mj = pair_float(own[j, M])
+                        rhoj = pair_float(own[j, RHO])
+                        volj = pair_float(own[j, VOL])
                         cf, px, py, xw, mu, gxx, gxy, gyx, gyy = pair_contribution(
-                            f, w, dx, dy, du, dv, rhoi, rhoj, pi2, prho2[j], pair_float(sxi + sxx[j]),
-                            pair_float(sxyi + sxy[j]), pair_float(syi + syy[j]), fi * fj == 0.0, fi * fj != 0.0, h, eta2, c0, alpha, nu0,
+                            f, w, dx, dy, du, dv, rhoi, rhoj, pi2, pair_float(own[j, PRHO2]),
+                            pair_float(sxi + own[j, SXX]), pair_float(sxyi + own[j, SXY]),
+                            pair_float(syi + own[j, SYY]), fi * fj == 0.0, fi * fj != 0.0, h, eta2, c0, alpha, nu0,
                             use_art, use_lam, use_sps, use_xsph, free_slip)
                         dr += mj * cf
-                        drho[j] += mi * cf
+                        sums[j, DRHO] += mi * cf
                         if use_diff:
-                            rdj = pair_float(rho[j] - rho0)
+                            rdj = pair_float(own[j, RHO] - rho0)
                         if use_diff and fi * fj != 0.0:  # one weight, a difference for each side
                             dw = dhc * diffusion_weight(f, r2, eta2)
-                            dr += dw * vol[j] * diffusion_difference(rdi, rdj, dy, rho0, b, gravity, hydro)
-                            drho[j] += dw * voli * diffusion_difference(rdj, rdi, -dy, rho0, b, gravity, hydro)
+                            dr += dw * volj * diffusion_difference(rdi, rdj, dy, rho0, b, gravity, hydro)
+                            sums[j, DRHO] += dw * voli * diffusion_difference(rdj, rdi, -dy, rho0, b, gravity, hydro)
                         elif use_diff:  # a wall pair: the wall takes the fluid's density, the fluid keeps its own
                             dw = dhc * diffusion_weight(f, r2, eta2)
                             if fi == 0.0:  # i the wall (two walls are never listed together)
-                                dr += dw * vol[j] * diffusion_difference(rdi, rdj, dy, rho0, b, gravity, hydro)
+                                dr += dw * volj * diffusion_difference(rdi, rdj, dy, rho0, b, gravity, hydro)
                             else:
-                                drho[j] += dw * voli * diffusion_difference(rdj, rdi, -dy, rho0, b, gravity, hydro)
+                                sums[j, DRHO] += dw * voli * diffusion_difference(rdj, rdi, -dy, rho0, b, gravity,
+                                                                                  hydro)
                         fx += mj * px
                         fy += mj * py
-                        ax[j] -= fj * mi * px
-                        ay[j] -= fj * mi * py
+                        sums[j, AX] -= fj * mi * px
+                        sums[j, AY] -= fj * mi * py
                         if use_xsph:
                             xs_u -= mj * xw * du
                             xs_v -= mj * xw * dv
-                            xu[j] += mi * xw * du
-                            xv[j] += mi * xw * dv
+                            sums[j, XU] += mi * xw * du
+                            sums[j, XV] += mi * xw * dv
                         if use_corr:
-                            sh += vol[j] * w
-                            shep[j] += voli * w
+                            sh += volj * w
+                            sums[j, SHEP] += voli * w
                         if use_sps:
-                            volj = vol[j]
                             a11 += volj * gxx
                             a12 += volj * gxy
                             a21 += volj * gyx
                             a22 += volj * gyy
-                            g11[j] += voli * gxx
-                            g12[j] += voli * gxy
-                            g21[j] += voli * gyx
-                            g22[j] += voli * gyy
+                            sums[j, G11] += voli * gxx
+                            sums[j, G12] += voli * gxy
+                            sums[j, G21] += voli * gyx
+                            sums[j, G22] += voli * gyy
                         if use_shift:
                             cx, cy, cd = shifting_pair(f, dx, dy, r2)
-                            volj = vol[j]
                             sgx += volj * cx
                             sgy += volj * cy
                             sdiv += volj * cd
-                            shift_sums[j, 0] -= voli * cx
-                            shift_sums[j, 1] -= voli * cy
-                            shift_sums[j, 2] += voli * cd
+                            sums[j, SGX] -= voli * cx
+                            sums[j, SGY] -= voli * cy
+                            sums[j, SDIV] += voli * cd
                         vmax = max(vmax, mu)
-                        signal[j] = max(signal[j], mu)
-                    ax[i] += fi * fx
-                    ay[i] += fi * fy
-                    drho[i] += dr
-                    xu[i] += xs_u
-                    xv[i] += xs_v
-                    shep[i] += sh
-                    signal[i] = max(signal[i], vmax)
-                    g11[i] += a11
-                    g12[i] += a12
-                    g21[i] += a21
-                    g22[i] += a22
-                    if use_shift:
-                        shift_sums[i, 0] += sgx
-                        shift_sums[i, 1] += sgy
-                        shift_sums[i, 2] += sdiv
+                        sums[j, SIGNAL] = max(sums[j, SIGNAL], mu)
+                    sums[i, AX] += fi * fx
+                    sums[i, AY] += fi * fy
+                    sums[i, DRHO] += dr
+                    sums[i, XU] += xs_u
+                    sums[i, XV] += xs_v
+                    sums[i, SHEP] += sh
+                    sums[i, SIGNAL] = max(sums[i, SIGNAL], vmax)
+                    sums[i, G11] += a11
+                    sums[i, G12] += a12
+                    sums[i, G21] += a21
+                    sums[i, G22] += a22
+                    sums[i, SGX] += sgx
+                    sums[i, SGY] += sgy
+                    sums[i, SDIV] += sdiv
         for i in prange(n):
+            drho[i] = sums[i, DRHO]
+            signal[i] = sums[i, SIGNAL]
+            if use_shift:
+                shift_sums[i, 0] = sums[i, SGX]
+                shift_sums[i, 1] = sums[i, SGY]
+                shift_sums[i, 2] = sums[i, SDIV]
             if kind[i] == WALL:
+                ax[i] = sums[i, AX]
+                ay[i] = sums[i, AY]
+                xu[i] = sums[i, XU]
+                xv[i] = sums[i, XV]
                 sxx[i] = 0.0
                 sxy[i] = 0.0
                 syy[i] = 0.0
                 continue
             ax[i], ay[i], xu[i], xv[i], sxx[i], sxy[i], syy[i] = particle_finish(
-                ax[i], ay[i], xu[i], xv[i], shep[i], g11[i], g12[i], g21[i], g22[i], rho[i], gravity, eps, dl,
-                use_corr, min_sum, use_sps, cs, ci)
+                sums[i, AX], sums[i, AY], sums[i, XU], sums[i, XV], sums[i, SHEP], sums[i, G11], sums[i, G12],
+                sums[i, G21], sums[i, G22], rho[i], gravity, eps, dl, use_corr, min_sum, use_sps, cs, ci)
 
     flags = "".join("01"[bool(f)] for f in (use_lam, use_sps, use_art, use_xsph, use_corr, use_diff, hydro, use_shift,
                                           free_slip))

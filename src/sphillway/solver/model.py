@@ -14,7 +14,7 @@ from ..boundaries.motion import Motion, group_velocities
 from ..physics.neighbours import NeighbourList, chunk_bounds
 from ..physics.eos import TaitEOS
 from ..physics.filters import make_shepard
-from ..physics.rates import make_rates
+from ..physics.rates import OWN, SUMS, make_rates
 from ..physics.shifting import apply_shifting
 from .scheme import Scheme
 from ..core.state import Particles
@@ -72,8 +72,10 @@ class Model:
         n = self.particles.n
         if self._scratch_n != n:
             self._rates = Rates(*(np.zeros(n) for _ in range(6)))
-            self._work = np.zeros((8, n), dtype=self._pair_float)
-            self._shift_sums = np.zeros((n, 3), dtype=self._pair_float)  # grad C, div r of each particle (physics.shifting)
+            self._work = np.zeros((2, n))  # the Shepard filter's
+            self._own = np.zeros((n, OWN))  # the rates pass's rows (physics.rates)
+            self._sums = np.zeros((n, SUMS))
+            self._shift_sums = np.zeros((n, 3))  # grad C, div r of each particle (physics.shifting)
             self._scratch_n = n
         return self._rates
 
@@ -135,7 +137,7 @@ class Model:
         self._rates_pass(p.x, p.y, p.u, p.v, p.rho, p.m, p.kind, p.sxx, p.sxy, p.syy,
                          *self.neighbours.lists, self._bounds, real(self.neighbours.pair_radius), real(self.h),
                          real(self.dx), real(self.eos.c0), real(self.eos.rho0), real(self.eos.b),
-                         real(self.scheme.gravity), self._work, r.ax, r.ay, r.drho, r.xu, r.xv, r.signal,
+                         real(self.scheme.gravity), self._own, self._sums, r.ax, r.ay, r.drho, r.xu, r.xv, r.signal,
                          self._shift_sums)
         return r
 
