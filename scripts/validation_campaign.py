@@ -145,7 +145,9 @@ LANES["H"] = _leading(_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _
 #: follows the particles a step is tall (62: 4 dx, -14 points), closes at 6 dx a step
 LANES["J"] = _leading(_dahua(62, 0.01), _dahua(31, 0.01))
 #: the rating curve (issue 28 item 6) with the presets' scheme (delta-shifting): the one run fed a
-#: slowly rising hydrograph (examples/validation/mm_rating_curve.toml, dx 0.01 m, 34 s), then
+#: slowly rising hydrograph (examples/validation/mm_rating_curve.toml, dx 0.01 m, 50.9 s: a hold of 8 s,
+#: then 0.0007 m^2/s per s; the first version's 4 s hold and 0.001 m^2/s per s read the head 2.6 % low
+#: at the lowest discharge), then
 #: the steady runs at the three discharges it is read against (``sphillway rating RUN --steady ...``)
 LANES["R"] = [_case_file("mm_rating_dx0.01", "mm_rating_curve.toml")] + [
     (f"presets_{name}", args) for name, args in (_mm(0.0635, 0.01), _mm(0.0716, 0.01), _mm(0.07935, 0.01))]
@@ -155,6 +157,10 @@ LANES["R"] = [_case_file("mm_rating_dx0.01", "mm_rating_curve.toml")] + [
 #: Meireles-Matos case at dx 0.005 m with the power law (the campaign's ran "fluid")
 LANES["I"] = [_case_file("presets_channel_dx0.005_power", "channel_inlet_power.toml"),
               _case_file("presets_mm_hc0.0716_dx0.005_power", "mm_inlet_power.toml")]
+#: the channel's 60 s at dx 0.005 m with the inlet's rows uniform: what the channel's flow keeps at
+#: dx 0.01 m (1.00 / 1.02), where the fluid profile fed a jet and the power law a bed layer the flow
+#: does not hold (the fluid past the line 1.19 times the buffer's lowest row; inlet.md, section 5)
+LANES["U"] = [_case_file("presets_channel_dx0.005_uniform", "channel_inlet_uniform.toml")]
 LANES["S2"] = [r for run in (_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01),
                              _dahua(62, 0.01), _dahua(31, 0.01)) for r in _candidates(run)]
 
