@@ -144,6 +144,9 @@ LANES["H"] = _leading(_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _
 #: the other two chutes at dx 0.01 m (lane H runs 45 there): whether the dx 0.015 m gap, which
 #: follows the particles a step is tall (62: 4 dx, -14 points), closes at 6 dx a step
 LANES["J"] = _leading(_dahua(62, 0.01), _dahua(31, 0.01))
+#: the three chutes at dx 0.02 m with the same scheme: with 0.015 (lane H) and 0.01 (H, J) three
+#: spacings a chute, for the observed order and the Richardson value of its dissipation (issue 27)
+LANES["K"] = _leading(_dahua(45, 0.02), _dahua(62, 0.02), _dahua(31, 0.02))
 #: the rating curve (issue 28 item 6) with the presets' scheme (delta-shifting): the one run fed a
 #: slowly rising hydrograph (examples/validation/mm_rating_curve.toml, dx 0.01 m, 50.9 s: a hold of 8 s,
 #: then 0.0007 m^2/s per s; the first version's 4 s hold and 0.001 m^2/s per s read the head 2.6 % low
