@@ -63,3 +63,23 @@ def test_a_flow_a_few_particles_deep_is_flagged_not_resolved():
     out = boundary_layer([(0.0, _snapshot(dx, depth, lambda L: 0.02 + 0.1 * np.maximum(L, 0.0)))],
                          np.array([[0.0, 1.0]]), [0.0], THETA, 0.05, [depth], dx)
     assert depth / dx < MIN_PARTICLES_ACROSS and out["resolved"] is False and "5.0 particles" in out["resolution"]
+
+
+def test_edges_without_a_readable_profile_are_unknown_not_unreached():
+    """The field of the test above with the water thinned to 40 % of its packed volume fraction
+    (each particle's volume, m / rho, cut to 0.4 dx^2: the kernel half-filled at no height, as in
+    the spread stream of Dahua 45 at dx 0.01 m) beyond L = 1.0 m: those edges have no profile and
+    are listed, and the inception stays at L = 0.8 m, where the layer reached the surface
+    (counting them as not reached put it on the last edge)."""
+    dx, depth = 0.005, 0.1
+    delta = lambda L: 0.02 + 0.1 * np.maximum(L, 0.0)
+    t = np.array([math.cos(THETA), -math.sin(THETA)])
+    L_edges = np.arange(0.0, 1.21, 0.2)
+    edges = np.array([[Lk * t[0], 1.0 + Lk * t[1]] for Lk in L_edges])
+    field = _snapshot(dx, depth, delta)
+    along = field["x"] * t[0] + (field["y"] - 1.0) * t[1]
+    field["m"] = np.where(along > 1.05, 0.4 * field["m"], field["m"])
+    out = boundary_layer([(0.0, field)], edges, L_edges, THETA, 0.05, np.full(L_edges.size, depth), dx)
+    assert out["unreadable_edges"] == [6]
+    assert out["edges"][6]["reached_surface"] is None
+    assert math.isclose(out["inception_length_m"], 0.8, abs_tol=1e-9)

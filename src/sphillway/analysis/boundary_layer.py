@@ -19,7 +19,13 @@ flow:
   s_top,k - dx, whichever is lower), s_top,k the profile's highest wet point: no
   potential-flow core left above it (``SURFACE_FRACTION``); the
   simulation's inception point is the first edge from which it has reached the surface at
-  every edge downstream, L_i = its distance along the pseudo-bottom from the chute's start.
+  every edge downstream whose profile can be read, L_i = its distance along the pseudo-bottom
+  from the chute's start. An edge where the water half-fills the kernel at no height has no
+  profile (``unreadable_edges``): it is unknown, not "not reached". Measured on Dahua 45 at
+  dx 0.01 m (delta-shifting, t = 1-20 s): from 3.1 m on the mean fill stays at 0.2-0.47 at every
+  height, the stream's particles spread at their continuity density (as behind a jump's roller,
+  :mod:`~.hydraulic_jump`), and counting those edges as not reached put the inception on the
+  last edge (6.71 m) whatever the layer did upstream.
 
 Beside it the published growth relation for skimming flow on stepped chutes,
 
@@ -121,14 +127,16 @@ def boundary_layer(snapshots: list, edges, distance_along, theta: float, riser: 
                "depth_m": float(depth[k]) if math.isfinite(depth[k]) else None,
                "chanson_delta_m": chanson_thickness(float(distance_along[k]), theta, k_s)}
         rows.append(row | thickness(s, u[k], fill[k], dx))
-    reached = [r["reached_surface"] is True for r in rows]
-    first = next((k for k in range(len(rows)) if all(reached[k:])), None)
+    readable = [r["reached_surface"] is not None for r in rows]
+    reached = [r["reached_surface"] is not False for r in rows]  # unreadable edges do not count against
+    first = next((k for k in range(len(rows)) if readable[k] and all(reached[k:])), None)
     inception = rows[first]["distance_m"] if first is not None else None
     across = [r["depth_m"] / dx for r in rows if r["depth_m"] is not None]
     resolved = bool(across) and min(across) >= MIN_PARTICLES_ACROSS
     return {"snapshots": len(snapshots), "edges": rows, "inception_length_m": inception, "theta_rad": theta,
             "k_s_m": k_s,
             "inception_edge": first, "resolved": resolved,
+            "unreadable_edges": [r["edge"] for r in rows if r["reached_surface"] is None],
             "resolution": f"{min(across) if across else 0:.1f} particles across the thinnest section; a core above "
                           f"the boundary layer shows from {MIN_PARTICLES_ACROSS}", "criterion": f"u_t = {REACHED:g} U_max; reached the surface when delta >= "
                                                   f"{SURFACE_FRACTION:g} of the highest point the water half-fills",
