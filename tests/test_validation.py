@@ -17,15 +17,9 @@ SETTLE_S = 1.0  # start of the averaging window (s)
 VOLUME_TOLERANCE = 1e-3  # relative; measured -0.019 % after 3 s at dx = 0.02 m
 
 
-@pytest.fixture(scope="module", params=["predictor-corrector", "pec", "ab3"])
-def tank(request):
-    """Hydrostatic tank, dx = 0.02 m, to t = 3 s, with each integrator; the fluid pressure is
-    sampled every 0.05 s after SETTLE_S, in horizontal layers one dx thick."""
-    from sphillway.cases.hydrostatic_tank import ALPHA
-    from sphillway.solver.scheme import Scheme
-    case = build_preset("hydrostatic-tank", dx=0.02, t_end=3.0,
-                        scheme=Scheme.standard(ALPHA).with_(integrator=request.param))
-    sim = Simulation(case)
+def _run_still_tank(case):
+    """Run the tank ``case``, sampling the fluid (x, y, p) every 0.05 s after SETTLE_S."""
+    sim = Simulation(case, progress_seconds=1e9, snapshots=False)
     samples = []
 
     def sample(s):
@@ -36,7 +30,34 @@ def tank(request):
         samples.append((p.x[fluid].copy(), p.y[fluid].copy(), case.eos.pressure(p.rho[fluid])))
     sim.add_callback(TimeInterval(0.05), sample)
     summary = sim.run()
-    return case, sim, summary, samples
+    return sim, summary, samples
+
+
+def _layer_pressures(case, samples, layers: int) -> tuple[np.ndarray, np.ndarray]:
+    """(mean p, rho0 g (H - mean y)) of the lowest ``layers`` horizontal layers one dx thick over
+    the samples, leaving out the particles within two spacings of the side walls (there the dynamic
+    boundary particles make the first fluid layer oscillate, DESIGN §6)."""
+    dx, depth, width = case.dx, case.parameters["water_depth_m"], case.parameters["tank_width_m"]
+    p_sum, y_sum, count = np.zeros(layers), np.zeros(layers), np.zeros(layers)
+    for x, y, pres in samples:
+        k = np.floor(y / dx).astype(int)
+        sel = (x > 2 * dx) & (x < width - 2 * dx) & (k >= 0) & (k < layers)
+        np.add.at(p_sum, k[sel], pres[sel])
+        np.add.at(y_sum, k[sel], y[sel])
+        np.add.at(count, k[sel], 1)
+    assert np.all(count > 0)
+    return p_sum / count, case.eos.rho0 * case.scheme.gravity * (depth - y_sum / count)
+
+
+@pytest.fixture(scope="module", params=["predictor-corrector", "pec", "ab3"])
+def tank(request):
+    """Hydrostatic tank, dx = 0.02 m, to t = 3 s, with each integrator; the fluid pressure is
+    sampled every 0.05 s after SETTLE_S, in horizontal layers one dx thick."""
+    from sphillway.cases.hydrostatic_tank import ALPHA
+    from sphillway.solver.scheme import Scheme
+    case = build_preset("hydrostatic-tank", dx=0.02, t_end=3.0,
+                        scheme=Scheme.standard(ALPHA).with_(integrator=request.param))
+    return (case, *_run_still_tank(case))
 
 
 def test_hydrostatic_pressure(tank):
@@ -45,26 +66,12 @@ def test_hydrostatic_pressure(tank):
     The settled pressure is the average over t = 1-3 s: a WCSPH tank keeps a slow
     oscillation of the layer pressures of about +-5 % (0.05 % in density, the noise level of
     the density field at c0 = 10 sqrt(gH)), period ~1.5 s, so a single instant is not a
-    settled state. Particles within two spacings of the side walls are excluded: there the
-    dynamic boundary particles make the first fluid layer oscillate (DESIGN §6)."""
+    settled state."""
     case, sim, _, samples = tank
     assert len(samples) >= 40
-    dx, g = case.dx, case.scheme.gravity
-    depth = case.parameters["water_depth_m"]
-    width = case.parameters["tank_width_m"]
-    layers = int(round(depth / dx)) - 3  # the top three layers are left out
-    p_sum = np.zeros(layers)
-    y_sum = np.zeros(layers)
-    count = np.zeros(layers)
-    for x, y, pres in samples:
-        k = np.floor(y / dx).astype(int)
-        sel = (x > 2 * dx) & (x < width - 2 * dx) & (k >= 0) & (k < layers)
-        np.add.at(p_sum, k[sel], pres[sel])
-        np.add.at(y_sum, k[sel], y[sel])
-        np.add.at(count, k[sel], 1)
-    assert np.all(count > 0)
-    expected = case.eos.rho0 * g * (depth - y_sum / count)
-    deviation = (p_sum / count - expected) / expected
+    layers = int(round(case.parameters["water_depth_m"] / case.dx)) - 3  # the top three layers are left out
+    pressure, expected = _layer_pressures(case, samples, layers)
+    deviation = (pressure - expected) / expected
     assert np.max(np.abs(deviation)) < 0.03, f"layer deviations {np.round(100 * deviation, 2)} %"
 
 
@@ -91,31 +98,12 @@ def test_the_presets_scheme_holds_a_still_tank_hydrostatic():
     0.235 rho0 g dx (46 Pa, upper half), the lowest five layers within 0.19 %; the scheme above
     (artificial viscosity) is 2.7 % off at the bed."""
     case = build_preset("hydrostatic-tank", dx=0.02, t_end=3.0)
-    sim = Simulation(case, progress_seconds=1e9, snapshots=False)
-    samples = []
-
-    def sample(s):
-        if s.t >= SETTLE_S:
-            p = s.model.particles
-            fluid = p.kind == FLUID
-            samples.append((p.x[fluid].copy(), p.y[fluid].copy(), case.eos.pressure(p.rho[fluid])))
-    sim.add_callback(TimeInterval(0.05), sample)
-    sim.run()
-    dx, g, rho0 = case.dx, case.scheme.gravity, case.eos.rho0
-    depth, width = case.parameters["water_depth_m"], case.parameters["tank_width_m"]
-    layers = int(round(depth / dx))
-    p_sum, y_sum, count = np.zeros(layers), np.zeros(layers), np.zeros(layers)
-    for x, y, pres in samples:
-        k = np.floor(y / dx).astype(int)
-        sel = (x > 2 * dx) & (x < width - 2 * dx) & (k >= 0) & (k < layers)
-        np.add.at(p_sum, k[sel], pres[sel])
-        np.add.at(y_sum, k[sel], y[sel])
-        np.add.at(count, k[sel], 1)
-    assert np.all(count > 0)
-    expected = rho0 * g * (depth - y_sum / count)
-    offset = (p_sum / count - expected) / (rho0 * g * dx)
+    _, _, samples = _run_still_tank(case)
+    rho0, g, dx = case.eos.rho0, case.scheme.gravity, case.dx
+    pressure, expected = _layer_pressures(case, samples, int(round(case.parameters["water_depth_m"] / dx)))
+    offset = (pressure - expected) / (rho0 * g * dx)
     assert np.max(np.abs(offset)) < 0.5, f"layer offsets {np.round(offset, 3)} rho0 g dx"
-    bottom = (p_sum / count - expected)[:5] / expected[:5]
+    bottom = (pressure - expected)[:5] / expected[:5]
     assert np.max(np.abs(bottom)) < 0.005, f"lowest layers {np.round(100 * bottom, 2)} %"
 
 
