@@ -21,7 +21,7 @@ from sphillway.core.state import BUFFER, FLUID
 from sphillway.io.hdf5 import iter_snapshots
 
 
-def lowest_over_middle(x, y, u, dx: float) -> float:
+def lowest_over_middle(y, u, dx: float) -> float:
     """Mean u of the particles in the lowest dx-thick band over that of the band at mid-depth."""
     bottom, top = y.min(), y.max()
     low = y < bottom + dx
@@ -37,10 +37,10 @@ def profile_shape(snapshots, x_line: float, dx: float) -> dict:
         x, y, u, kind = a["x"], a["y"], a["u"], a["kind"]
         b = kind == BUFFER
         if b.any():
-            buffer_ratios.append(lowest_over_middle(x[b], y[b], u[b], dx))
+            buffer_ratios.append(lowest_over_middle(y[b], u[b], dx))
         f = (kind == FLUID) & (np.abs(x - (x_line + 0.1)) < 2 * dx)
         if f.sum() > 4:
-            fluid_ratios.append(lowest_over_middle(x[f], y[f], u[f], dx))
+            fluid_ratios.append(lowest_over_middle(y[f], u[f], dx))
     return {"buffer_lowest_over_middle": float(np.nanmean(buffer_ratios)) if buffer_ratios else None,
             "fluid_0.1m_past_lowest_over_middle": float(np.nanmean(fluid_ratios)) if fluid_ratios else None}
 

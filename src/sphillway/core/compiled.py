@@ -13,6 +13,7 @@ it an index file of its own: processes racing on one variant write the same code
 from __future__ import annotations
 
 import types
+from functools import lru_cache
 
 import numpy as np
 from numba import njit
@@ -40,9 +41,7 @@ def _pair_float32(value):
     return np.float32(value)
 
 
-_SINGLE: dict = {}
-
-
+@lru_cache(maxsize=None)
 def single_precision(function):
     """The single-precision variant of an ``@njit`` function (or of a pass's Python function):
     the same source, its float literals, float globals and float closure values taken as
@@ -52,8 +51,6 @@ def single_precision(function):
     One source of physics, two precisions (issue 26 item 5)."""
     dispatcher = isinstance(function, CPUDispatcher)
     py = function.py_func if dispatcher else function
-    if py in _SINGLE:
-        return _SINGLE[py]
     if py is pair_float.py_func:
         return _pair_float32
     names = dict(py.__globals__)
@@ -73,5 +70,4 @@ def single_precision(function):
     if dispatcher:  # a helper: inlined into the pass that calls it, not cached on its own
         options = {k: v for k, v in function.targetoptions.items() if k not in ("nopython", "cache", "boundscheck")}
         single = njit(**options)(single)
-    _SINGLE[py] = single
     return single

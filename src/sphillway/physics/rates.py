@@ -125,7 +125,7 @@ def compiled_rates(code: int, use_lam: bool, use_sps: bool, use_art: bool, use_x
             own[i, SYY] = syy[i]
             for k in range(SUMS):
                 sums[i, k] = 0.0
-            sums[i, SHEP] = m[i] / rho[i] * w0
+            sums[i, SHEP] = own[i, VOL] * w0
         chunks = bounds.shape[0] - 1
         for colour in range(2):
             for c in prange((chunks - colour + 1) // 2):
