@@ -59,6 +59,27 @@ def test_the_curve_is_read_back_from_a_known_weir_law():
     assert len(fast["blocks"]) == 5 and not any(r["quasi_steady"] for r in fast["blocks"])
 
 
+def test_the_level_gauges_drop_outs_do_not_lower_the_head():
+    """The reservoir gauge's level drops by rows for single samples where the surface row
+    thins (10-40 mm at dx 0.01 m, measured on Meireles-Matos): one sample in 20 dropped by
+    30 mm moves a block mean 1.5 mm (1.5 % of a 0.1 m head); the curve's heads stay on the
+    law within 0.1 %, and the energy's reservoir level within 0.1 mm of the true one."""
+    from sphillway.analysis.energy import energy_along_chute
+    discharge, reservoir = _records(0.9, crest=0.6, floor=0.0, rise=0.001)
+    true = reservoir["elevation"].copy()
+    reservoir["elevation"][::20] -= 0.030
+    curve = rating_curve(discharge, reservoir, crest=0.6, floor=0.0, storage_length=0.4)
+    for r in curve["blocks"]:
+        assert math.isclose(r["head_m"], weir_head(r["q_m2_per_s"], 0.9), rel_tol=1e-3)
+    t = reservoir["t"]
+    chute = {"t": t, **{k: np.full((t.size, 3), 0.05) for k in ("depth", "clear_depth", "velocity", "discharge")},
+             "geometry": {"angle_rad": np.full(3, 0.5), "x": np.arange(3.0), "y": np.array([0.4, 0.2, 0.0]),
+                          "distance_along": np.arange(3.0), "step": np.arange(3)}}
+    e = energy_along_chute(chute, reservoir, 10.0, 12.0, 0.05, 0.0)
+    window = (t >= 10.0) & (t <= 12.0)
+    assert abs(e["reservoir_level_m"] - float(np.median(true[window]))) < 1e-4
+
+
 @pytest.fixture(scope="module")
 def hydrograph_run(tmp_path_factory):
     """The Meireles-Matos weir fed a rising hydrograph at the coarsest dx for 3 s."""

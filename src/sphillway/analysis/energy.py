@@ -7,7 +7,8 @@ section, as Chanson (2002) uses for skimming flow; the depth to the highest part
 column overstates it where the particles spread) and U_k the mean velocity along it
 (:class:`~sphillway.gauges.ChuteSectionsGauge`); a second estimate takes U from continuity,
 U = q / d_k. The upstream head is
-H_0 = (reservoir level - datum) + (q / reservoir depth)^2 / (2 g), and the efficiency
+H_0 = (reservoir level - datum) + (q / reservoir depth)^2 / (2 g) (the level the window's median:
+the level gauge drops out, :func:`~sphillway.analysis.steady.window_median`), and the efficiency
 eta_k = (H_0 - E_k) / H_0.
 
 The friction the chute exerts on the flow is read from the same sections: over the lower
@@ -30,7 +31,7 @@ import math
 import numpy as np
 
 from .hydraulics import darcy_friction_factor, dissipation_efficiency, specific_energy, upstream_head
-from .steady import window_mean
+from .steady import window_mean, window_median
 
 
 def energy_along_chute(chute: dict, reservoir: dict, t0: float, t1: float, q: float, datum: float,
@@ -45,7 +46,7 @@ def energy_along_chute(chute: dict, reservoir: dict, t0: float, t1: float, q: fl
     energy = specific_energy(z_b, d_w, theta, u)
     with np.errstate(divide="ignore", invalid="ignore"):
         energy_q = specific_energy(z_b, d_w, theta, np.where(d_w > 0, q / d_w, np.nan))
-    level = float(window_mean(reservoir["t"], reservoir["elevation"], t0, t1)[0])
+    level = float(window_median(reservoir["t"], reservoir["elevation"], t0, t1)[0])  # robust to the gauge's drop-outs
     h0 = upstream_head(level, datum, q, level - reservoir_floor)
     eta = dissipation_efficiency(h0, energy)
     eta_q = dissipation_efficiency(h0, energy_q)

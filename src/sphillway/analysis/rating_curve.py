@@ -7,8 +7,13 @@ In blocks of ``block`` seconds (default 2 s) of the run (after the hydrograph's 
 * q: the crest gauge's discharge by net mass crossing (``discharge`` gauge, q_mass), the
   block's mean;
 * the total head over the crest, H_e = (z_s - z_crest) + (q / (z_s - z_floor))^2 / (2 g), z_s
-  the block's mean reservoir level (``reservoir`` gauge, 0.3 m upstream of the weir), z_floor
-  the approach floor;
+  the block's median reservoir level (``reservoir`` gauge, 0.3 m upstream of the weir), z_floor
+  the approach floor. The median, not the mean: the gauge's level (the highest point where the
+  kernel fill reaches 0.5) drops by one to four rows for single samples whenever the surface
+  row thins; on the Meireles-Matos one-run curve at dx 0.01 m such drop-outs (10-40 mm, several
+  a second in its hold at q = 0.045, where the approach's top 5 cm flowed at a quarter of the
+  mean) set the block means 1.6 mm (1.7 % of the head) under the medians, and the curve read
+  -2.7 % against the steady runs at their lowest q (with medians, within 0.5 %);
 * quasi-steadiness: the water stored upstream of the gauge as the level rises,
   (x_gauge - x_inlet) dz_s/dt (the level's trend over RATE_WINDOW either side), as a
   fraction of q; a block above ``MAX_STORAGE`` is flagged
@@ -67,7 +72,7 @@ def rating_curve(discharge: dict, reservoir: dict, crest: float, floor: float, s
         qs, zs = qs[np.isfinite(qs)], zs[np.isfinite(zs)]
         if qs.size < 2 or zs.size < 2:
             continue
-        qm, zm = float(qs.mean()), float(zs.mean())
+        qm, zm = float(qs.mean()), float(np.median(zs))
         if qm <= 0.0 or zm <= crest:
             continue
         head = total_head(zm, crest, floor, qm, g)

@@ -80,6 +80,14 @@ def window_mean(t, values, t0: float, t1: float) -> np.ndarray:
     return _window_stat(np.nanmean, t, values, t0, t1)
 
 
+def window_median(t, values, t0: float, t1: float) -> np.ndarray:
+    """Time median over [t0, t1] of samples (rows of ``values``), ignoring NaN per column: the
+    statistic of a level gauge, whose samples drop out by a row or more (10-40 mm at dx 0.01 m)
+    whenever the surface row's kernel fill dips under 0.5 for a sample (see
+    :mod:`sphillway.analysis.rating_curve`), a bias a mean keeps and a median does not."""
+    return _window_stat(np.nanmedian, t, values, t0, t1)
+
+
 def window_std(t, values, t0: float, t1: float) -> np.ndarray:
     """Standard deviation in time over [t0, t1], ignoring NaN per column."""
     return _window_stat(np.nanstd, t, values, t0, t1)
