@@ -4,15 +4,21 @@ process of its own; prints one JSON line a run and the best of each at the end:
 
     .venv/bin/python benchmarks/against_pysph.py --pysph /tmp/pysph-venv/bin/python --repeat 2
 
-PySPH 1.0b2 is not a dependency: install it into a virtual environment of its own
-(``python3 -m venv V && V/bin/pip install "numpy<2" mako matplotlib && V/bin/pip install pysph
-&& V/bin/pip install "cython<3"``: PySPH builds with the Cython 3 of pip's build environment,
-but the code it generates and compiles at run time segfaulted here under Cython 3.3 and runs
-under 0.29). Its run is its own example, ``pysph.examples.dam_break_2d`` (WCSPH, Wendland quintic
+PySPH 1.0b2 is not a dependency: install it into a virtual environment of its own, built and run
+with one Cython (``python3 -m venv V && V/bin/pip install "numpy>=2.0,<2.2" "cython==3.0.11" mako
+matplotlib "setuptools<70" wheel beaker cyarray compyle pytools && V/bin/pip install
+--no-build-isolation --no-deps pysph``; built by pip's Cython 3.3 and run under 3.3 or 0.29 its
+generated code segfaulted at every dx here). Built so, it runs the dam break to t = 0.1 s at dx
+0.03 m (3,938 particles) only: at dx 0.015 and 0.01 m it segfaults in the generated
+``compute_accelerations`` within the run (with box sort, its default, at the first step at dx
+0.01; with ``--nnps ll`` after a few tens of steps), at dx 0.02 m it had not finished in 600 s
+(2026-12-24). So the same-run figure is ``--dx 0.03`` (``--nnps`` chooses its neighbour
+search; default ``ll``, a cell list as ours). Its run is its own example, ``pysph.examples.dam_break_2d`` (WCSPH, Wendland quintic
 kernel, h = 1.3 dx, PECIntegrator: one force evaluation a step, adaptive dt), serial (no
 ``--openmp``); its
-time is the solver's own "Run took" (the code generation and compilation before it are left
-out, as sphillway's compile run is), its steps the final output's iteration count, and
+time is the solver's own "Run took" (wall time of its steps on a core of its own; the code generation and
+compilation before it are left out, as sphillway's compile run is; ``process_cpu_s``, the whole
+process's CPU time with its start-up, bounds it from above), its steps the final output's iteration count, and
 its particles fluid + boundary as it prints them. sphillway's figures are its summary's.
 CPU-µs per particle-step = CPU time / (particles x steps); CPU-ms per particle per simulated
 second = CPU time / particles / t.
@@ -22,6 +28,7 @@ import glob
 import json
 import os
 import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -48,12 +55,15 @@ print(json.dumps({"steps": int(data["solver_data"]["count"]), "t": float(data["s
 '''
 
 
-def pysph_run(python: str, dx: float, t_end: float) -> dict:
+def pysph_run(python: str, dx: float, t_end: float, nnps: str = "ll") -> dict:
     """PySPH's dam_break_2d example, serial; its solver time, steps and particles."""
     with tempfile.TemporaryDirectory() as out:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         done = subprocess.run([python, "-m", "pysph.examples.dam_break_2d", "--dx", str(dx), "--tf", str(t_end),
-                               "--pfreq", "100000000", "-d", out], capture_output=True, text=True,
+                               "--pfreq", "100000000", "--nnps", nnps, "-d", out], capture_output=True, text=True,
                               env=dict(os.environ, OMP_NUM_THREADS="1"), check=True)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        process_cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
         text = done.stdout + done.stderr
         particles = int(re.search(r"Total:\s*(\d+)", text).group(1))
         log = Path(glob.glob(f"{out}/*.log")[0]).read_text()
@@ -64,6 +74,7 @@ def pysph_run(python: str, dx: float, t_end: float) -> dict:
                                          check=True).stdout)
     steps = info["steps"]
     return {"code": "pysph", "steps": steps, "particles": particles, "cpu_s": round(seconds, 2), "t": info["t"],
+            "process_cpu_s": round(process_cpu, 2),
             "cpu_us_per_particle_step": round(1e6 * seconds / (particles * steps), 4),
             "cpu_ms_per_particle_per_simulated_s": round(1e3 * seconds / particles / t_end, 3)}
 
@@ -81,10 +92,11 @@ def main() -> int:
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--dx", type=float, default=0.01)
     ap.add_argument("--t-end", type=float, default=0.1)
+    ap.add_argument("--nnps", default="ll", help="PySPH's neighbour search (its default, box, segfaults at dx 0.01 here)")
     args = ap.parse_args()
     best = {}
     for _ in range(args.repeat):
-        for run in (lambda: pysph_run(args.pysph, args.dx, args.t_end), lambda: ours_run(args.dx, args.t_end)):
+        for run in (lambda: pysph_run(args.pysph, args.dx, args.t_end, args.nnps), lambda: ours_run(args.dx, args.t_end)):
             row = run()
             print(json.dumps(row), flush=True)
             code = row["code"]

@@ -8,7 +8,8 @@
 # per phase (start, exit code, seconds) to $OUT/phases.txt:
 #   00 detect      cuda.detect(), driver/runtime/NVVM versions, one kernel round trip: STOP if it fails
 #   01 checks      the simulator check suite on the hardware (outlet, moving paddle, floor check,
-#                  correction, inlet, instabilities, resume determinism, transfers per step)
+#                  correction, the inlet on the device (channel, Meireles-Matos, its resume),
+#                  instabilities, resume determinism, transfers per step; 240 s: ~45 kernels to JIT)
 #                  -> 01_checks.json; judge it with
 #                  SPHILLWAY_CUDA_CHECKS=01_checks.json pytest tests/test_cuda_backend.py
 #   02 compare10   CPU against CUDA, dam break dx 0.01 m (22k particles), 10 steps
@@ -19,8 +20,8 @@
 #   06 bench       ms per step at 20k, 160k and 1M particles (3 warm-up steps), Meireles-Matos
 #                  at dx = 0.004 m extrapolated to 12 s
 # Usage: OUT=somewhere scripts/gpu_check.sh [PHASE ...]   (default: all; 00 always runs first).
-# The limits add up to 12 minutes; one device command may run 10: split it, e.g.
-# "scripts/gpu_check.sh 01 02 03" (about 6 min) and "scripts/gpu_check.sh 04 05 06" (about 6 min).
+# The limits add up to 13.5 minutes; one device command may run 10: split it, e.g.
+# "scripts/gpu_check.sh 01 02 03" (about 7.5 min) and "scripts/gpu_check.sh 04 05 06" (about 6 min).
 cd "$(dirname "$0")/.."
 export PYTHONPATH=src PYTHONUNBUFFERED=1
 OUT=${OUT:-runs/gpu_check}
@@ -47,7 +48,7 @@ if ! phase 00_detect 60 $PY scripts/gpu_probe.py detect; then
   exit 1
 fi
 if want 01; then
-  phase 01_checks 150 sh -c "$PY tests/cuda_sim_checks.py > '$OUT/01_checks.json'"
+  phase 01_checks 240 sh -c "$PY tests/cuda_sim_checks.py > '$OUT/01_checks.json'"
   if $PY -c "import pytest" 2>/dev/null && [ -s "$OUT/01_checks.json" ]; then
     phase 01_checks_judged 45 env SPHILLWAY_CUDA_CHECKS="$OUT/01_checks.json" $PY -m pytest -q -p no:cacheprovider \
       tests/test_cuda_backend.py

@@ -166,9 +166,13 @@ LANES["I"] = [_case_file("presets_channel_dx0.005_power", "channel_inlet_power.t
 LANES["U"] = [_case_file("presets_channel_dx0.005_uniform", "channel_inlet_uniform.toml")]
 #: the inlet's floor on a spillway: Dahua 45 at dx 0.01 m with uniform inlet rows (the default's run
 #: is lane H's), then the convergence of the chutes' dissipation one spacing further: 62 and 45 at
-#: dx 0.0075 m (lane K and H/J: 0.02 / 0.015 / 0.01 m still rising, no Richardson value)
+#: dx 0.0075 m (lane K and H/J: 0.02 / 0.015 / 0.01 m still rising, no Richardson value); 45 at
+#: 0.0075 m is lane W's
 LANES["V"] = [_case_file("presets_dahua45_dx0.01_uniform", "dahua45_inlet_uniform.toml")] + \
-    _leading(_dahua(62, 0.0075), _dahua(45, 0.0075))
+    _leading(_dahua(62, 0.0075))
+#: Dahua 45 at dx 0.0075 m on a lane of its own (V's last run first; lane J's core free once
+#: Dahua 31 at dx 0.01 m finished), beside V's 62 at the same dx
+LANES["W"] = _leading(_dahua(45, 0.0075))
 LANES["S2"] = [r for run in (_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01),
                              _dahua(62, 0.01), _dahua(31, 0.01)) for r in _candidates(run)]
 

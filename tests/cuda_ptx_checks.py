@@ -23,7 +23,7 @@ from sphillway.backends import cuda_stepper
 from sphillway.solver.checks import InstabilityError
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))
-from cuda_sim_checks import SCHEMES, tiny_case  # noqa: E402
+from cuda_sim_checks import SCHEMES, tiny_case, tiny_channel  # noqa: E402
 
 CC = (9, 0)  # H100 / H200
 
@@ -81,6 +81,24 @@ class FakeDevice:
     compute_capability = CC
 
 
+def compile_instead(stepper, label: str) -> None:
+    """Every kernel of ``stepper``'s step compiled at its launch instead of run (the
+    scheme-dependent stages named with ``label``)."""
+    names = ("cell_keys", "scan_blocks", "scan_totals", "add_offsets", "place", "sort_cells", "gather")
+    stepper._sort = tuple(CompileInsteadOfLaunch(k, n) for k, n in zip(stepper._sort, names))
+    if stepper._shepard is not None:  # (a scheme with density diffusion runs no filter)
+        stepper._shepard = CompileInsteadOfLaunch(stepper._shepard, "shepard")
+    if stepper._mdbc is not None:  # (mDBC walls only)
+        stepper._mdbc = CompileInsteadOfLaunch(stepper._mdbc, "mdbc")
+    stepper._particle_terms = CompileInsteadOfLaunch(stepper._particle_terms, "particle_terms")
+    stepper._predictor = CompileInsteadOfLaunch(stepper._predictor, f"predictor[{label}]")
+    stepper._corrector = CompileInsteadOfLaunch(stepper._corrector, f"corrector[{label}]")
+    if stepper._kept_predictor is not None:  # (pec: launched from the second step, the rates kept)
+        stepper._kept_predictor = CompileInsteadOfLaunch(stepper._kept_predictor, "kept_predictor")
+    if stepper._status_reset is not None:  # (ab3: its one stage reduces into a status reset by itself)
+        stepper._status_reset = CompileInsteadOfLaunch(stepper._status_reset, "status_reset")
+
+
 def main() -> int:
     import numba.cuda.compiler
     import numba.cuda.dispatcher
@@ -91,19 +109,7 @@ def main() -> int:
     for label, scheme in SCHEMES.items():
         case = tiny_case(scheme)
         stepper = cuda_stepper.CudaStepper(case.particles, case.scheme, case.eos, case.dx, case.boundaries)
-        names = ("cell_keys", "scan_blocks", "scan_totals", "add_offsets", "place", "sort_cells", "gather")
-        stepper._sort = tuple(CompileInsteadOfLaunch(k, n) for k, n in zip(stepper._sort, names))
-        if stepper._shepard is not None:  # (a scheme with density diffusion runs no filter)
-            stepper._shepard = CompileInsteadOfLaunch(stepper._shepard, "shepard")
-        if stepper._mdbc is not None:  # (mDBC walls only)
-            stepper._mdbc = CompileInsteadOfLaunch(stepper._mdbc, "mdbc")
-        stepper._particle_terms = CompileInsteadOfLaunch(stepper._particle_terms, "particle_terms")
-        stepper._predictor = CompileInsteadOfLaunch(stepper._predictor, f"predictor[{label}]")
-        stepper._corrector = CompileInsteadOfLaunch(stepper._corrector, f"corrector[{label}]")
-        if stepper._kept_predictor is not None:  # (pec: launched from the second step, the rates kept)
-            stepper._kept_predictor = CompileInsteadOfLaunch(stepper._kept_predictor, "kept_predictor")
-        if stepper._status_reset is not None:  # (ab3: its one stage reduces into a status reset by itself)
-            stepper._status_reset = CompileInsteadOfLaunch(stepper._status_reset, "status_reset")
+        compile_instead(stepper, label)
         stepper._status[:] = [1.0, 0.0, 0.0, 1e30]  # what a launch would leave: a good step
         stepper.step(2, 0.0, 1e-4, 1e-4, 0.0)  # step 2: the Shepard filter's step
         try:
@@ -111,6 +117,24 @@ def main() -> int:
             stepper.step(3, 1e-4, 1e-4, 2e-4, 1.0)
         except InstabilityError:  # dt "collapsed": the error path ran too
             pass
+    from sphillway.backends.cuda_inlet import STATUS_SIZE
+    names = ("rows", "convert", "probe", "level", "above", "speeds", "mark", "append", "set_buffer", "mls")
+    for variant, keys in (("fluid", {}), ("power_mls", {"inlet_profile": "power", "inlet_density": "mls"})):
+        case = tiny_channel(**keys)  # the inlet's kernels (issue 29), with each profile's and density's branches
+        stepper = cuda_stepper.CudaStepper(case.particles, case.scheme, case.eos, case.dx, case.boundaries)
+        compile_instead(stepper, f"inlet_{variant}")
+        inlet = stepper._inlet
+        inlet.kernels = tuple(CompileInsteadOfLaunch(k, f"inlet_{n}[{variant}]") for k, n in zip(inlet.kernels, names))
+        case.inlet.probed_at = -1.0  # a probe step
+        stepper._status[:] = np.zeros(STATUS_SIZE)
+        stepper._status[:4] = [1.0, 0.0, 0.0, 1e30]
+        stepper.step(1, 0.0, 1e-4, 1e-4, 0.0)
+    stepper._fastest = (CompileInsteadOfLaunch(stepper._fastest[0], "block_fastest"),
+                        CompileInsteadOfLaunch(stepper._fastest[1], "fastest"))
+    stepper.fastest_fluid()  # the flow watch's figures reduced on the device
+    copy = cuda_stepper.K.copy_columns_kernel()  # the blocks' growth (an inlet's count nearing the capacity)
+    cuda_stepper.K.copy_columns_kernel = lambda: CompileInsteadOfLaunch(copy, "copy_columns")
+    stepper._allocate(2 * stepper._capacity, keep=stepper.n)
     json.dump(CompileInsteadOfLaunch.compiled, sys.stdout)
     return 0
 

@@ -176,12 +176,12 @@ def transfers_per_step(build=None, steps: int = 3) -> dict:
     return {k: v / steps for k, v in counts.items()}
 
 
-def tiny_channel() -> Case:
+def tiny_channel(**inlet_keys) -> Case:
     """A short inlet-fed channel whose buffer is 0.04 dx from handing its first column to the
     fluid, so that columns cross the line, new ones enter at the back and the level moves
-    within the compared steps."""
+    within the compared steps (``inlet_keys``: the preset's inlet keys, e.g. its profile)."""
     from sphillway.cases import build_preset
-    case = build_preset("channel", dx=DX, length=0.4, t_end=1.0, inlet_ramp=0.0)
+    case = build_preset("channel", dx=DX, length=0.4, t_end=1.0, inlet_ramp=0.0, **inlet_keys)
     inlet, p = case.inlet, case.particles
     buffer = p.kind == BUFFER
     p.x[buffer] += (0.96 - inlet.shift[0]) * DX
@@ -205,16 +205,78 @@ def schemes_part() -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         out["resume"] = resume_matches(Path(tmp) / "resume", kept["all_terms"]["cuda"])
     out["transfers_per_step"] = transfers_per_step()
+    kept = {}  # the inlet's other profile and density, the MLS fit through the line (balances the two parts)
+    out["inlet_power_mls"] = compare_backends(lambda: tiny_channel(inlet_profile="power", inlet_density="mls"),
+                                              steps=INLET_STEPS, keep=kept)
+    out["inlet_power_mls"]["ledger"] = inlet_ledger(kept)
+    kept = {}  # issue 29's acceptance: the inlet-fed spillway preset too
+    out["inlet_meireles_matos"] = compare_backends(tiny_meireles_matos, steps=INLET_STEPS, keep=kept)
+    out["inlet_meireles_matos"]["ledger"] = inlet_ledger(kept)
     from sphillway.tools.benchmark import run_gpu_benchmark
     out["bench"] = run_gpu_benchmark(sizes=(250,), steps=2, spillway_dx=None)
     return out
 
 
+def tiny_meireles_matos() -> Case:
+    """The inlet-fed Meireles-Matos spillway at its coarsest dx (541 particles), the buffer's
+    phase set as in :func:`tiny_channel` so that columns cross the line within the steps."""
+    from sphillway.cases import build_preset
+    case = build_preset("meireles-matos", dx=DX, inflow="inlet", t_end=1.0, inlet_ramp=0.0)
+    inlet, p = case.inlet, case.particles
+    buffer = p.kind == BUFFER
+    p.x[buffer] += (0.998 - inlet.shift[0]) * DX  # (its rows move 1e-3 dx a step: a column crosses in step 2)
+    inlet.shift[:] = 0.998
+    return case
+
+
+def inlet_ledger(kept: dict) -> dict:
+    """Each backend's inlet after the compared steps: the ledger, the level and the row arrays
+    (the CUDA run's copied back from the device by the summary's read)."""
+    out = {}
+    for name, sim in kept.items():
+        inlet = sim.case.boundaries.inlet
+        summary = inlet.summary()
+        out[name] = {"count_in": inlet.count_in, "mass_in": inlet.mass_in, "count_back": inlet.count_back,
+                     "mass_back": inlet.mass_back, "next_pid": inlet.next_pid, "level": inlet.level,
+                     "probed_at": inlet.probed_at, "row_u": summary["row_velocity_m_per_s"],
+                     "shift": inlet.shift.tolist(), "shape": inlet.shape.tolist()}
+    return out
+
+
+def inlet_resume(out: Path) -> dict:
+    """The inlet channel on the CUDA backend: INLET_STEPS steps in one go against all but two, a
+    checkpoint (the inlet's device rows in it), and the rest after a resume."""
+    whole = Simulation(tiny_channel(), snapshots=False, backend="cuda", progress_seconds=1e9)
+    whole.run(stop_step=INLET_STEPS)
+    case = tiny_channel()
+    first = Simulation(case, out_dir=out, snapshots=False, backend="cuda", progress_seconds=1e9)
+    first.run(stop_step=INLET_STEPS - 2)
+    again = Simulation.resume(out, progress_seconds=1e9)
+    again.run(stop_step=INLET_STEPS)
+    a, b = whole.particles, again.particles
+    ia, ib = np.argsort(a.pid), np.argsort(b.pid)
+    same = a.n == b.n and all(np.array_equal(getattr(a, k)[ia], getattr(b, k)[ib])
+                              for k in Particles.FLOAT_FIELDS)
+    differ = {} if a.n != b.n else {  # where not: the field, the first pid and kind, the two values
+        k: [int(a.pid[ia][j]), int(a.kind[ia][j]), float(getattr(a, k)[ia][j]), float(getattr(b, k)[ib][j])]
+        for k in Particles.FLOAT_FIELDS for d in [getattr(a, k)[ia] != getattr(b, k)[ib]] if d.any()
+        for j in [int(np.argmax(d))]}
+    ia_, ib_ = whole.case.boundaries.inlet, again.case.boundaries.inlet
+    return {"bitwise_equal": bool(same), "count_in": [ia_.count_in, ib_.count_in], "n": [a.n, b.n],
+            "differ": differ, "inlet_equal": bool(ia_.state() == ib_.state())}
+
+
 def other_part() -> dict:
-    """The inlet against the CPU, the instability reports, an inlet step's copies."""
+    """The inlet against the CPU (two profiles and both buffer densities), its ledger and a
+    resume, the instability reports, an inlet step's copies."""
     kept = {}
     out = {"inlet": compare_backends(tiny_channel, steps=INLET_STEPS, keep=kept)}
     out["inlet"]["particles_fed"] = {name: sim.case.boundaries.inlet.count_in for name, sim in kept.items()}
+    out["inlet_ledger"] = inlet_ledger(kept)
+    from sphillway.run.flow_watch import fluid_figures
+    out["fastest_fluid"] = {name: list(fluid_figures(sim)) for name, sim in kept.items()}  # the GPU's by reduction
+    with tempfile.TemporaryDirectory() as tmp:
+        out["inlet_resume"] = inlet_resume(Path(tmp) / "inlet")
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         out["nan"] = spoiled_run(nan_velocity, tmp / "nan")

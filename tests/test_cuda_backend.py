@@ -66,15 +66,53 @@ def test_cuda_mdbc_walls_take_the_fluid_density(simulated):
                                                                      rel=1e-12)
 
 
-def test_cuda_inlet_matches_cpu_backend(simulated):
-    """The inlet-fed channel: buffer particles as fluid in the kernels, the inlet's update on
-    the host; the same particles (columns converted and created) and the same state."""
-    r = simulated["inlet"]
+@pytest.mark.parametrize("variant", ["inlet", "inlet_power_mls", "inlet_meireles_matos"])
+def test_cuda_inlet_matches_cpu_backend(simulated, variant):
+    """The inlet-fed channel and Meireles-Matos spillway, the inlet's update on the device
+    (issue 29): buffer particles as fluid in the kernels, columns converted and created, the
+    level probed and filtered; the same particles (the new ones numbered alike) and the same
+    state, with the fluid profile and hydrostatic buffer (the defaults) and, on the channel, with
+    the power law and the MLS density."""
+    r = simulated[variant]
     assert r["same_particles"], r
-    assert r["particles_fed"]["cuda"] == r["particles_fed"]["cpu"] > 0  # columns crossed the line in the steps
     assert r["relative_time_difference"] < 1e-12
     assert r["position_over_dx"] < 1e-10 and r["velocity_over_max_speed"] < 1e-10
     assert r["density_over_rho0"] < 1e-12 and r["agree"]
+
+
+@pytest.mark.parametrize("variant", ["inlet", "inlet_power_mls", "inlet_meireles_matos"])
+def test_cuda_inlet_ledger_and_rows_equal_the_cpus(simulated, variant):
+    """What the inlet booked and where it stands after the steps: the particles fed and their
+    mass (kg/m), the back-flow, the next id, the level and its probe time, the rows' speeds,
+    phases and profile, equal to round-off (the CUDA run's rows copied back by the summary)."""
+    ledger = simulated["inlet_ledger"] if variant == "inlet" else simulated[variant]["ledger"]
+    cpu, gpu = ledger["cpu"], ledger["cuda"]
+    assert gpu["count_in"] == cpu["count_in"] > 0  # columns crossed the line in the steps
+    assert gpu["count_back"] == cpu["count_back"] and gpu["next_pid"] == cpu["next_pid"]
+    assert gpu["mass_in"] == pytest.approx(cpu["mass_in"], rel=1e-13)
+    assert gpu["mass_back"] == pytest.approx(cpu["mass_back"], rel=1e-13, abs=1e-15)
+    assert gpu["level"] == pytest.approx(cpu["level"], rel=1e-13) and gpu["probed_at"] == pytest.approx(cpu["probed_at"], rel=1e-12)
+    for row in ("row_u", "shift", "shape"):
+        assert gpu[row] == pytest.approx(cpu[row], rel=1e-11, abs=1e-14), row
+    assert any(u > 0 for u in gpu["row_u"])
+
+
+def test_the_flow_watchs_figures_are_reduced_on_the_device(simulated):
+    """The fluid count and the fastest fluid particle (speed, place, density) the flow watch and
+    the progress line read: on the GPU a reduction copying five numbers, equal to the CPU's
+    from the state (the speed to round-off, the same particle)."""
+    cpu, gpu = simulated["fastest_fluid"]["cpu"], simulated["fastest_fluid"]["cuda"]
+    assert gpu[0] == cpu[0] > 0
+    assert gpu[1] == pytest.approx(cpu[1], rel=1e-10) and gpu[1] > 0.1
+    assert gpu[2:] == pytest.approx(cpu[2:], rel=1e-10)
+
+
+def test_cuda_inlet_run_resumes_bitwise(simulated):
+    """An inlet run checkpointed and resumed on the CUDA backend (the inlet's rows copied back
+    into the checkpoint, up again at the resume) ends bitwise where the run in one go does."""
+    r = simulated["inlet_resume"]
+    assert r["bitwise_equal"] and r["inlet_equal"], r
+    assert r["count_in"][0] == r["count_in"][1] > 0
 
 
 def test_cuda_instabilities_keep_the_last_good_state(simulated):
@@ -99,13 +137,11 @@ def test_a_step_moves_only_its_status_and_the_paddle_velocity(simulated):
     assert simulated["transfers_per_step"] == {"to_host": 1.0, "to_device": 1.0}
 
 
-def test_an_inlet_step_is_counted_with_its_copy_of_the_state(simulated):
-    """The inlet's update runs on the host (docs/gpu.md): an inlet step reads the status and
-    every row of the state down (the float and integer blocks, row by row) and writes the two
-    blocks back. The count sees it (before, only a paddle case was counted, so the per-step
-    copy went unseen); issue 29's device-side inlet must bring it to the status alone."""
-    from sphillway.backends import cuda_kernels as K
-    assert simulated["transfers_per_step_inlet"] == {"to_host": 1.0 + K.FLOAT_ROWS + K.INT_ROWS, "to_device": 2.0}
+def test_an_inlet_step_copies_its_status_block_only(simulated):
+    """The inlet's update runs on the device (issue 29): an inlet step reads its status block
+    (the step's dt, outflow and checks, the inlet's level, probe time and ledger) and copies
+    nothing else either way (before: the whole state down and up, 25 copies a step)."""
+    assert simulated["transfers_per_step_inlet"] == {"to_host": 1.0, "to_device": 0.0}
 
 
 def test_gpu_benchmark_runs_on_the_simulator(simulated):
@@ -185,7 +221,13 @@ def test_every_kernel_compiles_for_the_gpu():
                 "gather", "shepard", "particle_terms", "mdbc", "kept_predictor", "status_reset"} | {
                     f"corrector[{scheme}]" for scheme in ("all_terms", "mdbc", "predictor_corrector", "pec",
                                                           "shifting")} | {
-                    f"predictor[{scheme}]" for scheme in ("predictor_corrector", "pec")}  # (ab3 has one stage)
+                    f"predictor[{scheme}]" for scheme in ("predictor_corrector", "pec")} | {  # (ab3 has one stage)
+                    # the inlet's update on the device (issue 29), on the channel's scheme, with each profile's and
+                    # buffer density's branches (the MLS fit only where the buffer takes it), and the blocks' growth
+                    f"corrector[inlet_{v}]" for v in ("fluid", "power_mls")} | {
+                    f"inlet_{k}[{v}]" for k in ("rows", "convert", "probe", "level", "above", "speeds", "mark",
+                                                "append", "set_buffer") for v in ("fluid", "power_mls")} | {
+                    "inlet_mls[power_mls]", "copy_columns", "block_fastest", "fastest"}
     assert set(compiled) == expected
     for name, ptx in compiled.items():  # a kernel compiled whole: an entry point taking every launch argument
         # (a device array is several PTX parameters: data pointer, shape, strides...)

@@ -207,6 +207,75 @@ def sort_kernels():
     return cell_keys, scan_blocks, scan_totals, add_offsets, place, sort_cells, gather
 
 
+FASTEST = 5  # the fastest-fluid reduction's result: fluid count, speed (m/s), x, y (m), rho (kg/m^3)
+
+
+@lru_cache(maxsize=None)
+def fastest_kernels():
+    """The fluid count and the fastest fluid particle (the flow watch's figures) reduced on the
+    device: each block's in shared memory (``block_fastest``, into 3 x blocks: speed^2, index,
+    count), then one thread over the blocks (``fastest``, into a 5-number result, the one copy
+    to the host). Ties go to the lower index, as the CPU's loop keeps its first."""
+    @cuda.jit
+    def block_fastest(n, F, ints, best):
+        s2 = cuda.shared.array(BLOCK, float64)
+        at = cuda.shared.array(BLOCK, float64)
+        count = cuda.shared.array(BLOCK, float64)
+        t = cuda.threadIdx.x
+        i = cuda.grid(1)
+        s2[t], at[t], count[t] = -1.0, -1.0, 0.0
+        if i < n and ints[KIND, i] == FLUID and ints[GONE, i] == 0:
+            s2[t] = F[U, i] * F[U, i] + F[V, i] * F[V, i]
+            at[t] = i
+            count[t] = 1.0
+        cuda.syncthreads()
+        half = BLOCK // 2
+        while half > 0:
+            if t < half:
+                b = t + half
+                if s2[b] > s2[t] or (s2[b] == s2[t] and 0.0 <= at[b] < at[t]):
+                    s2[t], at[t] = s2[b], at[b]
+                count[t] += count[b]
+            cuda.syncthreads()
+            half //= 2
+        if t == 0:
+            k = cuda.blockIdx.x
+            best[0, k], best[1, k], best[2, k] = s2[0], at[0], count[0]
+
+    @cuda.jit
+    def fastest(nb, best, F, out):
+        if cuda.grid(1) != 0:
+            return
+        s2, at, count = -1.0, -1.0, 0.0
+        for k in range(nb):
+            count += best[2, k]
+            if best[1, k] >= 0.0 and (best[0, k] > s2 or (best[0, k] == s2 and best[1, k] < at)):
+                s2, at = best[0, k], best[1, k]
+        out[0] = count
+        if at >= 0.0:
+            i = int(at)
+            out[1], out[2], out[3], out[4] = math.sqrt(s2), F[X, i], F[Y, i], F[RHO, i]
+        else:
+            out[1], out[2], out[3], out[4] = 0.0, math.nan, math.nan, math.nan
+
+    return block_fastest, fastest
+
+
+@lru_cache(maxsize=None)
+def copy_columns_kernel():
+    """The first n columns of a float and an int block into larger ones (the blocks' growth)."""
+    @cuda.jit
+    def copy_columns(n, F_from, F_to, I_from, I_to):
+        i = cuda.grid(1)
+        if i < n:
+            for r in range(FLOAT_ROWS):
+                F_to[r, i] = F_from[r, i]
+            for r in range(INT_ROWS):
+                I_to[r, i] = I_from[r, i]
+
+    return copy_columns
+
+
 @lru_cache(maxsize=None)
 def shepard_kernel(kernel):
     """Shepard density filter (:mod:`sphillway.physics.filters`) as a gather over fluid

@@ -5,8 +5,8 @@ sort (7 small kernels: keys, a 3-kernel scan, place, per-cell order, gather), th
 filter on its steps, with mDBC the wall densities, the predictor and the corrector (one kernel each: interactions,
 update, and in the corrector dt, outflow marking and the instability checks; with ``integrator = "pec"`` the
 predictor steps with the rates the last corrector kept, without interactions; with ``"ab3"`` one stage
-a step, at the step's start). The host
-then reads a 4-number status (dt, particles removed and their mass, first bad particle)
+a step, at the step's start). The host then reads a 4-number status (dt, particles removed and
+their mass, first bad particle; with an inlet 14: its level, probe time, next id and ledger too)
 and, when there are moving walls, sends their velocities (one 4 x groups array). Nothing
 else crosses the bus unless an output, a gauge or a checkpoint asks for :attr:`particles`.
 
@@ -15,9 +15,10 @@ sort; :attr:`particles` leaves it out already.
 
 Inlet (:mod:`sphillway.boundaries.inlet`): its buffer particles take the pair terms as fluid
 and move with their imposed velocity on the device, as on the CPU; the inlet's own update
-(conversion, new columns, level, buffer density) runs on the host after every step, so an
-inlet case copies the whole state down and up once a step: correct, but the GPU then waits
-on the bus (a device-side inlet is future work).
+(conversion, back-flow, level, new columns, buffer density) runs on the device too, after the
+corrector (:mod:`sphillway.backends.cuda_inlet`), its scalars in the same status block, so an
+inlet step copies that block and nothing else. The blocks keep room for one update's new
+particles (every lattice point of the buffer) and grow by doubling when the count nears it.
 """
 from __future__ import annotations
 
@@ -38,6 +39,7 @@ from ..core.state import FLUID, Particles
 from ..solver.timestep import viscous_dt
 from . import BackendError, cuda_kernels as K
 from .cuda_device import device_name, require_cuda
+from .cuda_inlet import STATUS_SIZE as INLET_STATUS_SIZE, DeviceInlet
 
 log = logging.getLogger(__name__)
 DEVICE_FIELDS = Particles.FLOAT_FIELDS + Particles.RATE_FIELDS + Particles.EARLIER_RATE_FIELDS  # the float rows
@@ -110,12 +112,17 @@ class CudaStepper:
         self._limits = state_limits(eos)
         self._motion_host = np.zeros((4, max(1, len(boundaries.motions))))
         self._motion = dev(self._motion_host)
-        self._status = dev(np.zeros(K.STATUS_SIZE))
+        self._status = dev(np.zeros(K.STATUS_SIZE if boundaries.inlet is None else INLET_STATUS_SIZE))
+        self._inlet = None if boundaries.inlet is None else DeviceInlet(boundaries.inlet, self.cuda, self._status)
+        self._room = 0 if self._inlet is None else self._inlet.most_added  # free columns an inlet update may fill
         m = self.grid.ncells + 1  # the grid's cells and the cell of removed particles
         self._counts = dev(np.zeros(m, np.int32))
         self._start = dev(np.zeros(m + 1, np.int32))
         self._block_sums = dev(np.zeros(K.blocks(m, K.SCAN_BLOCK), np.int32))
         self._removed = 0
+        self._fastest = K.fastest_kernels()
+        self._fastest_blocks = dev(np.zeros((3, 1)))
+        self._fastest_out = dev(np.zeros(K.FASTEST))
         self.particles = particles
         log.info("cuda backend on %s: %d x %d cells of %.4g m", self.device, self.grid.ncx,
                  self.grid.ncy, self.radius)
@@ -124,39 +131,70 @@ class CudaStepper:
     @property
     def particles(self) -> Particles:
         """The state after the last step (removed particles left out), copied from the GPU
-        once per step at most."""
+        once per step at most (with an inlet, its rows too)."""
         if self._host is None:
             F, ints = _download(self.F2, self.n), _download(self.I, self.n)
             keep = ints[K.GONE] == 0
             self._host = _particles(F[:, keep], ints[:, keep])
+            if self._inlet is not None:
+                self._inlet.pull()
         return self._host
 
     @particles.setter
     def particles(self, p: Particles) -> None:
-        """Upload a particle state (the next step starts from it)."""
-        F = np.stack([getattr(p, k) for k in DEVICE_FIELDS]).astype(np.float64)
-        ints = np.zeros((K.INT_ROWS, p.n), np.int32)
-        ints[K.KIND], ints[K.GROUP], ints[K.PID] = p.kind, p.group, p.pid
-        if getattr(self, "_capacity", -1) != p.n:
-            self._capacity = p.n
-            c = self.cuda
-            self.F0, self.F1 = c.device_array((K.FLOAT_ROWS, p.n)), c.device_array((K.FLOAT_ROWS, p.n))
-            self.F2 = c.device_array((K.FLOAT_ROWS, p.n))
-            self.I, self.I_next = (c.device_array((K.INT_ROWS, p.n), np.int32) for _ in range(2))
-            self._keys, self._rank, self._order = (c.device_array(p.n, np.int32) for _ in range(3))
-            self._limit = c.device_array(p.n)
-            self._terms = c.device_array((2, p.n))
-        self.F2.copy_to_device(np.ascontiguousarray(F))
+        """Upload a particle state (the next step starts from it; with an inlet, the host
+        inlet's state too, before that step's update)."""
+        if self._room == 0 and getattr(self, "_capacity", -1) != p.n:
+            self._allocate(p.n)
+        elif self._room and getattr(self, "_capacity", -1) < p.n + self._room:
+            self._allocate(2 * (p.n + self._room))
+        F = np.zeros((K.FLOAT_ROWS, self._capacity))  # the whole block: one copy, the free columns zero
+        F[:, :p.n] = [getattr(p, k) for k in DEVICE_FIELDS]
+        ints = np.zeros((K.INT_ROWS, self._capacity), np.int32)
+        ints[K.KIND, :p.n], ints[K.GROUP, :p.n], ints[K.PID, :p.n] = p.kind, p.group, p.pid
+        self.F2.copy_to_device(F)
         self.I.copy_to_device(ints)
+        if self._inlet is not None:
+            self._inlet.pull()
+            self._inlet.pending = True
         self.n = p.n
         self._removed = 0
         self._host = p
         self._rates_kept = bool(np.any(p.rate_ay))  # pec: rates to step the predictor with
 
+    def _allocate(self, capacity: int, keep: int = 0) -> None:
+        """Device blocks for ``capacity`` particles; the state's first ``keep`` columns (F2, I)
+        carried over on the device."""
+        c = self.cuda
+        old_F2, old_I = (self.F2, self.I) if keep else (None, None)
+        self._capacity = capacity
+        self.F0, self.F1 = c.device_array((K.FLOAT_ROWS, capacity)), c.device_array((K.FLOAT_ROWS, capacity))
+        self.F2 = c.device_array((K.FLOAT_ROWS, capacity))
+        self.I, self.I_next = (c.device_array((K.INT_ROWS, capacity), np.int32) for _ in range(2))
+        self._keys, self._rank, self._order = (c.device_array(capacity, np.int32) for _ in range(3))
+        self._limit = c.device_array(capacity)
+        self._terms = c.device_array((2, capacity))
+        if keep:
+            copy = K.copy_columns_kernel()
+            copy[K.blocks(keep), K.BLOCK](keep, old_F2, self.F2, old_I, self.I)
+
     @property
     def count(self) -> int:
         """Particles after the last step, without copying the state from the GPU."""
         return self.n - self._removed
+
+    def fastest_fluid(self) -> tuple[int, float, float, float, float]:
+        """(fluid particles, the fastest one's speed in m/s, its x, y in m and density in
+        kg/m^3) of the state after the last step, reduced on the device: one 5-number copy
+        instead of the state (the flow watch's and the progress line's figures)."""
+        block_fastest, fastest = self._fastest
+        nb = K.blocks(self.n)
+        if self._fastest_blocks.shape[1] < nb:
+            self._fastest_blocks = self.cuda.device_array((3, 2 * nb))
+        block_fastest[nb, K.BLOCK](self.n, self.F2, self.I, self._fastest_blocks)
+        fastest[1, 1](nb, self._fastest_blocks, self.F2, self._fastest_out)
+        count, speed, x, y, rho = self._fastest_out.copy_to_host()
+        return int(count), float(speed), float(x), float(y), float(rho)
 
     def resume(self, dts: list[float]) -> None:
         """Continue a checkpointed run after the steps ``dts`` (ab3's step sizes; the rates pec
@@ -196,8 +234,10 @@ class CudaStepper:
     def step(self, step: int, t: float, dt: float, t_new: float, dt_floor: float) -> tuple[float, int, float]:
         """Advance from t to t + dt; return (next dt, fluid particles removed at the outlet,
         their mass in kg/m). Raises :class:`InstabilityError` at ``t_new``."""
-        scheme, eos, inlet = self.scheme, self.eos, self.bounds.inlet
+        scheme, eos = self.scheme, self.eos
         self._host = None
+        if self.n + self._room > self._capacity:  # an inlet's new particles need room: double it
+            self._allocate(2 * (self.n + self._room), keep=self.n)
         self._set_motion(t, dt)  # the host-to-device copy first, then the launches queue behind it
         self._cell_sort()
         g = self.grid
@@ -229,6 +269,9 @@ class CudaStepper:
             self._corrector[nb, K.BLOCK](n, self.F0, self.F1, self._terms, self.F2, *common, dt, 0.0, 0.0, dt,
                                          *physics)
         self._rates_kept = self._pec
+        if self._inlet is not None:  # on the device, on the step's end state (skipped by a bad step)
+            self._inlet.update(n, self.F2, self.I, self._start, g, t_new, dt, scheme.cfl, self.dt_viscous, dt_floor,
+                               eos, self.h)
         status = self._status.copy_to_host()
         dt_next = min(scheme.cfl * status[K.DT], self.dt_viscous)
         if dt_next < dt_floor:
@@ -240,10 +283,10 @@ class CudaStepper:
             self._raise_bad(int(status[K.BAD]), t_new)
         self._removed = int(status[K.REMOVED])
         removed, mass = self._removed, float(status[K.REMOVED_MASS])
-        if inlet is not None:  # on the host: the whole state down and up again
-            p = self.particles
-            inlet.update(p, t_new, dt)
-            self.particles = p
+        if self._inlet is not None:  # its particles flagged gone (dropped by the next sort) and added
+            added, dropped = self._inlet.mirror(status)
+            self._removed += dropped
+            self.n += added
         return dt_next, removed, mass
 
     def _where(self, i: int) -> tuple[int, float, float]:

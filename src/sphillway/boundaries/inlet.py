@@ -200,10 +200,51 @@ def make_mls_density(kernel):
     return cached_variant(mls_density, f"kernel{code}")
 
 
+# The inlet's lattice arithmetic, one source for the CPU's update and the CUDA backend's kernels
+# (:mod:`sphillway.backends.cuda_inlet` compiles these same functions for the device).
+@njit(cache=True)
+def round_half_even(x):
+    """x rounded to the nearest integer, halves to the even one (numpy's rint, Python's round),
+    from floor alone (x - floor(x) is exact), so the device rounds as the CPU does."""
+    r = math.floor(x)
+    d = x - r
+    if d > 0.5 or (d == 0.5 and r % 2.0 != 0.0):
+        r += 1.0
+    return r
+
+
+@njit(cache=True)
+def row_index(y, bed, dx, bed_gap):
+    """The buffer row k of height y (unclamped): rint((y - bed) / dx - g)."""
+    return int(round_half_even((y - bed) / dx - bed_gap))
+
+
 @njit(cache=True)
 def _row(y, bed, dx, bed_gap, rows):
     """The buffer row of height y, clamped to [0, rows)."""
-    return min(max(int(np.rint((y - bed) / dx - bed_gap)), 0), rows - 1)
+    return min(max(row_index(y, bed, dx, bed_gap), 0), rows - 1)
+
+
+@njit(cache=True)
+def column_index(x, shift_k, x_line, dx):
+    """The column j of a row-k particle at x, its row's phase ``shift_k``: rint((x_line +
+    shift_k dx - x) / dx - 1)."""
+    return round_half_even((x_line + shift_k * dx - x) / dx - 1.0)
+
+
+@njit(cache=True)
+def rows_under(level, bed, dx, bed_gap, size):
+    """Rows under the level: round((z_s - bed) / dx - (g - 1/2)), at least 0, at most ``size``."""
+    return min(max(0, int(round_half_even((level - bed) / dx - (bed_gap - 0.5)))), size)
+
+
+@njit(cache=True)
+def hydrostatic_density(level, y, rho0, gravity, b):
+    """The density of the hydrostatic pressure under the level, rho = rho0 (1 + rho0 g
+    max(level - y, 0) / B)^(1/7) (written out, not tait_density: its fastmath pow differs in
+    the last bit from numpy's, which Inlet._hydrostatic gives the same particles when they are
+    added)."""
+    return rho0 * (1.0 + rho0 * gravity * max(level - y, 0.0) / b) ** (1.0 / GAMMA)
 
 
 @njit(cache=True)
@@ -225,7 +266,7 @@ def convert_and_snap(x, y, kind, shift, row_u, dt, x_line, dx, bed, bed_gap, bac
     for i in range(n):
         if kind[i] == BUFFER:
             k = _row(y[i], bed, dx, bed_gap, shift.shape[0])
-            j = np.rint((x_line + shift[k] * dx - x[i]) / dx - 1.0)
+            j = column_index(x[i], shift[k], x_line, dx)
             if j >= whole[k]:
                 x[i] = x_line - (j - whole[k] + 1.0) * dx + (shift[k] - whole[k]) * dx
                 continue
@@ -263,9 +304,7 @@ def set_buffer(kind, y, u, v, rho, row_u, bed, dx, bed_gap, level, rho0, gravity
         u[i] = row_u[_row(y[i], bed, dx, bed_gap, row_u.shape[0])]
         v[i] = 0.0
         if hydrostatic:
-            # written out, not tait_density: its fastmath pow differs in the last bit from numpy's,
-            # which Inlet._hydrostatic gives the same particles when they are added
-            rho[i] = rho0 * (1.0 + rho0 * gravity * max(level - y[i], 0.0) / b) ** (1.0 / GAMMA)
+            rho[i] = hydrostatic_density(level, y[i], rho0, gravity, b)
 
 
 @dataclass
@@ -303,6 +342,9 @@ class Inlet:
     probed_at: float = math.nan    # when the level and profile were last measured (s)
     _mls_density: object = field(default=None, repr=False, compare=False)
     _unit: tuple = field(default=None, repr=False, compare=False)  # (rows, shape): the row speeds per unit q
+    #: set by a backend that keeps the inlet's rows on its device (the CUDA backend): copies them
+    #: back here; :meth:`state` and :meth:`summary` call it first
+    device_sync: object = field(default=None, repr=False, compare=False)
 
     STATE = ("level", "shift", "row_u", "shape", "next_pid", "mass_in", "count_in", "mass_back", "count_back",
              "probed_at")
@@ -353,7 +395,7 @@ class Inlet:
         return min(self._rows_below(self.level if level is None else level), self.shift.size)
 
     def _rows_below(self, z: float) -> int:
-        return max(0, int(round((z - self.bed) / self.dx - (self.bed_gap - 0.5))))
+        return rows_under(z, self.bed, self.dx, self.bed_gap, 1 << 30)
 
     def _row_y(self, k):
         return self.bed + (self.bed_gap + k) * self.dx
@@ -512,6 +554,8 @@ class Inlet:
 
     # ----------------------------------------------------------------- checkpoint
     def state(self) -> dict:
+        if self.device_sync is not None:
+            self.device_sync()
         return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k in self.STATE
                 for v in [getattr(self, k)]}
 
@@ -527,6 +571,8 @@ class Inlet:
 
     def summary(self) -> dict:
         """The inlet's tallies for summary.json (kg per m of depth)."""
+        if self.device_sync is not None:
+            self.device_sync()
         n = self.rows()
         return {"mass_in_kg_per_m": self.mass_in, "particles_in": self.count_in,
                 "mass_back_kg_per_m": self.mass_back, "particles_back": self.count_back,

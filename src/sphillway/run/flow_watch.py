@@ -21,6 +21,7 @@ from __future__ import annotations
 import logging
 import math
 
+import numpy as np
 from numba import njit
 
 from ..core.schedules import IterationInterval
@@ -46,6 +47,20 @@ def fastest_fluid(u, v, kind) -> tuple[int, float]:
     return where, math.sqrt(best) if where >= 0 else 0.0
 
 
+def fluid_figures(sim) -> tuple[int, float, float, float, float]:
+    """(fluid particles, the fastest one's speed in m/s, its x, y in m and density in kg/m^3)
+    after the last step: reduced where the state lives (a stepper with ``fastest_fluid``, the
+    CUDA backend's, copies five numbers, not the state), else from the host particles."""
+    on_device = getattr(getattr(sim, "stepper", None), "fastest_fluid", None)
+    if on_device is not None:
+        return on_device()
+    p = sim.particles
+    i, speed = fastest_fluid(p.u, p.v, p.kind)
+    if i < 0:
+        return 0, 0.0, math.nan, math.nan, math.nan
+    return int(np.count_nonzero(p.kind == FLUID)), speed, float(p.x[i]), float(p.y[i]), float(p.rho[i])
+
+
 class FlowWatch(Output):
     """Episodes of fluid faster than ``mach_warn`` c0 (see the module docstring); each a dict
     with the first and last time seen (s), the peak Mach number, and the time, place (m),
@@ -58,11 +73,10 @@ class FlowWatch(Output):
         self.checks = self.checks_fast = 0
 
     def record(self, sim) -> None:
-        p = sim.particles
-        i, speed = fastest_fluid(p.u, p.v, p.kind)
+        count, speed, x, y, rho = fluid_figures(sim)
         self.checks += 1
         mach = speed / self.c0
-        if i < 0 or mach <= self.mach_warn:
+        if count == 0 or mach <= self.mach_warn:
             return
         self.checks_fast += 1
         last = self.episodes[-1] if self.episodes else None
@@ -73,11 +87,11 @@ class FlowWatch(Output):
                 log.warning("fast flow at t = %.4g s: a fluid particle at (x=%.4g m, y=%.4g m) moves at %.3g m/s = "
                             "%.2f c0 (density %.4g kg/m^3); the cases expect at most 0.1 c0. A spurious eddy or a c0 "
                             "too low: results near it are not to be trusted (README, Long runs)",
-                            sim.t, p.x[i], p.y[i], speed, mach, p.rho[i])
+                            sim.t, x, y, speed, mach, rho)
         last["t_last_s"] = sim.t
         if mach > last["mach_max"]:
-            last |= {"mach_max": mach, "t_max_s": sim.t, "x_m": float(p.x[i]), "y_m": float(p.y[i]),
-                     "speed_m_per_s": speed, "rho_kg_per_m3": float(p.rho[i])}
+            last |= {"mach_max": mach, "t_max_s": sim.t, "x_m": x, "y_m": y, "speed_m_per_s": speed,
+                     "rho_kg_per_m3": rho}
 
     def summary(self) -> dict:
         """What ``summary.json`` keeps (``fast_flow``)."""

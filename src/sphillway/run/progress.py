@@ -8,6 +8,7 @@ import math
 import time
 
 from ..core.schedules import WallTimeInterval
+from .flow_watch import fluid_figures
 
 log = logging.getLogger(__name__)
 
@@ -34,5 +35,5 @@ class Progress:
         inlet = sim.case.inlet
         fed = "" if inlet is None else f"  in {inlet.count_in} ({inlet.mass_in:.4g} kg/m, level {inlet.level:.4g} m)"
         log.info("step %d  t = %.4f s / %g s (%.0f%%)  dt = %.3g s  fluid particles %d%s  out %d (%.4g kg/m)  ETA %s",
-                 sim.step, sim.t, sim.t_end, 100 * sim.t / sim.t_end, sim.dt, sim.particles.n_fluid, fed,
+                 sim.step, sim.t, sim.t_end, 100 * sim.t / sim.t_end, sim.dt, fluid_figures(sim)[0], fed,
                  sim.outflow.particles, sim.outflow.mass, format_duration(eta))

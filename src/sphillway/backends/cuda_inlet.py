@@ -1,0 +1,395 @@
+"""The inlet's update on the GPU (issue 29 item 1): what :meth:`sphillway.boundaries.inlet.Inlet.update`
+does on the host, as kernels on the step's end state, so that an inlet-fed step copies nothing but
+its status block.
+
+Per step, after the corrector (F2, the int block I, the cell starts of the step's sort):
+
+1. :func:`rows` (one thread a row): each row's phase advances, shift_k += u_k dt / dx, and its
+   whole part floor(shift_k) is kept (the CPU's ``convert_and_snap`` prologue).
+2. :func:`convert` (one thread a particle): a buffer particle whose column reached the line
+   becomes fluid (the ledger's count and mass added atomically), the others snap to their column;
+   fluid upstream of the back-flow line is flagged gone (as the outlet flags its fluid: the next
+   cell sort drops both) and its mass booked as back-flow.
+3. On a probe step (the host decides it from the probe time it mirrors): :func:`probe` (one
+   thread a probe point) sums the fluid's kernel fill sum_b V_b W and sum_b V_b W u_b on the probe
+   line through the cells around each point, and :func:`level` (one thread) finds the level
+   where the fill reaches 0.5, filters it and (``profile = "fluid"``) the row profile in time,
+   as ``Inlet._probe`` does; then :func:`above` flags the buffer particles above the new level.
+4. :func:`speeds` (one thread): the phases' whole parts taken off, the row speeds
+   q(t) s_k / (dx sum s) of the profile (q(t) from the host's hydrograph: a launch argument),
+   the rows above the level back on the lattice (shift 0.5).
+5. :func:`mark` and :func:`append` (one thread, in the CPU's order: column by column, row by
+   row): every lattice point under the level without a buffer particle gets a new one at the end
+   of the blocks, numbered from the inlet's next id, into capacity the host keeps free (the
+   stepper grows its blocks by doubling, never per step).
+6. :func:`set_buffer` (one thread a particle): the buffer's velocity and hydrostatic density;
+   with ``density = "mls"`` :func:`mls` then extrapolates the fluid's density through the line
+   (the first-order fit of :mod:`sphillway.physics.ghost_fit`, as on the CPU).
+
+The lattice arithmetic (rows, columns, rounding, the hydrostatic density) is the CPU's own
+``@njit`` functions compiled for the device (:func:`sphillway.backends.cuda_device.device_function`).
+The inlet's scalars (level, probe time, next id, the ledger) live in the status block, which
+the host reads once a step and mirrors into the :class:`~sphillway.boundaries.inlet.Inlet`; its
+row arrays (phases, speeds, profile) are copied back only when the host reads the state (an
+output, a checkpoint, the summary). A step the corrector found bad (or whose dt collapsed) leaves
+the inlet untouched (``SKIP``), so the last good state keeps its buffer.
+"""
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+from numba import cuda, float64
+
+from ..boundaries.inlet import (BACKFLOW_MARGIN, PROBE_DISTANCE, POWER_LAW_EXPONENT, PROFILES, column_index,
+                                hydrostatic_density, row_index, rows_under)
+from ..core.state import BUFFER, FLUID, Particles
+from ..physics.ghost_fit import FIT_SUMS, fit_add, fit_solve
+from ..physics.kernels import SUPPORT
+from . import cuda_kernels as K
+from .cuda_device import device_function
+
+SHIFT, ROW_U, SHAPE, WHOLE, UNIT = range(5)  # rows of the inlet's row block (5 x rows)
+ROW_BLOCK_ROWS = 5
+# the inlet's scalars in the status block, after the step's own (cuda_kernels.STATUS_SIZE)
+LEVEL, PROBED_AT, NEXT_PID, MASS_IN, COUNT_IN, MASS_BACK, COUNT_BACK, ADDED, DROPPED, SKIP = range(
+    K.STATUS_SIZE, K.STATUS_SIZE + 10)
+STATUS_SIZE = K.STATUS_SIZE + 10
+MIRRORED = {"level": LEVEL, "probed_at": PROBED_AT, "next_pid": NEXT_PID, "mass_in": MASS_IN,
+            "count_in": COUNT_IN, "mass_back": MASS_BACK, "count_back": COUNT_BACK}
+
+
+@lru_cache(maxsize=None)
+def inlet_kernels(kernel, profile: str, mls: bool):
+    """The inlet's kernels (module docstring) for ``kernel``, the row ``profile`` and the
+    buffer density mode (``mls``: the fit; else hydrostatic), compiled once."""
+    w_of = device_function(kernel.value)
+    f_of = device_function(kernel.grad_factor)
+    row_of = device_function(row_index)
+    column_of = device_function(column_index)
+    rows_of = device_function(rows_under)
+    density_of = device_function(hydrostatic_density)
+    add = device_function(fit_add)
+    solve = device_function(fit_solve)
+    profile_code = PROFILES.index(profile)
+    fluid_profile, power_profile = PROFILES.index("fluid"), PROFILES.index("power")
+
+    @cuda.jit
+    def rows(size, R, dt, dx, cfl, dt_viscous, dt_floor, status):
+        """Skip a bad step (the host raises on it); advance each row's phase, keep its whole part."""
+        k = cuda.grid(1)
+        skip = status[K.BAD] < 1e29 or min(cfl * status[K.DT], dt_viscous) < dt_floor
+        if k == 0:
+            status[ADDED] = 0.0
+            status[DROPPED] = 0.0
+            status[SKIP] = 1.0 if skip else 0.0
+        if k < size and not skip:
+            R[SHIFT, k] += R[ROW_U, k] * dt / dx
+            R[WHOLE, k] = math.floor(R[SHIFT, k])
+
+    @cuda.jit
+    def convert(n, F, ints, R, size, x_line, dx, bed, bed_gap, back_x, status):
+        i = cuda.grid(1)
+        if i >= n or status[SKIP] != 0.0 or ints[K.GONE, i] != 0:
+            return
+        kind = ints[K.KIND, i]
+        if kind == BUFFER:
+            k = min(max(row_of(F[K.Y, i], bed, dx, bed_gap), 0), size - 1)
+            j = column_of(F[K.X, i], R[SHIFT, k], x_line, dx)
+            whole = R[WHOLE, k]
+            if j >= whole:
+                F[K.X, i] = x_line - (j - whole + 1.0) * dx + (R[SHIFT, k] - whole) * dx
+                return
+            ints[K.KIND, i] = FLUID
+            kind = FLUID
+            cuda.atomic.add(status, COUNT_IN, 1.0)
+            cuda.atomic.add(status, MASS_IN, F[K.M, i])
+        if kind == FLUID and F[K.X, i] < back_x:
+            ints[K.GONE, i] = 1
+            cuda.atomic.add(status, COUNT_BACK, 1.0)
+            cuda.atomic.add(status, MASS_BACK, F[K.M, i])
+            cuda.atomic.add(status, DROPPED, 1.0)
+
+    @cuda.jit
+    def probe(points, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, x_probe, bed, dz, levels, bed_gap, dx, h,
+              r2max, P, status):
+        """Point k < ``levels``: y = bed + k dz (the level's), else row k - levels' height."""
+        k = cuda.grid(1)
+        if k >= points or status[SKIP] != 0.0:
+            return
+        y = bed + dz * k if k < levels else bed + (bed_gap + (k - levels)) * dx
+        inv_h = 1.0 / h
+        s = 0.0
+        su = 0.0
+        cx, cy = K.cell_of(x_probe, y, gx0, gy0, inv_cell, ncx, ncy)
+        for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            row = yy * ncx
+            for j in range(start[row + max(cx - 1, 0)], start[row + min(cx + 1, ncx - 1) + 1]):
+                if ints[K.KIND, j] != FLUID or ints[K.GONE, j] != 0:
+                    continue
+                rx = x_probe - F[K.X, j]
+                ry = y - F[K.Y, j]
+                r2 = rx * rx + ry * ry
+                if r2 >= r2max:
+                    continue
+                w = F[K.M, j] / F[K.RHO, j] * w_of(math.sqrt(r2) * inv_h, h)
+                s += w
+                su += w * F[K.U, j]
+        P[0, k] = s
+        P[1, k] = su
+
+    @cuda.jit
+    def level(R, P, levels, rows_probed, bed, top, dz, t, dt, tau, status):
+        """The level where the fill last reaches 0.5 (interpolated), filtered in time; the
+        fluid's row profile filtered likewise."""
+        if cuda.grid(1) != 0 or status[SKIP] != 0.0:
+            return
+        last = -1
+        for k in range(levels):
+            if P[0, k] >= 0.5:
+                last = k
+        if last < 0:
+            measured = bed
+        elif last == levels - 1:
+            measured = top
+        else:
+            measured = bed + (last + (P[0, last] - 0.5) / (P[0, last] - P[0, last + 1])) * dz
+        t_probe = status[PROBED_AT]
+        elapsed = t - t_probe if math.isfinite(t_probe) else dt
+        a = 1.0 - math.exp(-elapsed / tau) if tau > 0.0 else 1.0
+        status[PROBED_AT] = t
+        status[LEVEL] += a * (measured - status[LEVEL])
+        if profile_code == fluid_profile:
+            for r in range(rows_probed):
+                s = P[0, levels + r]
+                u = P[1, levels + r] / s if s >= 2.2250738585072014e-308 else R[SHAPE, r]  # no fluid: kept
+                R[SHAPE, r] += a * (u - R[SHAPE, r])
+
+    @cuda.jit
+    def above(n, F, ints, size, bed, dx, bed_gap, status):
+        i = cuda.grid(1)
+        if i >= n or status[SKIP] != 0.0 or ints[K.GONE, i] != 0 or ints[K.KIND, i] != BUFFER:
+            return
+        k = rows_of(status[LEVEL], bed, dx, bed_gap, size)
+        if F[K.Y, i] > bed + (bed_gap + (k - 0.5)) * dx:
+            ints[K.GONE, i] = 1
+            cuda.atomic.add(status, DROPPED, 1.0)
+
+    @cuda.jit
+    def speeds(R, size, q, bed, dx, bed_gap, status):
+        """The phases' whole parts off; the row speeds of the profile scaled to q; the rows
+        above the level back on the lattice."""
+        if cuda.grid(1) != 0 or status[SKIP] != 0.0:
+            return
+        n = rows_of(status[LEVEL], bed, dx, bed_gap, size)
+        total = 0.0
+        for k in range(size):
+            R[SHIFT, k] -= R[WHOLE, k]
+            s = 0.0
+            if k < n:
+                if profile_code == power_profile:
+                    s = ((bed_gap + k) * dx) ** POWER_LAW_EXPONENT
+                else:
+                    s = max(R[SHAPE, k], 0.0)
+            R[UNIT, k] = s
+            total += s
+        uniform = profile_code != power_profile and (profile_code != fluid_profile or not total > 0.0)
+        if uniform:
+            total = float(n)
+        for k in range(size):
+            if k < n:
+                s = 1.0 if uniform else R[UNIT, k]
+                R[ROW_U, k] = q * (s / (dx * total))
+            else:
+                R[ROW_U, k] = 0.0
+                R[SHIFT, k] = 0.5
+
+    @cuda.jit
+    def mark(n, F, ints, R, have, size, columns, x_line, bed, dx, bed_gap, status):
+        """have[j size + k] = 1 where a buffer particle sits on column j of row k."""
+        i = cuda.grid(1)
+        if i >= n or status[SKIP] != 0.0 or ints[K.GONE, i] != 0 or ints[K.KIND, i] != BUFFER:
+            return
+        rows_now = rows_of(status[LEVEL], bed, dx, bed_gap, size)
+        k = row_of(F[K.Y, i], bed, dx, bed_gap)
+        if 0 <= k < rows_now:
+            j = int(column_of(F[K.X, i], R[SHIFT, k], x_line, dx))
+            if 0 <= j < columns:
+                have[j * size + k] = 1
+
+    @cuda.jit
+    def append(n, F, ints, R, have, size, columns, x_line, bed, dx, bed_gap, rho0, gravity, b, status):
+        """A new buffer particle on every empty lattice point under the level, column by
+        column, row by row (the CPU's order), at the end of the blocks; clears ``have``."""
+        if cuda.grid(1) != 0 or status[SKIP] != 0.0:  # (mark left ``have`` clear)
+            return
+        rows_now = rows_of(status[LEVEL], bed, dx, bed_gap, size)
+        z_s = status[LEVEL]
+        first = status[NEXT_PID]
+        added = 0
+        for j in range(columns):
+            for k in range(rows_now):
+                if have[j * size + k] != 0:
+                    continue
+                i = n + added
+                y = bed + (bed_gap + k) * dx
+                rho = density_of(z_s, y, rho0, gravity, b)
+                for r in range(K.FLOAT_ROWS):
+                    F[r, i] = 0.0
+                F[K.X, i] = x_line - (j + 1.0) * dx + R[SHIFT, k] * dx
+                F[K.Y, i] = y
+                F[K.U, i] = R[ROW_U, min(max(row_of(y, bed, dx, bed_gap), 0), size - 1)]
+                F[K.RHO, i] = rho
+                F[K.M, i] = rho * dx * dx
+                F[K.DBC_RHO, i] = rho
+                ints[K.KIND, i] = BUFFER
+                ints[K.GROUP, i] = -1
+                ints[K.PID, i] = int(first) + added
+                ints[K.GONE, i] = 0
+                added += 1
+        for j in range(columns * size):
+            have[j] = 0
+        status[ADDED] = float(added)
+        status[NEXT_PID] = first + added
+
+    @cuda.jit
+    def set_buffer(n, F, ints, R, size, bed, dx, bed_gap, rho0, gravity, b, hydrostatic, status):
+        i = cuda.grid(1)
+        if status[SKIP] != 0.0 or i >= n + int(status[ADDED]):
+            return
+        if ints[K.GONE, i] != 0 or ints[K.KIND, i] != BUFFER:
+            return
+        y = F[K.Y, i]
+        F[K.U, i] = R[ROW_U, min(max(row_of(y, bed, dx, bed_gap), 0), size - 1)]
+        F[K.V, i] = 0.0
+        if hydrostatic:
+            F[K.RHO, i] = density_of(status[LEVEL], y, rho0, gravity, b)
+
+    @cuda.jit
+    def mls(n, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, x_zone, x_line, h, rho0, gravity, b, status):
+        """The buffer's density extrapolated from the fluid at its mirror through the line
+        (hydrostatic where no fluid is within 2h of the mirror)."""
+        i = cuda.grid(1)
+        if status[SKIP] != 0.0 or i >= n + int(status[ADDED]):
+            return
+        if ints[K.GONE, i] != 0 or ints[K.KIND, i] != BUFFER:
+            return
+        bx = F[K.X, i]
+        gx = 2.0 * x_line - bx
+        gy = F[K.Y, i]
+        inv_h = 1.0 / h
+        reach2 = 4.0 * h * h
+        sums = cuda.local.array(FIT_SUMS, float64)
+        for k in range(FIT_SUMS):
+            sums[k] = 0.0
+        cx, cy = K.cell_of(gx, gy, gx0, gy0, inv_cell, ncx, ncy)
+        for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            row = yy * ncx
+            for j in range(start[row + max(cx - 1, 0)], start[row + min(cx + 1, ncx - 1) + 1]):
+                if ints[K.KIND, j] != FLUID or ints[K.GONE, j] != 0 or not F[K.X, j] < x_zone:
+                    continue
+                ex = F[K.X, j] - gx
+                ey = F[K.Y, j] - gy
+                d2 = ex * ex + ey * ey
+                if d2 < reach2:
+                    q = math.sqrt(d2) * inv_h
+                    add(sums, ex, ey, w_of(q, h), f_of(q, h), F[K.M, j], F[K.RHO, j], 0.0, 0.0, h)
+        if sums[0] > 0.0:
+            rho_g, grad_x, _, _, _ = solve(sums, h)
+            F[K.RHO, i] = rho_g + grad_x * (bx - gx)
+        else:
+            F[K.RHO, i] = density_of(status[LEVEL], gy, rho0, gravity, b)
+
+    return rows, convert, probe, level, above, speeds, mark, append, set_buffer, mls
+
+
+class DeviceInlet:
+    """The inlet of a CUDA run on the device: its row block, probe sums and lattice marks, its
+    scalars in the stepper's status block (``status``), and the launches of one step's update
+    (:meth:`update`). The host :class:`~sphillway.boundaries.inlet.Inlet` stays the record:
+    :meth:`push` copies it up (at the first step after the state was set: a start, a resume),
+    :meth:`mirror` takes the scalars from each step's status, :meth:`pull` copies the rows back
+    (the inlet's ``device_sync`` calls it before its state or summary is read)."""
+
+    def __init__(self, inlet, cuda_module, status):
+        self.inlet, self.cuda, self.status = inlet, cuda_module, status
+        self.size = inlet.shift.size
+        self.levels = int((inlet.top - inlet.bed) / (0.25 * inlet.dx)) + 1  # Inlet._measure's points
+        self.kernels = inlet_kernels(inlet.kernel, inlet.profile, inlet.density == "mls")
+        self.R = cuda_module.device_array((ROW_BLOCK_ROWS, self.size))
+        self.P = cuda_module.device_array((2, self.levels + self.size))
+        # zeroed once (a device array starts as whatever the memory held; ``append`` clears what
+        # ``mark`` set): uninitialised marks made the new particles' order differ between runs
+        self.have = cuda_module.to_device(np.zeros(inlet.columns * self.size, np.int32))
+        self.pending = True  # the host's state is to be copied up before the next update
+        self.stale = False   # the device's rows are newer than the host's
+        inlet.device_sync = self.pull
+
+    @property
+    def most_added(self) -> int:
+        """The most particles one update can add: every lattice point."""
+        return self.inlet.columns * self.size
+
+    def push(self) -> None:
+        """The host inlet's rows and scalars onto the device."""
+        inlet = self.inlet
+        rows = np.zeros((ROW_BLOCK_ROWS, self.size))
+        rows[SHIFT], rows[ROW_U], rows[SHAPE] = inlet.shift, inlet.row_u, inlet.shape
+        self.R.copy_to_device(rows)
+        status = self.status.copy_to_host()
+        for name, k in MIRRORED.items():
+            status[k] = float(getattr(inlet, name))
+        status[ADDED] = status[DROPPED] = status[SKIP] = 0.0
+        self.status.copy_to_device(status)
+        self.pending, self.stale = False, False
+
+    def pull(self) -> None:
+        """The device's rows into the host inlet (its scalars are mirrored every step)."""
+        if self.stale and not self.pending:
+            rows = self.R.copy_to_host()
+            self.inlet.shift[:], self.inlet.row_u[:], self.inlet.shape[:] = rows[SHIFT], rows[ROW_U], rows[SHAPE]
+            self.stale = False
+
+    def mirror(self, status: np.ndarray) -> tuple[int, int]:
+        """The step's inlet scalars into the host inlet; (particles added, particles flagged gone)."""
+        inlet = self.inlet
+        for name, k in MIRRORED.items():
+            setattr(inlet, name, type(getattr(inlet, name))(status[k]))
+        return int(status[ADDED]), int(status[DROPPED])
+
+    def update(self, n: int, F, ints, start, grid, t: float, dt: float, cfl: float, dt_viscous: float,
+               dt_floor: float, eos, h: float) -> None:
+        """Queue the inlet's update of the step that ended at t (of length dt) on the end state
+        ``F``, ``ints`` (``n`` particles, room for :attr:`most_added` more). A step with a bad
+        particle, or whose next dt min(cfl x the status's, dt_viscous) falls under
+        ``dt_floor``, leaves the inlet untouched (the host raises on it)."""
+        if self.pending:
+            self.push()
+        inlet, st = self.inlet, self.status
+        rows, convert, probe, level, above, speeds, mark, append, set_buffer, mls = self.kernels
+        dx, bed, gap, size = inlet.dx, inlet.bed, inlet.bed_gap, self.size
+        nb = K.blocks(n)
+        rows[K.blocks(size), K.BLOCK](size, self.R, dt, dx, cfl, dt_viscous, dt_floor, st)
+        convert[nb, K.BLOCK](n, F, ints, self.R, size, inlet.x_line, dx, bed, gap,
+                             inlet.x_line - BACKFLOW_MARGIN * dx, st)
+        if inlet._probe_due(t):
+            rows_probed = min(inlet.rows() + 2, size) if inlet.profile == "fluid" else 0
+            points = self.levels + rows_probed
+            r2max = (SUPPORT * h) ** 2
+            probe[K.blocks(points), K.BLOCK](points, F, ints, start, *grid.args(), inlet.x_line + PROBE_DISTANCE * h,
+                                             bed, 0.25 * dx, self.levels, gap, dx, h, r2max, self.P, st)
+            level[1, 1](self.R, self.P, self.levels, rows_probed, bed, inlet.top, 0.25 * dx, t, dt, inlet.level_tau,
+                        st)
+            above[nb, K.BLOCK](n, F, ints, size, bed, dx, gap, st)
+        speeds[1, 1](self.R, size, inlet.hydrograph.q(t), bed, dx, gap, st)
+        mark[nb, K.BLOCK](n, F, ints, self.R, self.have, size, inlet.columns, inlet.x_line, bed, dx, gap, st)
+        append[1, 1](n, F, ints, self.R, self.have, size, inlet.columns, inlet.x_line, bed, dx, gap, eos.rho0,
+                     inlet.gravity, eos.b, st)
+        wide = K.blocks(n + self.most_added)
+        set_buffer[wide, K.BLOCK](n, F, ints, self.R, size, bed, dx, gap, eos.rho0, inlet.gravity, eos.b,
+                                  inlet.density == "hydrostatic", st)
+        if inlet.density == "mls":
+            mls[wide, K.BLOCK](n, F, ints, start, *grid.args(), inlet.x_line + inlet.width + 2.0 * h, inlet.x_line, h,
+                               eos.rho0, inlet.gravity, eos.b, st)
+        self.stale = True
