@@ -60,6 +60,14 @@ MIRRORED = {"level": LEVEL, "probed_at": PROBED_AT, "next_pid": NEXT_PID, "mass_
             "count_in": COUNT_IN, "mass_back": MASS_BACK, "count_back": COUNT_BACK}
 
 
+@cuda.jit(device=True)
+def live_buffer(i, count, ints, status):
+    """Whether thread i holds a buffer particle this update works on: among the first ``count``,
+    not gone, and the step not skipped."""
+    return (i < count and status[SKIP] == 0.0 and ints[K.GONE, i] == 0
+            and ints[K.KIND, i] == BUFFER)
+
+
 @lru_cache(maxsize=None)
 def inlet_kernels(kernel, profile: str, mls: bool):
     """The inlet's kernels (module docstring) for ``kernel``, the row ``profile`` and the
@@ -169,7 +177,7 @@ def inlet_kernels(kernel, profile: str, mls: bool):
     @cuda.jit
     def above(n, F, ints, size, bed, dx, bed_gap, status):
         i = cuda.grid(1)
-        if i >= n or status[SKIP] != 0.0 or ints[K.GONE, i] != 0 or ints[K.KIND, i] != BUFFER:
+        if not live_buffer(i, n, ints, status):
             return
         k = rows_of(status[LEVEL], bed, dx, bed_gap, size)
         if F[K.Y, i] > bed + (bed_gap + (k - 0.5)) * dx:
@@ -209,7 +217,7 @@ def inlet_kernels(kernel, profile: str, mls: bool):
     def mark(n, F, ints, R, have, size, columns, x_line, bed, dx, bed_gap, status):
         """have[j size + k] = 1 where a buffer particle sits on column j of row k."""
         i = cuda.grid(1)
-        if i >= n or status[SKIP] != 0.0 or ints[K.GONE, i] != 0 or ints[K.KIND, i] != BUFFER:
+        if not live_buffer(i, n, ints, status):
             return
         rows_now = rows_of(status[LEVEL], bed, dx, bed_gap, size)
         k = row_of(F[K.Y, i], bed, dx, bed_gap)
@@ -256,9 +264,7 @@ def inlet_kernels(kernel, profile: str, mls: bool):
     @cuda.jit
     def set_buffer(n, F, ints, R, size, bed, dx, bed_gap, rho0, gravity, b, hydrostatic, status):
         i = cuda.grid(1)
-        if status[SKIP] != 0.0 or i >= n + int(status[ADDED]):
-            return
-        if ints[K.GONE, i] != 0 or ints[K.KIND, i] != BUFFER:
+        if not live_buffer(i, n + int(status[ADDED]), ints, status):  # the new ones too
             return
         y = F[K.Y, i]
         F[K.U, i] = R[ROW_U, min(max(row_of(y, bed, dx, bed_gap), 0), size - 1)]
@@ -271,9 +277,7 @@ def inlet_kernels(kernel, profile: str, mls: bool):
         """The buffer's density extrapolated from the fluid at its mirror through the line
         (hydrostatic where no fluid is within 2h of the mirror)."""
         i = cuda.grid(1)
-        if status[SKIP] != 0.0 or i >= n + int(status[ADDED]):
-            return
-        if ints[K.GONE, i] != 0 or ints[K.KIND, i] != BUFFER:
+        if not live_buffer(i, n + int(status[ADDED]), ints, status):  # the new ones too
             return
         bx = F[K.X, i]
         gx = 2.0 * x_line - bx
