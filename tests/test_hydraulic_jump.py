@@ -34,7 +34,7 @@ def test_an_imposed_depth_holds_the_level_and_feeds_q_uniformly():
     assert np.allclose(p.u, 2.5)
     assert p.y.max() == pytest.approx(0.075)
     for t in (0.01, 0.5, 2.0):
-        assert not inlet._probe_due(t)
+        assert not inlet.probe_due(t)
     inlet.update(p, 0.01, 0.001)  # no fluid at all at the probe: a probing inlet would drop its level to the bed
     assert inlet.level == pytest.approx(0.08)
     assert inlet.rows() == 8 and np.allclose(p.u[p.kind == BUFFER], 2.5)

@@ -289,7 +289,7 @@ def test_the_level_and_profile_are_probed_every_fiftieth_of_their_time_constant(
     del state["probed_at"]
     inlet.probed_at = sim.t
     inlet.restore(state)
-    assert math.isnan(inlet.probed_at) and inlet._probe_due(sim.t + 1e-9)
+    assert math.isnan(inlet.probed_at) and inlet.probe_due(sim.t + 1e-9)
 
 
 def test_near_bed_speed_compares_the_fluid_past_the_line_with_the_buffers_lowest_row():

@@ -377,7 +377,7 @@ class DeviceInlet:
         rows[K.blocks(size), K.BLOCK](size, self.R, dt, dx, cfl, dt_viscous, dt_floor, st)
         convert[nb, K.BLOCK](n, F, ints, self.R, size, inlet.x_line, dx, bed, gap,
                              inlet.x_line - BACKFLOW_MARGIN * dx, st)
-        if inlet._probe_due(t):
+        if inlet.probe_due(t):
             rows_probed = min(inlet.rows() + 2, size) if inlet.profile == "fluid" else 0
             points = self.levels + rows_probed
             r2max = (SUPPORT * h) ** 2

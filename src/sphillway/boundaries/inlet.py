@@ -462,7 +462,7 @@ class Inlet:
         return p
 
     # ----------------------------------------------------------------- each step
-    def _probe_due(self, t: float) -> bool:
+    def probe_due(self, t: float) -> bool:
         """Whether the level and the profile are measured after the step that ended at t:
         every ``level_tau`` / PROBES_PER_TAU (and at every step when ``level_tau`` = 0);
         never with an imposed depth."""
@@ -520,7 +520,7 @@ class Inlet:
         if converted.size:
             self.count_in += converted.size
             self.mass_in += math.fsum(p.m[converted])
-        probed = self._probe_due(t)
+        probed = self.probe_due(t)
         if probed:
             self._probe(p, x_probe, t, dt)
         # only a probe moves the level: rows above it can appear then only
