@@ -173,6 +173,9 @@ LANES["V"] = [_case_file("presets_dahua45_dx0.01_uniform", "dahua45_inlet_unifor
 #: Dahua 45 at dx 0.0075 m on a lane of its own (V's last run first; lane J's core free once
 #: Dahua 31 at dx 0.01 m finished), beside V's 62 at the same dx
 LANES["W"] = _leading(_dahua(45, 0.0075))
+#: the inlet's default (issue 27 item 2): Meireles-Matos at dx 0.005 m with uniform rows, against
+#: lane S1's fluid profile and lane I's power law there
+LANES["X"] = [_case_file("presets_mm_hc0.0716_dx0.005_uniform", "mm_inlet_uniform.toml")]
 LANES["S2"] = [r for run in (_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01),
                              _dahua(62, 0.01), _dahua(31, 0.01)) for r in _candidates(run)]
 
