@@ -134,7 +134,7 @@ def main() -> int:
     stepper.fastest_fluid()  # the flow watch's figures reduced on the device
     copy = cuda_stepper.K.copy_columns_kernel()  # the blocks' growth (an inlet's count nearing the capacity)
     cuda_stepper.K.copy_columns_kernel = lambda: CompileInsteadOfLaunch(copy, "copy_columns")
-    stepper._allocate(2 * stepper._capacity, keep=stepper.n)
+    stepper._make_room(stepper._capacity, keep=stepper.n)  # more than the blocks hold: they double
     json.dump(CompileInsteadOfLaunch.compiled, sys.stdout)
     return 0
 

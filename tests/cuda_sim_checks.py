@@ -181,11 +181,16 @@ def tiny_channel(**inlet_keys) -> Case:
     fluid, so that columns cross the line, new ones enter at the back and the level moves
     within the compared steps (``inlet_keys``: the preset's inlet keys, e.g. its profile)."""
     from sphillway.cases import build_preset
-    case = build_preset("channel", dx=DX, length=0.4, t_end=1.0, inlet_ramp=0.0, **inlet_keys)
+    return about_to_cross(build_preset("channel", dx=DX, length=0.4, t_end=1.0, inlet_ramp=0.0, **inlet_keys), 0.96)
+
+
+def about_to_cross(case: Case, phase: float) -> Case:
+    """``case`` with its inlet's rows at ``phase`` (in dx; 1 hands a column to the fluid), the
+    buffer particles moved with them."""
     inlet, p = case.inlet, case.particles
     buffer = p.kind == BUFFER
-    p.x[buffer] += (0.96 - inlet.shift[0]) * DX
-    inlet.shift[:] = 0.96
+    p.x[buffer] += (phase - inlet.shift[0]) * DX
+    inlet.shift[:] = phase
     return case
 
 
@@ -222,11 +227,7 @@ def tiny_meireles_matos() -> Case:
     phase set as in :func:`tiny_channel` so that columns cross the line within the steps."""
     from sphillway.cases import build_preset
     case = build_preset("meireles-matos", dx=DX, inflow="inlet", t_end=1.0, inlet_ramp=0.0)
-    inlet, p = case.inlet, case.particles
-    buffer = p.kind == BUFFER
-    p.x[buffer] += (0.998 - inlet.shift[0]) * DX  # (its rows move 1e-3 dx a step: a column crosses in step 2)
-    inlet.shift[:] = 0.998
-    return case
+    return about_to_cross(case, 0.998)  # (its rows move 1e-3 dx a step: a column crosses in step 2)
 
 
 def inlet_ledger(kept: dict) -> dict:

@@ -42,8 +42,8 @@ from functools import lru_cache
 import numpy as np
 from numba import cuda, float64
 
-from ..boundaries.inlet import (BACKFLOW_MARGIN, PROBE_DISTANCE, POWER_LAW_EXPONENT, PROFILES, column_index,
-                                hydrostatic_density, row_index, rows_under)
+from ..boundaries.inlet import (POWER_LAW_EXPONENT, PROFILES, column_index, hydrostatic_density, row_index,
+                                rows_under)
 from ..core.state import BUFFER, FLUID, Particles
 from ..physics.ghost_fit import FIT_SUMS, fit_add, fit_solve
 from ..physics.kernels import SUPPORT
@@ -56,6 +56,7 @@ ROW_BLOCK_ROWS = 5
 LEVEL, PROBED_AT, NEXT_PID, MASS_IN, COUNT_IN, MASS_BACK, COUNT_BACK, ADDED, DROPPED, SKIP = range(
     K.STATUS_SIZE, K.STATUS_SIZE + 10)
 STATUS_SIZE = K.STATUS_SIZE + 10
+TINY = float(np.finfo(float).tiny)  # a probe point with less fill has no fluid (the CPU's min_fill)
 MIRRORED = {"level": LEVEL, "probed_at": PROBED_AT, "next_pid": NEXT_PID, "mass_in": MASS_IN,
             "count_in": COUNT_IN, "mass_back": MASS_BACK, "count_back": COUNT_BACK}
 
@@ -171,7 +172,7 @@ def inlet_kernels(kernel, profile: str, mls: bool):
         if profile_code == fluid_profile:
             for r in range(rows_probed):
                 s = P[0, levels + r]
-                u = P[1, levels + r] / s if s >= 2.2250738585072014e-308 else R[SHAPE, r]  # no fluid: kept
+                u = P[1, levels + r] / s if s >= TINY else R[SHAPE, r]  # no fluid: kept
                 R[SHAPE, r] += a * (u - R[SHAPE, r])
 
     @cuda.jit
@@ -319,7 +320,7 @@ class DeviceInlet:
     def __init__(self, inlet, cuda_module, status):
         self.inlet, self.cuda, self.status = inlet, cuda_module, status
         self.size = inlet.shift.size
-        self.levels = int((inlet.top - inlet.bed) / (0.25 * inlet.dx)) + 1  # Inlet._measure's points
+        self.dz, self.levels = inlet.level_points
         self.kernels = inlet_kernels(inlet.kernel, inlet.profile, inlet.density == "mls")
         self.R = cuda_module.device_array((ROW_BLOCK_ROWS, self.size))
         self.P = cuda_module.device_array((2, self.levels + self.size))
@@ -375,16 +376,14 @@ class DeviceInlet:
         dx, bed, gap, size = inlet.dx, inlet.bed, inlet.bed_gap, self.size
         nb = K.blocks(n)
         rows[K.blocks(size), K.BLOCK](size, self.R, dt, dx, cfl, dt_viscous, dt_floor, st)
-        convert[nb, K.BLOCK](n, F, ints, self.R, size, inlet.x_line, dx, bed, gap,
-                             inlet.x_line - BACKFLOW_MARGIN * dx, st)
+        convert[nb, K.BLOCK](n, F, ints, self.R, size, inlet.x_line, dx, bed, gap, inlet.back_x, st)
         if inlet.probe_due(t):
-            rows_probed = min(inlet.rows() + 2, size) if inlet.profile == "fluid" else 0
+            rows_probed = inlet.probed_rows()
             points = self.levels + rows_probed
             r2max = (SUPPORT * h) ** 2
-            probe[K.blocks(points), K.BLOCK](points, F, ints, start, *grid.args(), inlet.x_line + PROBE_DISTANCE * h,
-                                             bed, 0.25 * dx, self.levels, gap, dx, h, r2max, self.P, st)
-            level[1, 1](self.R, self.P, self.levels, rows_probed, bed, inlet.top, 0.25 * dx, t, dt, inlet.level_tau,
-                        st)
+            probe[K.blocks(points), K.BLOCK](points, F, ints, start, *grid.args(), inlet.x_probe, bed, self.dz,
+                                             self.levels, gap, dx, h, r2max, self.P, st)
+            level[1, 1](self.R, self.P, self.levels, rows_probed, bed, inlet.top, self.dz, t, dt, inlet.level_tau, st)
             above[nb, K.BLOCK](n, F, ints, size, bed, dx, gap, st)
         speeds[1, 1](self.R, size, inlet.hydrograph.q(t), bed, dx, gap, st)
         mark[nb, K.BLOCK](n, F, ints, self.R, self.have, size, inlet.columns, inlet.x_line, bed, dx, gap, st)
@@ -394,6 +393,6 @@ class DeviceInlet:
         set_buffer[wide, K.BLOCK](n, F, ints, self.R, size, bed, dx, gap, eos.rho0, inlet.gravity, eos.b,
                                   inlet.density == "hydrostatic", st)
         if inlet.density == "mls":
-            mls[wide, K.BLOCK](n, F, ints, start, *grid.args(), inlet.x_line + inlet.width + 2.0 * h, inlet.x_line, h,
-                               eos.rho0, inlet.gravity, eos.b, st)
+            mls[wide, K.BLOCK](n, F, ints, start, *grid.args(), inlet.mls_zone_end, inlet.x_line, h, eos.rho0,
+                               inlet.gravity, eos.b, st)
         self.stale = True

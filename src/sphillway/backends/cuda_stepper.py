@@ -144,10 +144,7 @@ class CudaStepper:
     def particles(self, p: Particles) -> None:
         """Upload a particle state (the next step starts from it; with an inlet, the host
         inlet's state too, before that step's update)."""
-        if self._room == 0 and getattr(self, "_capacity", -1) != p.n:
-            self._allocate(p.n)
-        elif self._room and getattr(self, "_capacity", -1) < p.n + self._room:
-            self._allocate(2 * (p.n + self._room))
+        self._make_room(p.n)
         F = np.zeros((K.FLOAT_ROWS, self._capacity))  # the whole block: one copy, the free columns zero
         F[:, :p.n] = [getattr(p, k) for k in DEVICE_FIELDS]
         ints = np.zeros((K.INT_ROWS, self._capacity), np.int32)
@@ -162,9 +159,13 @@ class CudaStepper:
         self._host = p
         self._rates_kept = bool(np.any(p.rate_ay))  # pec: rates to step the predictor with
 
-    def _allocate(self, capacity: int, keep: int = 0) -> None:
-        """Device blocks for ``capacity`` particles; the state's first ``keep`` columns (F2, I)
-        carried over on the device."""
+    def _make_room(self, n: int, keep: int = 0) -> None:
+        """Blocks for ``n`` particles and an inlet update's new ones: grown, to twice that with an
+        inlet (an inlet case's count moves every step), when they are short; the state's first
+        ``keep`` columns (F2, I) carried over on the device."""
+        if n + self._room <= getattr(self, "_capacity", -1):
+            return
+        capacity = 2 * (n + self._room) if self._room else n
         c = self.cuda
         old_F2, old_I = (self.F2, self.I) if keep else (None, None)
         self._capacity = capacity
@@ -236,8 +237,7 @@ class CudaStepper:
         their mass in kg/m). Raises :class:`InstabilityError` at ``t_new``."""
         scheme, eos = self.scheme, self.eos
         self._host = None
-        if self.n + self._room > self._capacity:  # an inlet's new particles need room: double it
-            self._allocate(2 * (self.n + self._room), keep=self.n)
+        self._make_room(self.n, keep=self.n)  # an inlet's new particles need room
         self._set_motion(t, dt)  # the host-to-device copy first, then the launches queue behind it
         self._cell_sort()
         g = self.grid

@@ -367,7 +367,7 @@ class Inlet:
                              f"{self.columns * self.dx:.4g} m) is narrower than the kernel support 2h = "
                              f"{2 * self.h:.4g} m; allowed range >= {need}")
         self._mls_density = make_mls_density(self.kernel)
-        size = self._rows_below(self.top) + 1
+        size = rows_under(self.top, self.bed, self.dx, self.bed_gap, 1 << 30) + 1  # the rows a level at top holds
         self.shift = np.full(size, 0.5)  # columns at x_line - dx/2, - 3 dx/2, ...: the fluid lattice continued
         self.row_u = np.zeros(size)
         self.shape = np.zeros(size)
@@ -384,6 +384,32 @@ class Inlet:
         return self.x_line + max(PROBE_DISTANCE * self.h, self.width) + 2.0 * self.h
 
     @property
+    def x_probe(self) -> float:
+        """The probe line's x (m): PROBE_DISTANCE h downstream of the inlet line."""
+        return self.x_line + PROBE_DISTANCE * self.h
+
+    @property
+    def back_x(self) -> float:
+        """Fluid upstream of this x (m) is back-flow, deleted: BACKFLOW_MARGIN dx behind the line."""
+        return self.x_line - BACKFLOW_MARGIN * self.dx
+
+    @property
+    def mls_zone_end(self) -> float:
+        """The fluid the MLS buffer density reads lies upstream of this x (m): width + 2h past the line."""
+        return self.x_line + self.width + 2.0 * self.h
+
+    @property
+    def level_points(self) -> tuple[float, int]:
+        """(spacing dz in m, count) of the level's probe points from the bed to ``top``: dx/4 apart."""
+        dz = 0.25 * self.dx
+        return dz, int((self.top - self.bed) / dz) + 1
+
+    def probed_rows(self) -> int:
+        """The rows whose speed a probe measures (``profile = "fluid"``): those in use and the
+        next two a rising level adds; none for the other profiles."""
+        return min(self.rows() + 2, self.shape.size) if self.profile == "fluid" else 0
+
+    @property
     def u_in(self) -> float:
         """The buffer's mean speed (m/s): q / (n dx)."""
         n = self.rows()
@@ -392,10 +418,7 @@ class Inlet:
     def rows(self, level: float | None = None) -> int:
         """Rows of buffer particles under the level, at y_k = bed + (g + k) dx (g = ``bed_gap``):
         n = round((z_s - bed) / dx - (g - 1/2)), so the top row sits about dx/2 under z_s."""
-        return min(self._rows_below(self.level if level is None else level), self.shift.size)
-
-    def _rows_below(self, z: float) -> int:
-        return rows_under(z, self.bed, self.dx, self.bed_gap, 1 << 30)
+        return rows_under(self.level if level is None else level, self.bed, self.dx, self.bed_gap, self.shift.size)
 
     def _row_y(self, k):
         return self.bed + (self.bed_gap + k) * self.dx
@@ -473,14 +496,13 @@ class Inlet:
         line x = ``x_probe`` (:meth:`_measure`), and filter both in time: z_s += a (measured - z_s),
         a = 1 - exp(-(t - t_probe) / level_tau), t_probe the last probe's time (dt after a
         restore from a run that did not keep it)."""
-        k = min(self.rows() + 2, self.shape.size)  # the rows in use and the next two a rising level adds
+        k = self.probed_rows()
         measured, u_meas = self._measure(p, x_probe, k)
         elapsed = t - self.probed_at if math.isfinite(self.probed_at) else dt
         a = 1.0 - math.exp(-elapsed / self.level_tau) if self.level_tau > 0.0 else 1.0
         self.probed_at = t
         self.level += a * (measured - self.level)
-        if self.profile == "fluid":
-            self.shape[:k] += a * (np.where(np.isfinite(u_meas), u_meas, self.shape[:k]) - self.shape[:k])
+        self.shape[:k] += a * (np.where(np.isfinite(u_meas), u_meas, self.shape[:k]) - self.shape[:k])
 
     def _measure(self, p: Particles, x_probe: float, rows: int) -> tuple[float, np.ndarray]:
         """(the level, the fluid's velocity at the first ``rows`` rows' heights) on the line
@@ -488,9 +510,9 @@ class Inlet:
         the highest y in [bed, top] where the fluid's volume sum sum_j V_j W reaches 0.5, on
         points dx/4 apart, interpolated linearly (the bed if none); the velocity NaN where no
         fluid is within 2h."""
-        dz = 0.25 * self.dx
-        ys = self.bed + dz * np.arange(int((self.top - self.bed) / dz) + 1)
-        rows_y = self._row_y(np.arange(rows)) if self.profile == "fluid" else np.zeros(0)
+        dz, count = self.level_points
+        ys = self.bed + dz * np.arange(count)
+        rows_y = self._row_y(np.arange(rows))
         points = np.concatenate([ys, rows_y])
         (u,), s = kernel_average(np.full(points.size, x_probe), points, p, [p.u], self.h, self.kernel.name,
                                  min_fill=np.finfo(float).tiny)
@@ -514,15 +536,14 @@ class Inlet:
         x_line - (j + 1) dx + shift_k dx. Columns reaching the line (j < floor(shift_k))
         become fluid; the rest are snapped to the lattice, so the buffer never drifts."""
         rows_before = self.rows()
-        x_probe = self.x_line + PROBE_DISTANCE * self.h
         converted, back = convert_and_snap(p.x, p.y, p.kind, self.shift, self.row_u, dt, self.x_line, self.dx,
-                                           self.bed, self.bed_gap, self.x_line - BACKFLOW_MARGIN * self.dx)
+                                           self.bed, self.bed_gap, self.back_x)
         if converted.size:
             self.count_in += converted.size
             self.mass_in += math.fsum(p.m[converted])
         probed = self.probe_due(t)
         if probed:
-            self._probe(p, x_probe, t, dt)
+            self._probe(p, self.x_probe, t, dt)
         # only a probe moves the level: rows above it can appear then only
         above = buffer_above(p.kind, p.y, self._row_y(self.rows() - 0.5)) if probed else np.zeros(0, np.int64)
         if back.size:
@@ -548,7 +569,7 @@ class Inlet:
                    self.eos.rho0, self.gravity, self.eos.b, hydrostatic)
         if not hydrostatic:
             buffer = p.kind == BUFFER
-            zone = (p.kind == FLUID) & (p.x < self.x_line + self.width + 2.0 * self.h)
+            zone = (p.kind == FLUID) & (p.x < self.mls_zone_end)
             p.rho[buffer] = self._mls_density(p.x[buffer], p.y[buffer], self.x_line, p.x[zone], p.y[zone], p.m[zone],
                                    p.rho[zone], self.h, self._hydrostatic(p.y[buffer]))
 
