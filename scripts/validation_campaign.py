@@ -176,6 +176,9 @@ LANES["W"] = _leading(_dahua(45, 0.0075))
 #: the inlet's default (issue 27 item 2): Meireles-Matos at dx 0.005 m with uniform rows, against
 #: lane S1's fluid profile and lane I's power law there
 LANES["X"] = [_case_file("presets_mm_hc0.0716_dx0.005_uniform", "mm_inlet_uniform.toml")]
+#: Dahua 62 at dx 0.01 m with uniform rows (issue 27: the inlet default on the chute with the
+#: largest gap, and its friction factor for the gap's cause), after lane X on the same core
+LANES["Y"] = [_case_file("presets_dahua62_dx0.01_uniform", "dahua62_inlet_uniform.toml")]
 LANES["S2"] = [r for run in (_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01),
                              _dahua(62, 0.01), _dahua(31, 0.01)) for r in _candidates(run)]
 
