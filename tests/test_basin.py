@@ -120,3 +120,28 @@ def test_air_concentration_bulking_and_sidewall_of_a_26_6_degree_chute():
     assert rows["sidewall_height_1.5"] == pytest.approx(1.5 * rows["bulked_depth_hager"])
     clear = {r.key: r.value for r in air_and_sidewall(hw, theta, aerated=False)}
     assert clear["bulked_depth_chanson"] == hw and clear["sidewall_height_1.2"] == pytest.approx(1.2 * hw)
+
+
+def test_drag_reduction_of_the_air_and_the_aerated_dissipation():
+    """Chanson (1994): f_e / f = 1 for clear water, 1/2 at C = 0.514, falling with C. A run's
+    dissipation carried over to the aerated chute: f implied by Chanson's uniform-flow relation
+    (its dissipation at f gives the run's back), f_e = f (f_e/f)(C_mean), the dissipation at f_e
+    lower; upstream of the inception point f_e = f and the dissipation unchanged."""
+    from sphillway.analysis.aeration import aerated_dissipation, air_concentration_chanson, drag_reduction_chanson
+    from sphillway.analysis.design import StepGeometry, residual_energy_chanson
+    assert drag_reduction_chanson(0.0) == 1.0
+    assert drag_reduction_chanson(0.514) == pytest.approx(0.5)
+    ratios = [drag_reduction_chanson(c) for c in (0.1, 0.3, 0.5, 0.6)]
+    assert all(a > b for a, b in zip(ratios, ratios[1:])) and ratios[0] > 0.99
+    geometry = StepGeometry(q=0.181, riser=0.0828, tread=0.124, drop=3.72, chute_length=6.71)  # Dahua 45
+    eta = residual_energy_chanson(geometry, 0.2)[1].value
+    rows = {r.key: r.value for r in aerated_dissipation(geometry, eta, aerated=True)}
+    assert rows["implied_friction_factor"] == pytest.approx(0.2, rel=1e-6)
+    c = air_concentration_chanson(geometry.theta)
+    assert rows["aerated_friction_factor_chanson"] == pytest.approx(0.2 * drag_reduction_chanson(c), rel=1e-6)
+    assert rows["aerated_dissipation_chanson"] == pytest.approx(
+        residual_energy_chanson(geometry, rows["aerated_friction_factor_chanson"])[1].value)
+    assert rows["aerated_dissipation_chanson"] < eta - 0.03 and rows["aerated_dissipation_hager"] < eta - 0.03
+    clear = {r.key: r.value for r in aerated_dissipation(geometry, eta, aerated=False)}
+    assert clear["aerated_dissipation_chanson"] == pytest.approx(eta, rel=1e-6)
+    assert aerated_dissipation(geometry, 1.5, aerated=True) == []

@@ -197,3 +197,24 @@ def test_the_under_resolved_warning_quotes_the_current_campaign():
     for dx, pct in (("0.02", "45.3"), ("0.015", "60.5")):
         assert re.search(rf"\| 45 \| {dx} \| 0.05 \| {pct} %", doc), (dx, pct)  # the campaign's table row
         assert f"{pct} % at dx = {dx} m" in DAHUA_45_CONVERGENCE or f"{pct} % at {dx} m" in DAHUA_45_CONVERGENCE
+
+
+def test_the_design_page_and_the_air_section_give_the_aerated_dissipation():
+    """A run whose chute's end is aerated: the design page and the air section give its
+    dissipation carried over to the aerated chute (the air's drag reduction, which a
+    single-phase run lacks), below the run's own."""
+    from sphillway.analysis.aeration import aerated_dissipation
+    from sphillway.analysis.design import StepGeometry
+    from sphillway.outputs.report import _air_section, _design_page
+    geometry = StepGeometry(q=0.181, riser=0.0828, tread=0.124, drop=3.72, chute_length=6.71)
+    relations = [r.as_dict() for r in aerated_dissipation(geometry, 0.849, aerated=True)]
+    a = {"q_m2_per_s": 0.181, "energy": {"efficiency_chute_end": 0.849}, "design_relations": [],
+         "air": {"relations": relations[:1], "aerated": True, "inception_length_m": 1.8, "chute_length_m": 6.71,
+                 "clear_depth_m": 0.05, "units": "model"},
+         "aerated_dissipation": {"efficiency_chute_end": 0.849, "aerated": True, "relations": relations}}
+    page = _design_page(a)
+    row = page[page.index("dissipation with the air"):]
+    aerated = [r["value"] for r in relations if r["key"].startswith("aerated_dissipation_")]
+    assert f"{100 * aerated[0]:.1f} %" in row[:300] and all(v < 0.82 for v in aerated)
+    section = _air_section(a)
+    assert "drag reduction" in section and "84.9 %" in section and "aerated friction factor f_e" in section

@@ -10,6 +10,13 @@ h_w the run computes.
   concentration is 90 % (the definition of C_mean = 1 - h_w / h_90).
 * Sidewall height: h_d = eta h_90 with eta = 1.2, or 1.5 where overtopping would do serious
   damage (Boes & Hager 2003, J. Hydraul. Eng. 129(9):671-679).
+* Drag reduction by the air: the aerated flow's friction factor f_e against the clear-water
+  flow's f, f_e / f = 0.5 (1 + tanh(0.628 (0.514 - C_mean) / (C_mean (1 - C_mean)))) (Chanson
+  1994, J. Hydraul. Res. 32(1):87-101; Chanson 2002). A single-phase run keeps the clear-water
+  f, so past the inception point it dissipates more than the aerated chute would:
+  :func:`aerated_dissipation` carries the run's end-of-chute dissipation over to the aerated
+  chute through Chanson's uniform-flow relation (the f that dissipation implies, times
+  f_e / f, back through the relation).
 
 Constants from memory (``UNVERIFIED``). Upstream of the inception point the flow is clear
 water: no bulking, the sidewall then follows the clear-water depth with the same factors.
@@ -18,7 +25,7 @@ from __future__ import annotations
 
 import math
 
-from .design import UNVERIFIED, Relation
+from .design import UNVERIFIED, Relation, StepGeometry, friction_factor_for_dissipation, residual_energy_chanson
 
 SIDEWALL_FACTORS = (1.2, 1.5)
 BOES_HAGER_2003 = "Boes & Hager (2003) J. Hydraul. Eng. 129(9):671-679"
@@ -34,6 +41,52 @@ def air_concentration_hager(theta: float) -> float:
     return 0.75 * math.sin(theta) ** 0.75
 
 
+def drag_reduction_chanson(concentration: float) -> float:
+    """f_e / f = 0.5 (1 + tanh(0.628 (0.514 - C) / (C (1 - C)))) (-): 1 for clear water (C = 0),
+    1/2 at C = 0.514 (Chanson 1994)."""
+    c = concentration
+    if c <= 0.0:
+        return 1.0
+    return 0.5 * (1.0 + math.tanh(0.628 * (0.514 - c) / (c * (1.0 - c))))
+
+
+def _concentrations(theta: float) -> tuple:
+    """(key, C_mean, source, formula, validity, within validity) of each air relation."""
+    deg = math.degrees(theta)
+    return (("chanson", air_concentration_chanson(theta), "Chanson (1997); Chanson (2002)",
+             "C_mean = 0.9 sin(theta)", "theta < 50 deg", deg < 50.0),
+            ("hager", air_concentration_hager(theta), "Hager (1991) J. Hydraul. Res. 29(3)",
+             "C_mean = 0.75 (sin theta)^0.75", "smooth chutes, uniform aerated flow", None))
+
+
+def aerated_dissipation(geometry: StepGeometry, efficiency: float, aerated: bool) -> list[Relation]:
+    """The dissipation ``efficiency`` (-) of a single-phase run at the end of the chute, carried
+    over to the self-aerated chute: f = the friction factor at which Chanson's uniform-flow
+    relation dissipates ``efficiency`` (:func:`friction_factor_for_dissipation`), f_e = f
+    (f_e / f)(C_mean) for each air relation, and the relation's dissipation at f_e
+    (:func:`residual_energy_chanson`). ``aerated``: the chute's end lies past the inception
+    point (else f_e = f). Empty where the relation cannot reach ``efficiency``."""
+    f = friction_factor_for_dissipation(geometry, efficiency)
+    if not math.isfinite(f):
+        return []
+    source = "Chanson (1994) J. Hydraul. Res. 32(1):87-101; Chanson (2002)"
+    validity = "uniform flow at the chute's end; C_mean of the uniform aerated flow" + (
+        "" if aerated else "; the inception point lies beyond the chute: clear water, f_e = f")
+    out = [Relation("implied_friction_factor", "friction factor f the run's dissipation implies (-)", f,
+                    "Chanson (1994) J. Hydraul. Res. 32(3):445-460", "dH/H_max(f) = the run's end-of-chute dissipation",
+                    "uniform flow at the chute's end", None, UNVERIFIED)]
+    for key, c, c_source, c_formula, c_validity, ok in _concentrations(geometry.theta):
+        f_e = f * (drag_reduction_chanson(c) if aerated else 1.0)
+        eta_e = residual_energy_chanson(geometry, f_e)[1].value
+        out += [Relation(f"aerated_friction_factor_{key}", f"aerated friction factor f_e, {c_formula} (-)", f_e,
+                         f"{source}; {c_source}", "f_e / f = 0.5 (1 + tanh(0.628 (0.514 - C) / (C (1 - C))))",
+                         f"{validity}; {c_validity}", ok, UNVERIFIED),
+                Relation(f"aerated_dissipation_{key}", f"dissipation of the aerated chute, {c_formula} (-)", eta_e,
+                         f"{source}; {c_source}", "dH/H_max at f_e (Chanson's uniform flow)",
+                         f"{validity}; {c_validity}", ok, UNVERIFIED)]
+    return out
+
+
 def bulked_depth(clear_depth: float, concentration: float) -> float:
     """h_90 = h_w / (1 - C_mean) (m)."""
     return clear_depth / (1.0 - concentration)
@@ -44,13 +97,8 @@ def air_and_sidewall(clear_depth: float, theta: float, aerated: bool) -> list[Re
     concentration and bulked depth, and the sidewall height of the larger bulked depth at
     each factor eta. ``aerated``: the end of the chute lies past the inception point (else
     no bulking)."""
-    deg = math.degrees(theta)
-    sources = (("chanson", air_concentration_chanson(theta), "Chanson (1997); Chanson (2002)",
-                "C_mean = 0.9 sin(theta)", "theta < 50 deg", deg < 50.0),
-               ("hager", air_concentration_hager(theta), "Hager (1991) J. Hydraul. Res. 29(3)",
-                "C_mean = 0.75 (sin theta)^0.75", "smooth chutes, uniform aerated flow", None))
     out, h90 = [], clear_depth
-    for key, c, source, formula, validity, ok in sources:
+    for key, c, source, formula, validity, ok in _concentrations(theta):
         c = c if aerated else 0.0
         depth = bulked_depth(clear_depth, c)
         h90 = max(h90, depth)

@@ -23,7 +23,7 @@ from ..io.series import read_series
 from .boundary_layer import boundary_layer
 from .cavity import cavity_flow
 from .crest import crest_section
-from .aeration import air_and_sidewall
+from .aeration import aerated_dissipation, air_and_sidewall
 from .basin import stilling_basin
 from .cavitation import step_cavitation
 from .design import FRICTION_FACTORS, StepGeometry, design_relations, residual_energy_chanson
@@ -140,6 +140,12 @@ def spillway_analysis(run: RunOutput) -> dict:
     out["cavitation"] = dict(step_cavitation(pressures, _step_velocity(energy)), units="model")
     inception = next(r["value"] for r in relations if r["key"] == "inception_length_chanson")
     out["air"] = air_at_chute_end(end_depth, energy["theta_rad"], inception, geometry.chute_length, "model")
+    eta_end = energy["efficiency_chute_end"]
+    aerated = bool(geometry.chute_length > inception)
+    out["aerated_dissipation"] = {  # dimensionless: the same at any scale
+        "efficiency_chute_end": eta_end, "aerated": aerated,
+        "relations": [r.as_dict() for r in aerated_dissipation(geometry, eta_end, aerated)]
+        if math.isfinite(eta_end) else []}
     if len(par.get("inlet", {}).get("hydrograph", {}).get("times_s", [])) > 1:  # a hydrograph: its rating curve
         out["rating_curve"] = rating_curve(run.gauges["discharge"], run.gauges["reservoir"], par["crest_m"],
                                            par.get("approach_floor_m", 0.0), par["x_gauge_m"] - par["x_inlet_m"])

@@ -312,6 +312,12 @@ def _design_page(a: dict) -> str:
             ["the same by Chanson (f = 0.1 / 0.2 / 0.3)", " / ".join(_pct(_relation(rel, f"dissipation_chanson_f{f}").get("value"))
                                                                  for f in ("0.1", "0.2", "0.3")),
              "Chanson (1994) residual energy of skimming flow", "empirical"]]
+    drag = {r["key"]: r["value"] for r in (a.get("aerated_dissipation") or {}).get("relations", [])}
+    if drag:
+        rows.append(["the chute's dissipation with the air's drag reduction (C_mean of Chanson / Hager)",
+                     " / ".join(_pct(drag.get(f"aerated_dissipation_{k}")) for k in ("chanson", "hager")),
+                     "empirical on SPH: the run's f, Chanson (1994) drag reduction",
+                     "the model is single-phase: where the chute is aerated, expect this lower figure"])
     if bl:
         rows.append(["inception point, distance from the chute's start (m)" + here, length(bl.get("inception_length_m")),
                      "SPH: the boundary layer reaches the surface",
@@ -365,8 +371,15 @@ def _air_section(a: dict) -> str:
     where = ("past the inception point (Chanson's L_i = {:.3g} m, the chute {:.3g} m): self-aerated"
              if air["aerated"] else "upstream of the inception point (Chanson's L_i = {:.3g} m, the chute "
              "{:.3g} m): clear water").format(air["inception_length_m"], air["chute_length_m"])
-    return (f"<p>Empirical (the model is single-phase): the run's clear-water depth {air['clear_depth_m']:.4g} m, "
-            f"in {html.escape(air['units'])} units, {where}.</p>" + _relation_table(air["relations"]))
+    out = (f"<p>Empirical (the model is single-phase): the run's clear-water depth {air['clear_depth_m']:.4g} m, "
+           f"in {html.escape(air['units'])} units, {where}.</p>" + _relation_table(air["relations"]))
+    drag = a.get("aerated_dissipation") or {}
+    if drag.get("relations"):
+        out += (f"<p>The air lowers the chute's friction (drag reduction), which a single-phase run cannot: its "
+                f"end-of-chute dissipation {100 * drag['efficiency_chute_end']:.1f} % carried over to the "
+                f"{'self-aerated' if drag['aerated'] else 'clear-water'} chute through Chanson's uniform-flow "
+                f"relation. Where the chute is aerated, expect the lower figure.</p>" + _relation_table(drag["relations"]))
+    return out
 
 
 def _basin_section(a: dict) -> str:
