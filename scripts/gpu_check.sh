@@ -17,11 +17,12 @@
 #   04 sanitizer   compute-sanitizer memcheck, racecheck, initcheck on 3 steps of a tiny case
 #   05 kernels     per-launch CUDA-event times and registers per thread of every kernel at
 #                  160k particles, after 5 warm-up steps
-#   06 bench       ms per step at 20k, 160k and 1M particles (3 warm-up steps), Meireles-Matos
-#                  at dx = 0.004 m extrapolated to 12 s
+#   06 bench       ms per step at 0.25M, 1M and 4M particles in float64 and float32 pair
+#                  arithmetic (3 warm-up steps), the device memory in use, Meireles-Matos at
+#                  dx = 0.004 m extrapolated to 12 s in both
 # Usage: OUT=somewhere scripts/gpu_check.sh [PHASE ...]   (default: all; 00 always runs first).
-# The limits add up to 13.5 minutes; one device command may run 10: split it, e.g.
-# "scripts/gpu_check.sh 01 02 03" (about 7.5 min) and "scripts/gpu_check.sh 04 05 06" (about 6 min).
+# The limits add up to 14.5 minutes; one device command may run 10: split it, e.g.
+# "scripts/gpu_check.sh 01 02 03" (about 7.5 min) and "scripts/gpu_check.sh 04 05 06" (about 7 min).
 cd "$(dirname "$0")/.."
 export PYTHONPATH=src PYTHONUNBUFFERED=1
 OUT=${OUT:-runs/gpu_check}
@@ -64,5 +65,5 @@ elif want 04; then
   echo "compute-sanitizer not found: phase 04 skipped" | tee -a "$OUT/phases.txt"
 fi
 want 05 && phase 05_kernels 75 sh -c "$PY scripts/gpu_probe.py kernels 160000 > '$OUT/05_kernels.json'"
-want 06 && phase 06_bench 120 sh -c "$PY -m sphillway.cli bench --backend cuda --steps 200 > '$OUT/06_bench.json'"
+want 06 && phase 06_bench 180 sh -c "$PY -m sphillway.cli bench --backend cuda --steps 200 > '$OUT/06_bench.json'"
 cat "$OUT/phases.txt"

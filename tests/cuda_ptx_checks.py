@@ -23,7 +23,7 @@ from sphillway.backends import cuda_stepper
 from sphillway.solver.checks import InstabilityError
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))
-from cuda_sim_checks import SCHEMES, tiny_case, tiny_channel  # noqa: E402
+from cuda_sim_checks import SCHEMES, SINGLE, tiny_case, tiny_channel  # noqa: E402
 
 CC = (9, 0)  # H100 / H200
 
@@ -106,7 +106,7 @@ def main() -> int:
     numba.cuda.compiler.get_current_device = FakeDevice
     cuda_stepper.require_cuda = lambda: HostCuda()
     cuda_stepper.device_name = lambda: f"PTX for compute capability {CC}"
-    for label, scheme in SCHEMES.items():
+    for label, scheme in (*SCHEMES.items(), ("float32", SINGLE)):  # float32: the pair arithmetic's variant
         case = tiny_case(scheme)
         stepper = cuda_stepper.CudaStepper(case.particles, case.scheme, case.eos, case.dx, case.boundaries)
         compile_instead(stepper, label)

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sphillway.tools.backend_comparison import compare_backends
+from sphillway.tools.backend_comparison import compare_backends, compare_states, run_steps
 from sphillway.boundaries import LinearMotion, Outlet
 from sphillway.cases.case import Box, Case
 from sphillway.solver.checks import InstabilityError
@@ -88,6 +88,9 @@ SCHEMES = {
     "shifting": Scheme.standard(0.02).with_(artificial=None, shepard=None, diffusion=DensityDiffusion(0.1),
                                             shifting=ParticleShifting()),
 }
+#: the presets' scheme (delta-shifting: delta-SPH and particle shifting, no artificial viscosity)
+#: with the pair arithmetic in float32 (issue 29 item 3)
+SINGLE = SCHEMES["shifting"].with_(pair_precision="float32")
 
 
 def spoiled_run(spoil, out: Path, dt_floor: float | None = None) -> dict:
@@ -267,6 +270,18 @@ def inlet_resume(out: Path) -> dict:
             "differ": differ, "inlet_equal": bool(ia_.state() == ib_.state())}
 
 
+def float32_pair_arithmetic() -> dict:
+    """:data:`SINGLE` on both backends, and each against the CPU's float64 run of the same
+    case: the CUDA float32 kernels against the CPU's float32 variant (the same rounding, sums
+    in another order and precision) and how far each is from float64."""
+    kept = {}
+    out = compare_backends(lambda: tiny_case(SINGLE), steps=SCHEME_STEPS, keep=kept)
+    double, _ = run_steps(tiny_case(SCHEMES["shifting"]), "cpu", SCHEME_STEPS)
+    for name, sim in kept.items():
+        out[f"{name}_vs_cpu_float64"] = compare_states(double.particles, sim.particles, DX, double.case.eos.rho0)
+    return out
+
+
 def other_part() -> dict:
     """The inlet against the CPU (two profiles and both buffer densities), its ledger and a
     resume, the instability reports, an inlet step's copies."""
@@ -284,6 +299,7 @@ def other_part() -> dict:
         out["escape"] = spoiled_run(behind_left_wall, tmp / "escape")
         out["dt_collapse"] = spoiled_run(lambda p: None, tmp / "dt", dt_floor=1.0)
     out["transfers_per_step_inlet"] = transfers_per_step(tiny_channel)
+    out["float32"] = float32_pair_arithmetic()
     return out
 
 

@@ -145,9 +145,11 @@ def test_an_inlet_step_copies_its_status_block_only(simulated):
 
 
 def test_gpu_benchmark_runs_on_the_simulator(simulated):
-    row = simulated["bench"]["dam_break"][0]
-    assert row["steps"] == 2 and row["particles"] > 250
-    assert row["particle_steps_per_s"] == pytest.approx(row["particles"] * row["steps"] / row["wall_s"], rel=1e-3)
+    rows = simulated["bench"]["dam_break"]
+    assert [r["precision"] for r in rows] == ["float64", "float32"]  # each size in both pair arithmetics
+    for row in rows:
+        assert row["steps"] == 2 and row["particles"] > 250
+        assert row["particle_steps_per_s"] == pytest.approx(row["particles"] * row["steps"] / row["wall_s"], rel=1e-3)
 
 
 def _gpu_here() -> bool:
@@ -209,6 +211,22 @@ def _nvvm_here() -> bool:
         return False
 
 
+def test_cuda_float32_pair_arithmetic_is_as_close_to_float64_as_the_cpus(simulated):
+    """pair_precision = "float32" on the CUDA kernels (issue 29 item 3), the presets' scheme on the
+    tiny tank: against the CPU's float32 variant and against the CPU's float64 run, the CUDA
+    float32 state is no further from float64 than the CPU's float32 variant is (within a factor
+    of 10: the two round in the same places and sum in another order and precision), and it
+    does compute in float32 (further from float64 than float64 round-off)."""
+    r = simulated["float32"]
+    assert r["same_particles"] and r["cpu_removed"] == r["cuda_removed"] > 0
+    assert r["relative_time_difference"] < 1e-5  # dt from float32 signal speeds
+    cpu, cuda = r["cpu_vs_cpu_float64"], r["cuda_vs_cpu_float64"]
+    for key in ("position_over_dx", "velocity_over_max_speed", "density_over_rho0"):
+        assert cuda[key] <= 10.0 * cpu[key] + 1e-12, (key, cuda[key], cpu[key])
+        assert r[key] <= 10.0 * cpu[key] + 1e-12, (key, r[key], cpu[key])
+    assert cuda["velocity_over_max_speed"] > 1e-12 and cpu["velocity_over_max_speed"] > 1e-12  # float32 at work
+
+
 @pytest.mark.skipif(not _nvvm_here(), reason="libnvvm (pip install 'sphillway[cuda]') is not installed")
 def test_every_kernel_compiles_for_the_gpu():
     """The real CUDA target compiles every kernel of a step (PTX for compute capability 9.0)
@@ -220,7 +238,7 @@ def test_every_kernel_compiles_for_the_gpu():
     expected = {"cell_keys", "scan_blocks", "scan_totals", "add_offsets", "place", "sort_cells",
                 "gather", "shepard", "particle_terms", "mdbc", "kept_predictor", "status_reset"} | {
                     f"corrector[{scheme}]" for scheme in ("all_terms", "mdbc", "predictor_corrector", "pec",
-                                                          "shifting")} | {
+                                                          "shifting", "float32")} | {
                     f"predictor[{scheme}]" for scheme in ("predictor_corrector", "pec")} | {  # (ab3 has one stage)
                     # the inlet's update on the device (issue 29), on the channel's scheme, with each profile's and
                     # buffer density's branches (the MLS fit only where the buffer takes it), and the blocks' growth

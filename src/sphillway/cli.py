@@ -168,8 +168,8 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--backend", choices=BACKENDS, default="cpu",
                        help="cuda: GPU particle-steps per second at --sizes particles and the "
                             "Meireles-Matos dx = 0.004 m wall time extrapolated from a measured stretch")
-    bench.add_argument("--sizes", type=_positive_int, nargs="+", default=[20_000, 160_000, 1_000_000],
-                       help="cuda: particle counts of the dam-break runs (default 20k 160k 1M)")
+    bench.add_argument("--sizes", type=_positive_int, nargs="+", default=[250_000, 1_000_000, 4_000_000],
+                       help="cuda: particle counts of the dam-break runs, each in float64 and float32 (default 0.25M 1M 4M)")
     bench.add_argument("--steps", type=_positive_int, default=200, help="cuda: timed steps a size")
     bench.add_argument("--skip-without-gpu", action="store_true",
                        help="cuda: print why and exit 0 when no GPU is usable (for make bench)")

@@ -53,6 +53,7 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
+import numpy as np
 from numba import (  # imported once a GPU (or the simulator) was found
     cuda,
     float64,
@@ -71,6 +72,7 @@ from ..physics.ghost_fit import FIT_SUMS, fit_add
 from ..physics.pair import pair_continuity, pair_contribution, particle_finish
 from ..physics.rates import term_constants
 from ..physics.shifting import shift_displacement, shifting_pair
+from ..core.compiled import pair_float, single_precision
 from ..core.state import BUFFER, FLUID, WALL
 from ..solver.timestep import particle_dt
 from .cuda_device import device_function
@@ -435,7 +437,7 @@ def kept_predictor_kernel():
 @lru_cache(maxsize=None)
 def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, corrector: bool,
                  mdbc: bool = False, keep_rates: bool = False, adams_bashforth: bool = False, shifting=None,
-                 free_slip: bool = False):
+                 free_slip: bool = False, single: bool = False):
     """One predictor-corrector stage for one choice of kernel and optional terms (compiled
     in or out, as :func:`sphillway.physics.rates.compiled_rates` does).
 
@@ -453,12 +455,22 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
     ``shifting`` (a corrector's; :mod:`sphillway.physics.shifting`) a fluid particle's new
     position is shifted by its concentration gradient at the stage's positions and its new
     velocity over ``step_dt``, as the CPU backend's step ends. ``free_slip``: wall pairs without
-    viscous terms, as on the CPU."""
-    w_of = device_function(kernel.value)
-    f_of = device_function(kernel.grad_factor)
-    pair_terms = device_function(pair_contribution)
-    wall_terms = device_function(pair_continuity)
-    diffusion_terms = device_function(diffusion_pair)
+    viscous terms, as on the CPU.
+
+    ``single`` (``pair_precision = "float32"``, issue 29 item 3): the pair arithmetic in float32,
+    as the CPU pass's variant (:func:`sphillway.physics.rates.compiled_rates`): each pair's
+    differences of position, velocity and density (from rho0) taken in the state's float64 and
+    rounded once (:func:`~sphillway.core.compiled.pair_float`), the kernel, the pair terms, the
+    diffusion and the shifting terms compiled in float32 from the same source
+    (:func:`~sphillway.core.compiled.single_precision`), their products with the masses summed in
+    float64; the particle's finish, its update and the state stay float64."""
+    precision = single_precision if single else (lambda function: function)
+    w_of = device_function(precision(kernel.value))
+    f_of = device_function(precision(kernel.grad_factor))
+    pair_terms = device_function(precision(pair_contribution))
+    wall_terms = device_function(precision(pair_continuity))
+    diffusion_terms = device_function(precision(diffusion_pair))
+    pf = device_function(precision(pair_float))
     finish = device_function(particle_finish)
     update = device_function(particle_update)
     ab3_update = device_function(adams_bashforth_update)
@@ -469,10 +481,12 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
     (use_lam, use_sps, use_art, use_xsph, use_corr, use_diff,
      nu0, cs, ci, alpha, eps, min_sum, delta, hydro) = term_constants(laminar, sps, artificial, xsph, correction,
                                                                        diffusion)
+    if single:  # the pair terms' constants in the pair arithmetic's float
+        alpha, nu0 = np.float32(alpha), np.float32(nu0)
     use_w = use_xsph or use_corr  # the kernel value is needed
     use_shift = shifting is not None and corrector
     shift_a, shift_fst = (shifting.coefficient, shifting.surface_threshold) if use_shift else (0.0, 0.0)
-    pair_shift = device_function(shifting_pair)
+    pair_shift = device_function(precision(shifting_pair))
     displacement = device_function(shift_displacement)
 
     @cuda.jit
@@ -517,6 +531,16 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
             sgx = 0.0
             sgy = 0.0
             sdiv = 0.0
+            hp = pf(h)  # the pair arithmetic's inputs (float32 with ``single``)
+            inv_hp = pf(inv_h)
+            eta2p = pf(eta2)
+            c0p = pf(c0)
+            rho0p = pf(rho0)
+            bp = pf(b)
+            gp = pf(gravity)
+            rhoip = pf(rhoi)
+            rdi = pf(rhoi - rho0)  # density differences from these: exact in float32
+            pi2p = pf(pi2)
             cx, cy = cell_of(bxi, byi, gx0, gy0, inv_cell, ncx, ncy)
             for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
                 row = yy * ncx
@@ -524,35 +548,34 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
                     fluid_j = ints[KIND, j] != WALL  # fluid or inlet buffer
                     if j == i or not (acts_i or fluid_j):
                         continue
-                    dx = xi - cur[X, j]
-                    dy = yi - cur[Y, j]
+                    dx = pf(xi - cur[X, j])
+                    dy = pf(yi - cur[Y, j])
                     r2 = dx * dx + dy * dy
                     if r2 >= r2max:  # beyond the pair radius now, as on the CPU
                         continue
-                    q = math.sqrt(r2) * inv_h
-                    f = f_of(q, h)
-                    du = ui - cur[U, j]
-                    dv = vi - cur[V, j]
+                    q = math.sqrt(r2) * inv_hp
+                    f = f_of(q, hp)
+                    du = pf(ui - cur[U, j])
+                    dv = pf(vi - cur[V, j])
                     mj = base[M, j]
+                    rdj = pf(cur[RHO, j] - rho0)
                     if not acts_i:  # a wall particle takes the continuity sum, the signal speed and, from
-                        cf, mu = wall_terms(f, dx, dy, du, dv, h, eta2)  # fluid, the diffusion (physics.diffusion)
+                        cf, mu = wall_terms(f, dx, dy, du, dv, hp, eta2p)  # fluid, the diffusion (physics.diffusion)
                         dr += mj * cf
                         if use_diff:
-                            dr += dhc * mj * terms[INV_RHO, j] * diffusion_terms(f, r2, eta2, rhoi, cur[RHO, j], dy,
-                                                                                 rho0, b, gravity, hydro)
+                            dr += dhc * mj * terms[INV_RHO, j] * diffusion_terms(f, r2, eta2p, rdi, rdj, dy,
+                                                                                 rho0p, bp, gp, hydro)
                         vmax = max(vmax, mu)
                         continue
-                    w = w_of(q, h) if use_w else 0.0
-                    rhoj = cur[RHO, j]
+                    w = w_of(q, hp) if use_w else pf(0.0)
                     volj = mj * terms[INV_RHO, j]
                     cf, px, py, xw, mu, gxx, gxy, gyx, gyy = pair_terms(
-                        f, w, dx, dy, du, dv, rhoi, rhoj, pi2, terms[PRHO2, j],
-                        sxi + cur[SXX, j], sxyi + cur[SXY, j], syi + cur[SYY, j], not fluid_j, fluid_j,
-                        h, eta2, c0, alpha, nu0, use_art, use_lam, use_sps, use_xsph, free_slip)
+                        f, w, dx, dy, du, dv, rhoip, pf(cur[RHO, j]), pi2p, pf(terms[PRHO2, j]),
+                        pf(sxi + cur[SXX, j]), pf(sxyi + cur[SXY, j]), pf(syi + cur[SYY, j]), not fluid_j, fluid_j,
+                        hp, eta2p, c0p, alpha, nu0, use_art, use_lam, use_sps, use_xsph, free_slip)
                     dr += mj * cf
                     if use_diff and fluid_j:
-                        dr += dhc * volj * diffusion_terms(f, r2, eta2, rhoi, rhoj, dy, rho0, b, gravity,
-                                                           hydro)
+                        dr += dhc * volj * diffusion_terms(f, r2, eta2p, rdi, rdj, dy, rho0p, bp, gp, hydro)
                     vmax = max(vmax, mu)
                     fx += mj * px
                     fy += mj * py

@@ -76,9 +76,6 @@ class CudaStepper:
     name = "cuda"
 
     def __init__(self, particles: Particles, scheme: Scheme, eos: TaitEOS, dx: float, boundaries: Boundaries):
-        if scheme.pair_precision != "float64":
-            raise BackendError(f"pair_precision = {scheme.pair_precision!r}: the CUDA kernels compute in float64 only "
-                               "(float32 is the CPU pass's option); leave pair_precision 'float64' or run --backend cpu")
         self.cuda = require_cuda()
         self.device = device_name()
         self.scheme, self.eos, self.dx, self.bounds = scheme, eos, dx, boundaries
@@ -97,8 +94,9 @@ class CudaStepper:
         self._ab3 = scheme.integrator == "ab3"
         self._steps = StepSizes()  # ab3's step sizes
         slip = scheme.wall_slip == "free-slip"
-        self._predictor = K.stage_kernel(*terms, False, mdbc, free_slip=slip)
-        self._corrector = K.stage_kernel(*terms, True, mdbc, self._pec, self._ab3, scheme.shifting, slip)
+        single = scheme.pair_precision == "float32"  # the pair arithmetic's float (cuda_kernels.stage_kernel)
+        self._predictor = K.stage_kernel(*terms, False, mdbc, free_slip=slip, single=single)
+        self._corrector = K.stage_kernel(*terms, True, mdbc, self._pec, self._ab3, scheme.shifting, slip, single)
         self._kept_predictor = K.kept_predictor_kernel() if self._pec else None
         self._status_reset = K.status_reset_kernel() if self._ab3 else None
         dev = self.cuda.to_device

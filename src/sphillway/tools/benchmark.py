@@ -12,6 +12,8 @@ the speed-up is the ratio of the best wall times measured in this one process.
 """
 from __future__ import annotations
 
+import math
+
 import contextlib
 import datetime
 import logging
@@ -150,31 +152,52 @@ def _timed_steps(case, steps: int, warmup: int = 3) -> dict:
             "mean_dt_s": (sim.t - t0) / done, "device": sim.stepper.device}
 
 
-def run_gpu_benchmark(sizes=(20_000, 160_000, 1_000_000), steps: int = 200,
-                      spillway_dx: float | None = PAPER_DX) -> dict:
-    """GPU particle-steps per second on the dam break at about ``sizes`` particles (float64),
-    and the Meireles-Matos case at the paper's dx = 0.004 m: a measured stretch of steps
-    extrapolated to its 12 s (steps = 12 s / the stretch's mean dt; dt is set by the sound
-    speed, c0 = 10 x the largest expected flow speed, so it changes little during a run).
+def run_gpu_benchmark(sizes=(250_000, 1_000_000, 4_000_000), steps: int = 200,
+                      spillway_dx: float | None = PAPER_DX, precisions=("float64", "float32")) -> dict:
+    """GPU particle-steps per second on the dam break at about ``sizes`` particles, and the
+    Meireles-Matos case at the paper's dx = 0.004 m: a measured stretch of steps extrapolated
+    to its 12 s (steps = 12 s / the stretch's mean dt; dt is set by the sound speed, c0 = 10 x
+    the largest expected flow speed, so it changes little during a run); each in every pair
+    arithmetic of ``precisions`` (the scheme's ``pair_precision``), with the device memory in
+    use after the run (the blocks, the cell arrays and the compiled kernels).
     Raises :class:`~sphillway.backends.BackendError` when no GPU is usable."""
-    import math
-
     from ..backends.cuda_device import require_cuda
-    require_cuda()
+    cuda = require_cuda()
+
+    def timed(case, precision: str) -> dict:
+        row = _timed_steps(replace(case, scheme=case.scheme.with_(pair_precision=precision)), steps)
+        row["precision"] = precision
+        row["device_memory_used_bytes"] = _device_memory_used(cuda)
+        return row
+
     rows = []
-    for target in sizes:
-        dx = math.sqrt(DAM_BREAK_COLUMN_AREA / target)
-        row = _timed_steps(build_preset("dam-break", dx=dx, t_end=10.0), steps)
-        row["dx_m"] = round(dx, 6)
-        log.info("dam break %d particles: %.3g particle-steps/s", row["particles"], row["particle_steps_per_s"])
-        rows.append(row)
+    for precision in precisions:
+        for target in sizes:
+            dx = math.sqrt(DAM_BREAK_COLUMN_AREA / target)
+            row = timed(build_preset("dam-break", dx=dx, t_end=10.0), precision)
+            row["dx_m"] = round(dx, 6)
+            log.info("dam break %d particles, %s: %.3g particle-steps/s", row["particles"], precision,
+                     row["particle_steps_per_s"])
+            rows.append(row)
     out = {"date": datetime.date.today().isoformat(), "device": rows[0]["device"] if rows else None,
-           "precision": "float64", "dam_break": rows,
-           "target": ">= 1e8 particle-steps/s at 160k particles (issue 5)"}
+           "precisions": list(precisions), "dam_break": rows,
+           "target": ">= 1e9 particle-steps/s at 1M particles in float32 (issue 29)"}
     if spillway_dx is not None:
-        mm = _timed_steps(build_preset("meireles-matos", dx=spillway_dx, t_end=12.0), steps)
-        total_steps = 12.0 / mm["mean_dt_s"]
-        mm.update({"dx_m": spillway_dx, "t_end_s": 12.0, "extrapolated_steps": round(total_steps),
-                   "extrapolated_wall_s": round(total_steps * mm["wall_s"] / mm["steps"], 1)})
-        out["meireles_matos"] = mm
+        out["meireles_matos"] = []
+        for precision in precisions:
+            mm = timed(build_preset("meireles-matos", dx=spillway_dx, t_end=12.0), precision)
+            total_steps = 12.0 / mm["mean_dt_s"]
+            mm.update({"dx_m": spillway_dx, "t_end_s": 12.0, "extrapolated_steps": round(total_steps),
+                       "extrapolated_wall_s": round(total_steps * mm["wall_s"] / mm["steps"], 1)})
+            out["meireles_matos"].append(mm)
     return out
+
+
+def _device_memory_used(cuda) -> int | None:
+    """Bytes in use on the current GPU (total - free), None under the simulator."""
+    try:
+        free, total = cuda.current_context().get_memory_info()
+    except Exception:  # noqa: BLE001 - no memory info here
+        return None
+    used = float(total) - float(free)
+    return int(used) if math.isfinite(used) else None  # the simulator's is NaN
