@@ -182,9 +182,12 @@ def transfers_per_step(build=None, steps: int = 3) -> dict:
 def tiny_channel(**inlet_keys) -> Case:
     """A short inlet-fed channel whose buffer is 0.04 dx from handing its first column to the
     fluid, so that columns cross the line, new ones enter at the back and the level moves
-    within the compared steps (``inlet_keys``: the preset's inlet keys, e.g. its profile)."""
+    within the compared steps (``inlet_keys``: the preset's inlet keys, e.g. its profile; the
+    fluid profile unless named: its probe is the most the device does; Meireles-Matos takes the
+    default)."""
     from sphillway.cases import build_preset
-    return about_to_cross(build_preset("channel", dx=DX, length=0.4, t_end=1.0, inlet_ramp=0.0, **inlet_keys), 0.96)
+    keys = {"inlet_profile": "fluid", **inlet_keys}
+    return about_to_cross(build_preset("channel", dx=DX, length=0.4, t_end=1.0, inlet_ramp=0.0, **keys), 0.96)
 
 
 def about_to_cross(case: Case, phase: float) -> Case:

@@ -46,7 +46,8 @@ def test_tiny_sweep_records_a_failure_and_reruns_nothing(tmp_path, capsys):
     assert table["000_hc-0.0635"]["status"] == table["001_hc-0.0716"]["status"] == "finished"
     assert table["002_c0-1.0"]["status"] == "unstable" and "density outside" in table["002_c0-1.0"]["error"]
     # the designer's columns (issue 28), to rank variants by
-    assert {"sidewall_height_m", "toe_froude", "basin_length_m", "cavitation_index_min"} <= set(table["000_hc-0.0635"])
+    assert {"sidewall_height_m", "toe_froude", "basin_length_m", "cavitation_index_min",
+            "efficiency_chute_end_aerated"} <= set(table["000_hc-0.0635"])
     for name in table:
         assert (out / name / "summary.json").exists()
     page = (out / "sweep.html").read_text()

@@ -8,8 +8,8 @@ computed level):
 * ``columns`` columns of particles at spacing dx behind the vertical inlet line x = x_line
   over a horizontal bed (width columns dx >= the kernel support 2h), in rows k = 0..n-1 under
   the free-surface level z_s, row k moving downstream at u_k with sum_k u_k dx = q(t):
-  exactly q enters whatever the depth. ``profile = "uniform"``: u_k = q / (n dx);
-  ``"fluid"`` (default): u_k proportional to the fluid's velocity profile on the probe line
+  exactly q enters whatever the depth. ``profile = "uniform"`` (default): u_k = q / (n dx);
+  ``"fluid"``: u_k proportional to the fluid's velocity profile on the probe line
   (the kernel average sum_j V_j W u_j / sum_j V_j W at each row's height, filtered in time
   like the level). A uniform buffer feeds the layer next to the bed faster than the no-slip
   wall lets it move on: measured on the inlet-fed Meireles-Matos case at dx 0.01 (12 s),
@@ -25,6 +25,10 @@ computed level):
   fluid's profile, and no feedback (the same case ran calm to t = 14 s, when fast fluid grew
   on the floor past the line all the same: the lowest row, 1 dx over the wall particles, sits
   inside the DBC stand-off and kicks; docs/validation/paper_resolution.md, "Fast eddies").
+  With the presets' delta-shifting scheme uniform rows measured as good or better than the
+  fluid profile on every case (the channel at dx 0.01 and 0.005 m, Meireles-Matos at 0.01 and
+  0.005, Dahua 45 at 0.01: walls nearer rho0, q nearer the target, the shape the flow keeps:
+  docs/validation/inlet.md section 5), so it is the default since 2026-12-24.
   Each row keeps its own phase.
   Buffer particles are neighbours of the fluid as fluid; their own rates are discarded
   (:mod:`sphillway.solver.integrators`), and their density is reset every step:
@@ -98,7 +102,7 @@ class InletDefaults:
     columns: int = 4  # buffer columns behind the line
     density: str = "hydrostatic"  # DENSITY_MODES
     level_tau: float = 0.05  # s: time constant of the level and profile filters
-    profile: str = "fluid"  # PROFILES
+    profile: str = "uniform"  # PROFILES (issue 27 item 2: as good or better than "fluid" on every case measured)
 
 
 DEFAULTS = InletDefaults()

@@ -42,9 +42,9 @@ def inflow_params(approach_length: float, approach_depth: float, depth_hi: float
         Param("inlet_density", INLET.density, "-", "inlet: buffer density, hydrostatic from the level or "
               "the first-order fit of mDBC from the fluid at the mirror point (physics.ghost_fit)",
               choices=("hydrostatic", "mls")),
-        Param("inlet_profile", INLET.profile, "-", "inlet: the buffer rows' speeds, in the shape of the fluid's "
-              "velocity profile near the line (scaled to q), uniform, or the 1/7 power law of fully developed "
-              "open-channel flow (scaled to q)", choices=PROFILES),
+        Param("inlet_profile", INLET.profile, "-", "inlet: the buffer rows' speeds: uniform (q / depth), in the "
+              "shape of the fluid's velocity profile near the line (scaled to q), or the 1/7 power law of fully "
+              "developed open-channel flow (scaled to q)", choices=PROFILES),
         Param("level_tau", INLET.level_tau, "s", "inlet: time constant of the free-surface level and profile filters",
               0.0, 2.0),
     ]

@@ -33,7 +33,7 @@ log = logging.getLogger(__name__)
 
 COLUMNS = ["variant", "status", "error", "steps", "particles_across_flow", "q_m2_per_s", "q_error_pct",
            "efficiency_chute_end",
-           "efficiency_toe", "friction_factor", "min_vertical_pressure_pa", "inception_point_m",
+           "efficiency_toe", "efficiency_chute_end_aerated", "friction_factor", "min_vertical_pressure_pa", "inception_point_m",
            "inception_point_sph_m", "sidewall_height_m",
            "toe_froude", "basin_length_m", "cavitation_index_min", "stop", "simulated_time_s",
            "wall_s", "cpu_s", "resumed_at_s"]
@@ -125,8 +125,10 @@ def row_from_output(out: Path, summary: dict) -> dict:
                 "min_vertical_pressure_pa": min(vertical) if vertical else None,
                 "inception_point_m": inception[0] if inception else None,
                 "particles_across_flow": a["resolution"]["particles_across_flow_end_of_chute"]})
-    design = {r["key"]: r["value"] for part in ("air", "stilling_basin") for r in a.get(part, {}).get("relations", [])}
+    design = {r["key"]: r["value"] for part in ("air", "stilling_basin", "aerated_dissipation")
+              for r in a.get(part, {}).get("relations", [])}
     row.update({"sidewall_height_m": design.get("sidewall_height_1.2"), "toe_froude": design.get("toe_froude"),
+                "efficiency_chute_end_aerated": design.get("aerated_dissipation_chanson"),  # the air's drag reduction
                 "basin_length_m": design.get("basin_length_usbr"),
                 "cavitation_index_min": a.get("cavitation", {}).get("sigma_min"),  # model units, as the sweep's others
                 "inception_point_sph_m": (a.get("boundary_layer") or {}).get("inception_length_m")

@@ -12,11 +12,10 @@ the speed-up is the ratio of the best wall times measured in this one process.
 """
 from __future__ import annotations
 
-import math
-
 import contextlib
 import datetime
 import logging
+import math
 import platform
 from dataclasses import replace
 
