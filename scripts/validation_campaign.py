@@ -179,6 +179,9 @@ LANES["X"] = [_case_file("presets_mm_hc0.0716_dx0.005_uniform", "mm_inlet_unifor
 #: Dahua 62 at dx 0.01 m with uniform rows (issue 27: the inlet default on the chute with the
 #: largest gap, and its friction factor for the gap's cause), after lane X on the same core
 LANES["Y"] = [_case_file("presets_dahua62_dx0.01_uniform", "dahua62_inlet_uniform.toml")]
+#: Dahua 31 at dx 0.01 m with uniform rows (the inlet's default since lane X): with lanes V and Y
+#: the three chutes at dx 0.01 m with the final defaults, after lane Y on the same core
+LANES["Z"] = [_case_file("presets_dahua31_dx0.01_uniform", "dahua31_inlet_uniform.toml")]
 LANES["S2"] = [r for run in (_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01),
                              _dahua(62, 0.01), _dahua(31, 0.01)) for r in _candidates(run)]
 
