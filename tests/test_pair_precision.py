@@ -1,13 +1,11 @@
 """float32 pair arithmetic (the scheme key ``pair_precision``, issue 26 item 5): the variant is
 really single precision, agrees with float64 to single precision on a disordered state, and keeps
-the dam break's front; the key is checked and refused where it does not apply."""
+the dam break's front; the key is checked."""
 import dataclasses
 
 import numpy as np
 import pytest
 
-from sphillway.backends import BackendError
-from sphillway.backends.cuda_stepper import CudaStepper
 from sphillway.cases import CaseError, build_preset
 from sphillway.cases.casefile import load_case_file
 from sphillway.core.compiled import pair_float, single_precision
@@ -82,10 +80,10 @@ def test_a_float32_dam_break_keeps_the_fronts_bands():
     assert np.percentile(np.abs(p.rho[p.kind == FLUID] / 1000.0 - 1.0), 99.9) < 0.005
 
 
-def test_the_case_file_key_and_where_it_is_refused(tmp_path):
+def test_the_case_file_key(tmp_path):
     """``pair_precision`` in [scheme]: float32 kept in the run's description (a resumed run
-    keeps it), another value refused naming the key and the choices, and the CUDA backend (float64
-    kernels) refuses float32 before any compute."""
+    keeps it), another value refused naming the key and the choices (the CUDA kernels take
+    float32 too: tests/test_cuda_backend.py)."""
     path = tmp_path / "case.toml"
     path.write_text('[case]\npreset = "dam-break"\ndx = 0.05\n[scheme]\npair_precision = "float32"\n')
     scheme = load_case_file(path).scheme
@@ -96,6 +94,3 @@ def test_the_case_file_key_and_where_it_is_refused(tmp_path):
     path.write_text('[case]\npreset = "dam-break"\ndx = 0.05\n[scheme]\npair_precision = "float16"\n')
     with pytest.raises(CaseError, match="pair_precision.*float64.*float32"):
         load_case_file(path)
-    case = build_preset("dam-break", dx=0.05)
-    with pytest.raises(BackendError, match="pair_precision = 'float32'"):
-        CudaStepper(case.particles, scheme, case.eos, case.dx, case.boundaries)
