@@ -182,6 +182,9 @@ LANES["Y"] = [_case_file("presets_dahua62_dx0.01_uniform", "dahua62_inlet_unifor
 #: Dahua 31 at dx 0.01 m with uniform rows (the inlet's default since lane X): with lanes V and Y
 #: the three chutes at dx 0.01 m with the final defaults, after lane Y on the same core
 LANES["Z"] = [_case_file("presets_dahua31_dx0.01_uniform", "dahua31_inlet_uniform.toml")]
+#: Meireles-Matos' other two discharges at dx 0.005 m with uniform rows (the final defaults)
+LANES["X2"] = [_case_file(f"presets_mm_hc{hc}_dx0.005_uniform", f"mm_inlet_uniform_hc{hc}.toml")
+               for hc in (0.07935, 0.0635)]
 LANES["S2"] = [r for run in (_dahua(45, 0.015), _dahua(62, 0.015), _dahua(31, 0.015), _dahua(45, 0.01),
                              _dahua(62, 0.01), _dahua(31, 0.01)) for r in _candidates(run)]
 
