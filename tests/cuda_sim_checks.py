@@ -213,6 +213,7 @@ def schemes_part() -> dict:
         walls = (p.kind == WALL) & (p.y < 0.0) & (p.x > 0.05) & (p.x < 0.25)  # under the water
         bottom = (p.kind == FLUID) & (p.y < DX) & (p.x > 0.05) & (p.x < 0.25)  # the fluid's lowest row
         out[key] = float(np.mean(p.rho[walls]) / np.mean(p.rho[bottom]))
+    out["dry_walls"] = dry_walls(kept["all_terms"]["cuda"].stepper)
     with tempfile.TemporaryDirectory() as tmp:
         out["resume"] = resume_matches(Path(tmp) / "resume", kept["all_terms"]["cuda"])
     out["transfers_per_step"] = transfers_per_step()
@@ -271,6 +272,23 @@ def inlet_resume(out: Path) -> dict:
     ia_, ib_ = whole.case.boundaries.inlet, again.case.boundaries.inlet
     return {"bitwise_equal": bool(same), "count_in": [ia_.count_in, ib_.count_in], "n": [a.n, b.n],
             "differ": differ, "inlet_equal": bool(ia_.state() == ib_.state())}
+
+
+def dry_walls(stepper) -> dict:
+    """How many of the last step's wall particles had no fluid in their 3 x 3 cells (the
+    stage kernels skip their cell walk; the comparisons with the CPU say that skipping them
+    changes nothing), from the stepper's cell stamps."""
+    g, p = stepper.grid, stepper.particles
+    wet = stepper._wet.copy_to_host()[:g.ncells].reshape(g.ncy, g.ncx) == stepper._sorts
+    walls = p.kind == WALL
+    cx = np.clip(((p.x[walls] - g.x0) * g.inv).astype(int), 0, g.ncx - 1)
+    cy = np.clip(((p.y[walls] - g.y0) * g.inv).astype(int), 0, g.ncy - 1)
+    padded = np.pad(wet, 1)
+    near = np.zeros(cx.size, bool)
+    for dy in (0, 1, 2):
+        for dx in (0, 1, 2):
+            near |= padded[cy + dy, cx + dx]
+    return {"walls": int(walls.sum()), "dry": int((~near).sum())}
 
 
 def float32_pair_arithmetic() -> dict:

@@ -211,6 +211,14 @@ def _nvvm_here() -> bool:
         return False
 
 
+def test_the_comparisons_include_walls_the_kernels_skip(simulated):
+    """Wall particles with no fluid in their 3 x 3 cells skip the cell walk (issue 29 item 3);
+    the tiny tank has such walls (its upper side walls, above the water), so the comparisons
+    with the CPU above run the skip, as well as walls that take the fluid's pairs."""
+    r = simulated["dry_walls"]
+    assert 0 < r["dry"] < r["walls"], r
+
+
 def test_cuda_float32_pair_arithmetic_is_as_close_to_float64_as_the_cpus(simulated):
     """pair_precision = "float32" on the CUDA kernels (issue 29 item 3), the presets' scheme on the
     tiny tank: against the CPU's float32 variant and against the CPU's float64 run, the CUDA

@@ -14,7 +14,9 @@ the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F
   counts into cell starts; :func:`place` writes each particle's new index; :func:`sort_cells`
   orders every cell by the previous index (so the order is deterministic, as a stable
   sort's); :func:`gather` permutes both blocks. Particles the outlet removed sit in one extra
-  cell after the grid and are dropped.
+  cell after the grid and are dropped. :func:`cell_keys` also stamps every cell that holds
+  fluid (or inlet buffer) with the sort's number (``wet``, never cleared: a stamp of an earlier
+  sort is no stamp), so that a stage skips the walls with no fluid in their 3 x 3 cells.
 * **Pair loops gather**: thread a sums over the particles of the 3 x 3 cells around its own
   (three contiguous index ranges, one a row), so no two threads write the same particle and
   no atomics are needed. A pair counts when its distance at the stage's positions is below
@@ -109,7 +111,7 @@ def sort_kernels():
     """The cell-sort kernels (see the module docstring), compiled once."""
 
     @cuda.jit
-    def cell_keys(n, F, ints, gx0, gy0, inv_cell, ncx, ncy, keys, rank, counts):
+    def cell_keys(n, F, ints, gx0, gy0, inv_cell, ncx, ncy, keys, rank, counts, wet, sort_no):
         i = cuda.grid(1)
         if i < n:
             if ints[GONE, i] != 0:
@@ -117,6 +119,8 @@ def sort_kernels():
             else:
                 cx, cy = cell_of(F[X, i], F[Y, i], gx0, gy0, inv_cell, ncx, ncy)
                 k = cy * ncx + cx
+                if ints[KIND, i] != WALL:  # every writer writes the same number: no atomics
+                    wet[k] = sort_no
             keys[i] = k
             rank[i] = cuda.atomic.add(counts, k, 1)
 
@@ -364,6 +368,17 @@ def mdbc_kernel(kernel, slip: str = "none", floor: str = "none"):
 PRHO2, INV_RHO = range(2)  # rows of the per-particle terms block (2 x capacity)
 
 
+@cuda.jit(device=True)
+def near_fluid(wet, sort_no, cx, y_lo, y_hi, ncx):
+    """True when a cell of rows y_lo .. y_hi - 1, columns cx - 1 .. cx + 1 holds fluid (its
+    ``wet`` stamp is this sort's number, :func:`sort_kernels`)."""
+    for yy in range(y_lo, y_hi):
+        for xx in range(max(cx - 1, 0), min(cx + 2, ncx)):
+            if wet[yy * ncx + xx] == sort_no:
+                return True
+    return False
+
+
 @lru_cache(maxsize=None)
 def particle_terms_kernel():
     """P/rho^2 (Tait, :func:`sphillway.physics.eos.tait_pressure`) and 1/rho of each
@@ -455,7 +470,9 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
     ``shifting`` (a corrector's; :mod:`sphillway.physics.shifting`) a fluid particle's new
     position is shifted by its concentration gradient at the stage's positions and its new
     velocity over ``step_dt``, as the CPU backend's step ends. ``free_slip``: wall pairs without
-    viscous terms, as on the CPU.
+    viscous terms, as on the CPU. A wall particle with no fluid in its 3 x 3 cells (no cell
+    stamped ``wet`` with this step's ``sort_no``, :func:`sort_kernels`) has no pair: it skips the
+    cell walk, which leaves its sums zero as the walk would.
 
     ``single`` (``pair_precision = "float32"``, issue 29 item 3): the pair arithmetic in float32,
     as the CPU pass's variant (:func:`sphillway.physics.rates.compiled_rates`): each pair's
@@ -490,7 +507,7 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
     displacement = device_function(shift_displacement)
 
     @cuda.jit
-    def stage(n, base, cur, terms, out, ints, start, gx0, gy0, inv_cell, ncx, ncy, r2max,
+    def stage(n, base, cur, terms, out, ints, start, gx0, gy0, inv_cell, ncx, ncy, r2max, wet, sort_no,
               c, w1, w2, step_dt, h, dl, c0, rho0, b, gravity, motion,
               status, limit, box, outlet, floor_x, floor_y, floor_x0, floor_inv_bin, floor_lowest,
               depth, rho_lo, rho_hi, speed2_max):
@@ -542,7 +559,10 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
             rdi = pf(rhoi - rho0)  # density differences from these: exact in float32
             pi2p = pf(pi2)
             cx, cy = cell_of(bxi, byi, gx0, gy0, inv_cell, ncx, ncy)
-            for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            y_lo, y_hi = max(cy - 1, 0), min(cy + 2, ncy)
+            if not acts_i and not near_fluid(wet, sort_no, cx, y_lo, y_hi, ncx):
+                y_hi = y_lo  # a dry wall: no pair, its sums stay zero
+            for yy in range(y_lo, y_hi):
                 row = yy * ncx
                 for j in range(start[row + max(cx - 1, 0)], start[row + min(cx + 1, ncx - 1) + 1]):
                     fluid_j = ints[KIND, j] != WALL  # fluid or inlet buffer

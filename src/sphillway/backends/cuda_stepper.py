@@ -115,6 +115,8 @@ class CudaStepper:
         self._room = 0 if self._inlet is None else self._inlet.most_added  # free columns an inlet update may fill
         m = self.grid.ncells + 1  # the grid's cells and the cell of removed particles
         self._counts = dev(np.zeros(m, np.int32))
+        self._wet = dev(np.zeros(m, np.int32))  # the number of the last sort that found fluid in the cell
+        self._sorts = 0
         self._start = dev(np.zeros(m + 1, np.int32))
         self._block_sums = dev(np.zeros(K.blocks(m, K.SCAN_BLOCK), np.int32))
         self._removed = 0
@@ -211,7 +213,9 @@ class CudaStepper:
         n, g = self.n, self.grid
         m = g.ncells + 1
         nb = K.blocks(m, K.SCAN_BLOCK)
-        cell_keys[K.blocks(n), K.BLOCK](n, self.F2, self.I, *g.args(), self._keys, self._rank, self._counts)
+        self._sorts += 1  # this sort's stamp of the cells holding fluid
+        cell_keys[K.blocks(n), K.BLOCK](n, self.F2, self.I, *g.args(), self._keys, self._rank, self._counts,
+                                        self._wet, self._sorts)
         scan_blocks[nb, K.SCAN_BLOCK](m, self._counts, self._start, self._block_sums)
         scan_totals[1, K.SCAN_BLOCK](nb, self._block_sums, m, self._start)
         add_offsets[nb, K.SCAN_BLOCK](m, self._block_sums, self._start, self._counts)
@@ -244,7 +248,7 @@ class CudaStepper:
         if self._shepard is not None and scheme.shepard.due(step):
             self._shepard[nb, K.BLOCK](n, self.F0, self.I, self._start, *g.args(), r2max, self.h, self.F1)
             self.F0, self.F1 = self.F1, self.F0
-        common = (self.I, self._start, *g.args(), r2max)
+        common = (self.I, self._start, *g.args(), r2max, self._wet, self._sorts)
         physics = (self.h, self.dx, eos.c0, eos.rho0, eos.b, scheme.gravity, self._motion,
                    self._status, self._limit, self._box, self._outlet, *self._floor_dev, *self._limits)
         if self._mdbc is not None:
