@@ -12,6 +12,7 @@ non-zero.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 import tempfile
@@ -274,6 +275,34 @@ def inlet_resume(out: Path) -> dict:
             "differ": differ, "inlet_equal": bool(ia_.state() == ib_.state())}
 
 
+def gauges_on_the_gpu(steps: int = 4) -> dict:
+    """The inlet-fed Meireles-Matos case with every gauge sampling every step (2.5e-4 s, just
+    under its dt) on both backends: the GPU's gauges read the rows they need only
+    (:meth:`CudaStepper.view`); their samples against the CPU's."""
+    kept = {}
+    compare_backends(lambda: dataclasses.replace(tiny_meireles_matos(), gauge_interval=2.5e-4), steps=steps, keep=kept)
+    return gauge_differences(kept["cpu"].gauges.samples, kept["cuda"].gauges.samples)
+
+
+def gauge_differences(a: dict, b: dict) -> dict:
+    """The samples of two gauge recorders (gauge -> quantity -> list): how many, and the
+    largest difference of any quantity over its largest magnitude (NaN where both are NaN),
+    and which quantities held a finite non-zero value."""
+    worst, count, read = 0.0, 0, []
+    for gauge, quantities in a.items():
+        count = max(count, len(quantities["t"]))
+        for q, values in quantities.items():
+            x, y = np.asarray(values, float), np.asarray(b[gauge][q], float)
+            if x.shape != y.shape or not np.array_equal(np.isnan(x), np.isnan(y)):
+                return {"samples": count, "same_shape": False, "where": f"{gauge}/{q}"}
+            if np.isfinite(x).any():
+                scale = max(float(np.nanmax(np.abs(x))), 1e-30)
+                worst = max(worst, float(np.nanmax(np.abs(x - y))) / scale)
+                if q != "t" and scale > 1e-30:
+                    read.append(f"{gauge}/{q}")
+    return {"samples": count, "same_shape": True, "largest_relative_difference": worst, "read": read}
+
+
 def dry_walls(stepper) -> dict:
     """How many of the last step's wall particles had no fluid in their 3 x 3 cells (the
     stage kernels skip their cell walk; the comparisons with the CPU say that skipping them
@@ -321,6 +350,7 @@ def other_part() -> dict:
         out["dt_collapse"] = spoiled_run(lambda p: None, tmp / "dt", dt_floor=1.0)
     out["transfers_per_step_inlet"] = transfers_per_step(tiny_channel)
     out["float32"] = float32_pair_arithmetic()
+    out["gauges"] = gauges_on_the_gpu()
     return out
 
 

@@ -211,6 +211,16 @@ def _nvvm_here() -> bool:
         return False
 
 
+def test_the_gpus_gauges_read_their_rows_only_and_equal_the_cpus(simulated):
+    """Every gauge of the inlet-fed Meireles-Matos case sampling every step (issue 29 item 2:
+    the GPU copies the 8 rows the gauges read, not the state): the samples equal the CPU's to
+    round-off (in 1.5 ms the water has not reached the crest: the levels are what read)."""
+    r = simulated["gauges"]
+    assert r["same_shape"] and r["samples"] == 5, r  # t = 0 and after each of the 4 steps
+    assert {"reservoir/elevation", "free_surface/elevation"} <= set(r["read"]), r
+    assert r["largest_relative_difference"] < 1e-9, r
+
+
 def test_the_comparisons_include_walls_the_kernels_skip(simulated):
     """Wall particles with no fluid in their 3 x 3 cells skip the cell walk (issue 29 item 3);
     the tiny tank has such walls (its upper side walls, above the water), so the comparisons

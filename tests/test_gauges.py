@@ -185,3 +185,20 @@ def test_a_cubic_kernel_runs_gauges_weigh_with_the_cubic_kernel():
     case = build_preset("meireles-matos", dx=0.025, scheme=Scheme.standard(0.05).with_(kernel=Scheme.kernel_named("cubic")))
     kernels = {g.name: g.kernel for g in case.gauges if hasattr(g, "kernel")}
     assert kernels and set(kernels.values()) == {"cubic"}, kernels
+
+
+def test_a_particle_view_holds_its_fields_and_names_them_when_asked_for_another():
+    """What a GPU run hands its gauges (issue 29 item 2): the fields they read; any other field
+    is an error naming the view's fields, never a silent zero. The CPU hands the whole state."""
+    import numpy as np
+    import pytest
+    from sphillway.cases import build_preset
+    from sphillway.core.state import ParticleView
+    from sphillway.gauges.recorder import GaugeRecorder
+    from sphillway.simulation import Simulation
+    view = ParticleView(kind=np.zeros(3, np.int8), pid=np.arange(3), x=np.ones(3))
+    assert view.n == 3 and view.x.sum() == 3.0
+    with pytest.raises(AttributeError, match="holds kind, pid, x, not 'sxx'"):
+        view.sxx
+    sim = Simulation(build_preset("dam-break", dx=0.1, t_end=0.01), snapshots=False)
+    assert sim.particles_with(GaugeRecorder.FIELDS) is sim.particles

@@ -145,6 +145,13 @@ class Simulation:
         read after a step)."""
         return self.stepper.particles
 
+    def particles_with(self, fields: tuple[str, ...]):
+        """The particle state for a reader of the float ``fields`` (with kind and pid): on the
+        GPU only those rows are copied (:meth:`~sphillway.backends.cuda_stepper.CudaStepper.view`),
+        elsewhere the whole state."""
+        view = getattr(self.stepper, "view", None)
+        return self.particles if view is None else view(fields)
+
     @property
     def model(self):
         """The CPU backend's :class:`~sphillway.solver.model.Model` (None on other backends)."""

@@ -8,7 +8,8 @@ predictor steps with the rates the last corrector kept, without interactions; wi
 a step, at the step's start). The host then reads a 4-number status (dt, particles removed and
 their mass, first bad particle; with an inlet 14: its level, probe time, next id and ledger too)
 and, when there are moving walls, sends their velocities (one 4 x groups array). Nothing
-else crosses the bus unless an output, a gauge or a checkpoint asks for :attr:`particles`.
+else crosses the bus unless an output or a checkpoint asks for :attr:`particles`, or a gauge
+for the rows it reads (:meth:`CudaStepper.view`).
 
 Outflow: fluid the corrector finds in the outlet is flagged and dropped by the next cell
 sort; :attr:`particles` leaves it out already.
@@ -35,7 +36,7 @@ from ..physics.kernels import SUPPORT
 from ..physics.neighbours import SKIN
 from ..physics.eos import TaitEOS
 from ..solver.scheme import Scheme
-from ..core.state import FLUID, Particles
+from ..core.state import FLUID, ParticleView, Particles
 from ..solver.timestep import viscous_dt
 from . import BackendError, cuda_kernels as K
 from .cuda_device import device_name, require_cuda
@@ -139,6 +140,17 @@ class CudaStepper:
             if self._inlet is not None:
                 self._inlet.pull()
         return self._host
+
+    def view(self, fields: tuple[str, ...]) -> Particles | ParticleView:
+        """The float ``fields`` (names of :attr:`Particles.FLOAT_FIELDS`) with kind and pid of
+        the state after the last step, removed particles left out: only those rows copied from
+        the GPU (the whole state where it was copied already this step)."""
+        if self._host is not None:
+            return self._host
+        ints = _download(self.I, self.n)
+        keep = ints[K.GONE] == 0
+        rows = {k: self.F2[DEVICE_FIELDS.index(k), :self.n].copy_to_host()[keep] for k in fields}
+        return ParticleView(kind=ints[K.KIND][keep].astype(np.int8), pid=ints[K.PID][keep].astype(np.int64), **rows)
 
     @particles.setter
     def particles(self, p: Particles) -> None:

@@ -172,5 +172,23 @@ class Particles:
         return f"Particles(n={self.n}, fluid={self.n_fluid}, wall={self.n - self.n_fluid - buffer}{extra})"
 
 
+class ParticleView:
+    """Some of a particle state's arrays, read-only by convention: what a reader that needs
+    only those fields is given instead of the whole :class:`Particles` (a GPU run's gauges,
+    which then download 8 of its 24 rows). Any other field is an AttributeError naming the
+    fields the view holds, never a silent zero."""
+
+    def __init__(self, **arrays):
+        self.__dict__.update(arrays)
+        self._fields = tuple(arrays)
+
+    @property
+    def n(self) -> int:
+        return int(self.kind.size)
+
+    def __getattr__(self, name: str):  # only for names not in the view
+        raise AttributeError(f"the particle view holds {', '.join(self._fields)}, not {name!r}")
+
+
 #: every field's name, in order (dataclasses.fields() per call was ~40 us a step)
 Particles.FIELD_NAMES = tuple(f.name for f in fields(Particles))

@@ -27,6 +27,9 @@ NAME = "gauges.h5"
 
 
 class GaugeRecorder:
+    #: the float fields the gauges read (with kind and pid): a GPU run copies only these
+    FIELDS = ("x", "y", "u", "v", "rho", "m")
+
     def __init__(self, gauges: list, interval: float):
         self.gauges = list(gauges)
         self.interval = interval

@@ -121,7 +121,7 @@ class Gauges(Output):
 
     def record(self, sim) -> None:
         if self.recorder:
-            self.recorder.sample(sim.particles, sim.t)
+            self.recorder.sample(sim.particles_with(self.recorder.FIELDS), sim.t)
 
     def datasets(self) -> dict:
         return self.recorder.datasets()
