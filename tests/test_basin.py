@@ -145,3 +145,6 @@ def test_drag_reduction_of_the_air_and_the_aerated_dissipation():
     clear = {r.key: r.value for r in aerated_dissipation(geometry, eta, aerated=False)}
     assert clear["aerated_dissipation_chanson"] == pytest.approx(eta, rel=1e-6)
     assert aerated_dissipation(geometry, 1.5, aerated=True) == []
+    # Meireles-Matos' ten steps (H_dam / d_c = 0.5 / 0.0716 = 7 < 15): too short for uniform flow, not applied
+    short = StepGeometry(q=math.sqrt(9.81 * 0.0716 ** 3), riser=0.05, tread=0.1, drop=0.5, chute_length=1.118)
+    assert aerated_dissipation(short, 0.59, aerated=True) == []

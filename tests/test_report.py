@@ -218,3 +218,5 @@ def test_the_design_page_and_the_air_section_give_the_aerated_dissipation():
     assert f"{100 * aerated[0]:.1f} %" in row[:300] and all(v < 0.82 for v in aerated)
     section = _air_section(a)
     assert "drag reduction" in section and "84.9 %" in section and "aerated friction factor f_e" in section
+    a["aerated_dissipation"] = {"efficiency_chute_end": 0.59, "aerated": True, "drop_over_d_c": 7.0, "relations": []}
+    assert "not evaluated: H_dam / d_c = 7 &lt; 15, too short a chute" in _design_page(a)  # Meireles-Matos' ten steps

@@ -16,7 +16,10 @@ h_w the run computes.
   f, so past the inception point it dissipates more than the aerated chute would:
   :func:`aerated_dissipation` carries the run's end-of-chute dissipation over to the aerated
   chute through Chanson's uniform-flow relation (the f that dissipation implies, times
-  f_e / f, back through the relation).
+  f_e / f, back through the relation), where the flow can be uniform at the chute's end:
+  H_dam / d_c >= 15 (Boes & Hager 2003 give the non-uniform range as H_dam / h_c below about
+  15-20; ../shared/refdata). A short chute (Meireles-Matos' ten steps: H_dam / d_c ~ 7) is
+  outside it, and the relation is not applied there.
 
 Constants from memory (``UNVERIFIED``). Upstream of the inception point the flow is clear
 water: no bulking, the sidewall then follows the clear-water depth with the same factors.
@@ -28,6 +31,7 @@ import math
 from .design import UNVERIFIED, Relation, StepGeometry, friction_factor_for_dissipation, residual_energy_chanson
 
 SIDEWALL_FACTORS = (1.2, 1.5)
+UNIFORM_FLOW_DROP = 15.0  # H_dam / d_c from which the flow can be uniform at the toe (Boes & Hager 2003)
 BOES_HAGER_2003 = "Boes & Hager (2003) J. Hydraul. Eng. 129(9):671-679"
 
 
@@ -65,12 +69,14 @@ def aerated_dissipation(geometry: StepGeometry, efficiency: float, aerated: bool
     relation dissipates ``efficiency`` (:func:`friction_factor_for_dissipation`), f_e = f
     (f_e / f)(C_mean) for each air relation, and the relation's dissipation at f_e
     (:func:`residual_energy_chanson`). ``aerated``: the chute's end lies past the inception
-    point (else f_e = f). Empty where the relation cannot reach ``efficiency``."""
+    point (else f_e = f). Empty where the relation cannot reach ``efficiency`` or the chute is
+    too short for uniform flow (H_dam / d_c < :data:`UNIFORM_FLOW_DROP`)."""
     f = friction_factor_for_dissipation(geometry, efficiency)
-    if not math.isfinite(f):
+    if not math.isfinite(f) or geometry.drop / geometry.d_c < UNIFORM_FLOW_DROP:
         return []
     source = "Chanson (1994) J. Hydraul. Res. 32(1):87-101; Chanson (2002)"
-    validity = "uniform flow at the chute's end; C_mean of the uniform aerated flow" + (
+    validity = (f"uniform flow at the chute's end (H_dam / d_c = {geometry.drop / geometry.d_c:.3g} >= "
+                f"{UNIFORM_FLOW_DROP:g}); C_mean of the uniform aerated flow") + (
         "" if aerated else "; the inception point lies beyond the chute: clear water, f_e = f")
     out = [Relation("implied_friction_factor", "friction factor f the run's dissipation implies (-)", f,
                     "Chanson (1994) J. Hydraul. Res. 32(3):445-460", "dH/H_max(f) = the run's end-of-chute dissipation",

@@ -143,7 +143,7 @@ def spillway_analysis(run: RunOutput) -> dict:
     eta_end = energy["efficiency_chute_end"]
     aerated = bool(geometry.chute_length > inception)
     out["aerated_dissipation"] = {  # dimensionless: the same at any scale
-        "efficiency_chute_end": eta_end, "aerated": aerated,
+        "efficiency_chute_end": eta_end, "aerated": aerated, "drop_over_d_c": geometry.drop / geometry.d_c,
         "relations": [r.as_dict() for r in aerated_dissipation(geometry, eta_end, aerated)]
         if math.isfinite(eta_end) else []}
     if len(par.get("inlet", {}).get("hydrograph", {}).get("times_s", [])) > 1:  # a hydrograph: its rating curve

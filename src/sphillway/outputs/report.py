@@ -18,6 +18,7 @@ from pathlib import Path
 from ..core.reference import DAHUA_45_CONVERGENCE
 from ..core.version import __version__
 from ..io.atomic import write_text_atomic
+from ..analysis.aeration import UNIFORM_FLOW_DROP
 from ..analysis.run import analyse, RunOutput
 from ..core.scaling import FroudeScale
 from .figures import plot_run
@@ -312,12 +313,16 @@ def _design_page(a: dict) -> str:
             ["the same by Chanson (f = 0.1 / 0.2 / 0.3)", " / ".join(_pct(_relation(rel, f"dissipation_chanson_f{f}").get("value"))
                                                                  for f in ("0.1", "0.2", "0.3")),
              "Chanson (1994) residual energy of skimming flow", "empirical"]]
-    drag = {r["key"]: r["value"] for r in (a.get("aerated_dissipation") or {}).get("relations", [])}
+    aerated = a.get("aerated_dissipation") or {}
+    drag = {r["key"]: r["value"] for r in aerated.get("relations", [])}
+    label = "the chute's dissipation with the air's drag reduction (C_mean of Chanson / Hager)"
+    source = "empirical on SPH: the run's f, Chanson (1994) drag reduction"
     if drag:
-        rows.append(["the chute's dissipation with the air's drag reduction (C_mean of Chanson / Hager)",
-                     " / ".join(_pct(drag.get(f"aerated_dissipation_{k}")) for k in ("chanson", "hager")),
-                     "empirical on SPH: the run's f, Chanson (1994) drag reduction",
-                     "the model is single-phase: where the chute is aerated, expect this lower figure"])
+        rows.append([label, " / ".join(_pct(drag.get(f"aerated_dissipation_{k}")) for k in ("chanson", "hager")),
+                     source, "the model is single-phase: where the chute is aerated, expect this lower figure"])
+    elif aerated.get("drop_over_d_c") is not None:
+        rows.append([label, "-", source, f"not evaluated: H_dam / d_c = {aerated['drop_over_d_c']:.3g} < "
+                     f"{UNIFORM_FLOW_DROP:g}, too short a chute for uniform flow at its end"])
     if bl:
         rows.append(["inception point, distance from the chute's start (m)" + here, length(bl.get("inception_length_m")),
                      "SPH: the boundary layer reaches the surface",
