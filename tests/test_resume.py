@@ -82,8 +82,10 @@ def test_kill_9_then_resume_matches_uninterrupted(tmp_path):
 
 def test_ctrl_c_writes_checkpoint_and_exits_cleanly(tmp_path):
     out = tmp_path / "c"
+    # t_end far beyond what 8 s can reach (the tank runs ~8 simulated s a wall second here once
+    # compiled: 50 s of it finished before the signal on a warm numba cache)
     proc = subprocess.Popen([sys.executable, "-m", "sphillway.cli", "run", "hydrostatic-tank", "--dx", "0.05",
-                             "--t-end", "50", "--no-snapshots", "--out", str(out)],
+                             "--t-end", "2000", "--no-snapshots", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     _wait_for(out)  # the folder appears when the run starts
     time.sleep(8.0)
