@@ -193,9 +193,9 @@ def test_the_case_table_reads_as_values_not_python(run_dir):
 def test_the_under_resolved_warning_quotes_the_current_campaign():
     from sphillway.core.reference import DAHUA_45_CONVERGENCE
     from pathlib import Path
-    doc = (Path(__file__).parents[1] / "docs" / "validation" / "paper_resolution.md").read_text()
-    for dx, pct in (("0.02", "45.3"), ("0.015", "60.5")):
-        assert re.search(rf"\| 45 \| {dx} \| 0.05 \| {pct} %", doc), (dx, pct)  # the campaign's table row
+    doc = (Path(__file__).parents[1] / "docs" / "validation" / "README.md").read_text()
+    assert "0.02 / 0.015 / 0.01 m runs 63.8 / 74.6 / 84.8 % on 45 steps" in " ".join(doc.split())  # lanes H, K
+    for dx, pct in (("0.02", "63.8"), ("0.015", "74.6"), ("0.01", "84.8")):
         assert f"{pct} % at dx = {dx} m" in DAHUA_45_CONVERGENCE or f"{pct} % at {dx} m" in DAHUA_45_CONVERGENCE
 
 

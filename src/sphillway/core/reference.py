@@ -57,12 +57,11 @@ GU_DAHUA_DISSIPATION_PCT = {62: {"exp": 75.17, "sph": 80.98}, 45: {"exp": 80.96,
 #: Gu et al. (2017) §5.3: normalised average errors SPH vs laboratory pressures on the steps.
 GU_PRESSURE_ERROR_PCT = {"horizontal": (0.8, 4.3), "vertical": (0.7, 4.7)}
 
-#: our own convergence of the Dahua 45-step chute with dx (the presets' scheme, alpha 0.05,
-#: DBC, inlet-fed), measured in the paper's-resolution campaign of 2026-12-16
-#: (docs/validation/paper_resolution.md, the summary table of docs/validation/README.md):
+#: our own convergence of the Dahua 45-step chute with dx (the presets' scheme, delta-shifting,
+#: inlet-fed), measured in the campaign of 2026-12-24 (lanes H and K, docs/validation/README.md):
 #: what the report's under-resolved warning quotes.
-DAHUA_45_CONVERGENCE = ("our Dahua 45-step runs dissipate 45.3 % at dx = 0.02 m, 60.5 % at 0.015 m and 70.7 % at "
-                        "0.01 m against the 80.96 % measured (docs/validation/paper_resolution.md, 2026-12-16)")
+DAHUA_45_CONVERGENCE = ("our Dahua 45-step runs dissipate 63.8 % at dx = 0.02 m, 74.6 % at 0.015 m and 84.8 % at "
+                        "0.01 m, still rising, against the 80.96 % measured (docs/validation/README.md, 2026-12-24)")
 
 GU_SOURCE = "Gu et al. (2017) SPHysics Simulation of Experimental Spillway Hydraulics, Water 9(12):973"
 
