@@ -26,8 +26,9 @@ Per step, after the corrector (F2, the int block I, the cell starts of the step'
    with ``density = "mls"`` :func:`mls` then extrapolates the fluid's density through the line
    (the first-order fit of :mod:`sphillway.physics.ghost_fit`, as on the CPU).
 
-The lattice arithmetic (rows, columns, rounding, the hydrostatic density) is the CPU's own
-``@njit`` functions compiled for the device (:func:`sphillway.backends.cuda_device.device_function`).
+The lattice arithmetic (rows, columns, rounding, the lattice points, the hydrostatic density),
+the level from the fill, the time filter and the row speeds are the CPU's own ``@njit``
+functions compiled for the device (:func:`sphillway.backends.cuda_device.device_function`).
 The inlet's scalars (level, probe time, next id, the ledger) live in the status block, which
 the host reads once a step and mirrors into the :class:`~sphillway.boundaries.inlet.Inlet`; its
 row arrays (phases, speeds, profile) are copied back only when the host reads the state (an
@@ -42,8 +43,8 @@ from functools import lru_cache
 import numpy as np
 from numba import cuda, float64
 
-from ..boundaries.inlet import (POWER_LAW_EXPONENT, PROFILES, column_index, hydrostatic_density, row_index,
-                                rows_under)
+from ..boundaries.inlet import (FLUID_PROFILE, PROFILES, clamped_row, column_index, filter_weight,
+                                hydrostatic_density, lattice_point, level_of_fill, rows_under, unit_speeds)
 from ..core.state import BUFFER, FLUID, Particles
 from ..physics.ghost_fit import FIT_SUMS, fit_add, fit_solve
 from ..physics.kernels import SUPPORT
@@ -75,14 +76,17 @@ def inlet_kernels(kernel, profile: str, mls: bool):
     buffer density mode (``mls``: the fit; else hydrostatic), compiled once."""
     w_of = device_function(kernel.value)
     f_of = device_function(kernel.grad_factor)
-    row_of = device_function(row_index)
+    row_of = device_function(clamped_row)
     column_of = device_function(column_index)
     rows_of = device_function(rows_under)
     density_of = device_function(hydrostatic_density)
+    point_of = device_function(lattice_point)
+    level_from = device_function(level_of_fill)
+    weight = device_function(filter_weight)
+    speeds_per_q = device_function(unit_speeds)
     add = device_function(fit_add)
     solve = device_function(fit_solve)
     profile_code = PROFILES.index(profile)
-    fluid_profile, power_profile = PROFILES.index("fluid"), PROFILES.index("power")
 
     @cuda.jit
     def rows(size, R, dt, dx, cfl, dt_viscous, dt_floor, status):
@@ -104,7 +108,7 @@ def inlet_kernels(kernel, profile: str, mls: bool):
             return
         kind = ints[K.KIND, i]
         if kind == BUFFER:
-            k = min(max(row_of(F[K.Y, i], bed, dx, bed_gap), 0), size - 1)
+            k = row_of(F[K.Y, i], bed, dx, bed_gap, size)
             j = column_of(F[K.X, i], R[SHIFT, k], x_line, dx)
             whole = R[WHOLE, k]
             if j >= whole:
@@ -154,22 +158,11 @@ def inlet_kernels(kernel, profile: str, mls: bool):
         fluid's row profile filtered likewise."""
         if cuda.grid(1) != 0 or status[SKIP] != 0.0:
             return
-        last = -1
-        for k in range(levels):
-            if P[0, k] >= 0.5:
-                last = k
-        if last < 0:
-            measured = bed
-        elif last == levels - 1:
-            measured = top
-        else:
-            measured = bed + (last + (P[0, last] - 0.5) / (P[0, last] - P[0, last + 1])) * dz
-        t_probe = status[PROBED_AT]
-        elapsed = t - t_probe if math.isfinite(t_probe) else dt
-        a = 1.0 - math.exp(-elapsed / tau) if tau > 0.0 else 1.0
+        measured = level_from(P[0], levels, bed, top, dz)
+        a = weight(t, status[PROBED_AT], dt, tau)
         status[PROBED_AT] = t
         status[LEVEL] += a * (measured - status[LEVEL])
-        if profile_code == fluid_profile:
+        if profile_code == FLUID_PROFILE:
             for r in range(rows_probed):
                 s = P[0, levels + r]
                 u = P[1, levels + r] / s if s >= TINY else R[SHAPE, r]  # no fluid: kept
@@ -192,26 +185,11 @@ def inlet_kernels(kernel, profile: str, mls: bool):
         if cuda.grid(1) != 0 or status[SKIP] != 0.0:
             return
         n = rows_of(status[LEVEL], bed, dx, bed_gap, size)
-        total = 0.0
+        speeds_per_q(profile_code, n, R[SHAPE], bed_gap, dx, R[UNIT])
         for k in range(size):
             R[SHIFT, k] -= R[WHOLE, k]
-            s = 0.0
-            if k < n:
-                if profile_code == power_profile:
-                    s = ((bed_gap + k) * dx) ** POWER_LAW_EXPONENT
-                else:
-                    s = max(R[SHAPE, k], 0.0)
-            R[UNIT, k] = s
-            total += s
-        uniform = profile_code != power_profile and (profile_code != fluid_profile or not total > 0.0)
-        if uniform:
-            total = float(n)
-        for k in range(size):
-            if k < n:
-                s = 1.0 if uniform else R[UNIT, k]
-                R[ROW_U, k] = q * (s / (dx * total))
-            else:
-                R[ROW_U, k] = 0.0
+            R[ROW_U, k] = q * R[UNIT, k]
+            if k >= n:
                 R[SHIFT, k] = 0.5
 
     @cuda.jit
@@ -221,11 +199,9 @@ def inlet_kernels(kernel, profile: str, mls: bool):
         if not live_buffer(i, n, ints, status):
             return
         rows_now = rows_of(status[LEVEL], bed, dx, bed_gap, size)
-        k = row_of(F[K.Y, i], bed, dx, bed_gap)
-        if 0 <= k < rows_now:
-            j = int(column_of(F[K.X, i], R[SHIFT, k], x_line, dx))
-            if 0 <= j < columns:
-                have[j * size + k] = 1
+        j, k = point_of(F[K.X, i], F[K.Y, i], R[SHIFT], x_line, bed, dx, bed_gap, rows_now, columns)
+        if j >= 0:
+            have[j * size + k] = 1
 
     @cuda.jit
     def append(n, F, ints, R, have, size, columns, x_line, bed, dx, bed_gap, rho0, gravity, b, status):
@@ -248,7 +224,7 @@ def inlet_kernels(kernel, profile: str, mls: bool):
                     F[r, i] = 0.0
                 F[K.X, i] = x_line - (j + 1.0) * dx + R[SHIFT, k] * dx
                 F[K.Y, i] = y
-                F[K.U, i] = R[ROW_U, min(max(row_of(y, bed, dx, bed_gap), 0), size - 1)]
+                F[K.U, i] = R[ROW_U, k]
                 F[K.RHO, i] = rho
                 F[K.M, i] = rho * dx * dx
                 F[K.DBC_RHO, i] = rho
@@ -268,7 +244,7 @@ def inlet_kernels(kernel, profile: str, mls: bool):
         if not live_buffer(i, n + int(status[ADDED]), ints, status):  # the new ones too
             return
         y = F[K.Y, i]
-        F[K.U, i] = R[ROW_U, min(max(row_of(y, bed, dx, bed_gap), 0), size - 1)]
+        F[K.U, i] = R[ROW_U, row_of(y, bed, dx, bed_gap, size)]
         F[K.V, i] = 0.0
         if hydrostatic:
             F[K.RHO, i] = density_of(status[LEVEL], y, rho0, gravity, b)

@@ -578,12 +578,12 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
                     du = pf(ui - cur[U, j])
                     dv = pf(vi - cur[V, j])
                     mj = base[M, j]
-                    rdj = pf(cur[RHO, j] - rho0)
                     if not acts_i:  # a wall particle takes the continuity sum, the signal speed and, from
                         cf, mu = wall_terms(f, dx, dy, du, dv, hp, eta2p)  # fluid, the diffusion (physics.diffusion)
                         dr += mj * cf
                         if use_diff:
-                            dr += dhc * mj * terms[INV_RHO, j] * diffusion_terms(f, r2, eta2p, rdi, rdj, dy,
+                            dr += dhc * mj * terms[INV_RHO, j] * diffusion_terms(f, r2, eta2p, rdi,
+                                                                                 pf(cur[RHO, j] - rho0), dy,
                                                                                  rho0p, bp, gp, hydro)
                         vmax = max(vmax, mu)
                         continue
@@ -595,7 +595,8 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
                         hp, eta2p, c0p, alpha, nu0, use_art, use_lam, use_sps, use_xsph, free_slip)
                     dr += mj * cf
                     if use_diff and fluid_j:
-                        dr += dhc * volj * diffusion_terms(f, r2, eta2p, rdi, rdj, dy, rho0p, bp, gp, hydro)
+                        dr += dhc * volj * diffusion_terms(f, r2, eta2p, rdi, pf(cur[RHO, j] - rho0), dy, rho0p, bp,
+                                                           gp, hydro)
                     vmax = max(vmax, mu)
                     fx += mj * px
                     fy += mj * py

@@ -85,6 +85,7 @@ log = logging.getLogger(__name__)
 
 DENSITY_MODES = ("hydrostatic", "mls")
 PROFILES = ("fluid", "uniform", "power")
+FLUID_PROFILE, POWER_PROFILE = PROFILES.index("fluid"), PROFILES.index("power")  # codes in compiled functions
 POWER_LAW_EXPONENT = 1.0 / 7.0  # fully developed open-channel flow, u ~ z^(1/7) (Prandtl; Chen 1991)
 BACKFLOW_MARGIN = 0.5  # fluid more than this many dx upstream of the line is deleted
 PROBE_DISTANCE = 4.0  # the level is probed this many h downstream of the line
@@ -224,7 +225,7 @@ def row_index(y, bed, dx, bed_gap):
 
 
 @njit(cache=True)
-def _row(y, bed, dx, bed_gap, rows):
+def clamped_row(y, bed, dx, bed_gap, rows):
     """The buffer row of height y, clamped to [0, rows)."""
     return min(max(row_index(y, bed, dx, bed_gap), 0), rows - 1)
 
@@ -240,6 +241,79 @@ def column_index(x, shift_k, x_line, dx):
 def rows_under(level, bed, dx, bed_gap, size):
     """Rows under the level: round((z_s - bed) / dx - (g - 1/2)), at least 0, at most ``size``."""
     return min(max(0, int(round_half_even((level - bed) / dx - (bed_gap - 0.5)))), size)
+
+
+@njit(cache=True)
+def lattice_point(x, y, shift, x_line, bed, dx, bed_gap, rows_now, columns):
+    """(column j, row k) of the lattice point a buffer particle at (x, y) sits on; (-1, -1)
+    outside the ``rows_now`` rows under the level or the ``columns`` columns."""
+    k = row_index(y, bed, dx, bed_gap)
+    if k < 0 or k >= rows_now:
+        return -1, -1
+    j = int(column_index(x, shift[k], x_line, dx))
+    if j < 0 or j >= columns:
+        return -1, -1
+    return j, k
+
+
+@njit(cache=True)
+def mark_lattice(bx, by, shift, x_line, bed, dx, bed_gap, have):
+    """have[j, k] = True where a buffer particle (bx, by) sits (:func:`lattice_point`)."""
+    columns, rows_now = have.shape
+    for i in range(bx.size):
+        j, k = lattice_point(bx[i], by[i], shift, x_line, bed, dx, bed_gap, rows_now, columns)
+        if j >= 0:
+            have[j, k] = True
+
+
+@njit(cache=True)
+def level_of_fill(fill, count, bed, top, dz):
+    """The free-surface level on the probe points y_k = bed + k dz (k < ``count``): the highest
+    where the fill sum_b V_b W reaches 0.5, interpolated linearly towards the next point; the
+    bed where none does, ``top`` where the last one does."""
+    last = -1
+    for k in range(count):
+        if fill[k] >= 0.5:
+            last = k
+    if last < 0:
+        return bed
+    if last == count - 1:
+        return top
+    return bed + (last + (fill[last] - 0.5) / (fill[last] - fill[last + 1])) * dz
+
+
+@njit(cache=True)
+def filter_weight(t, t_last, dt, tau):
+    """The time filter's weight a = 1 - exp(-(t - t_last) / tau) (t - t_last = dt where t_last
+    is NaN: a restore that did not keep it); 1 without a filter (tau = 0)."""
+    elapsed = t - t_last if math.isfinite(t_last) else dt
+    return 1.0 - math.exp(-elapsed / tau) if tau > 0.0 else 1.0
+
+
+@njit(cache=True)
+def unit_speeds(profile_code, rows_now, shape, bed_gap, dx, unit):
+    """Each row's speed per unit q (1/m) into ``unit``: u_k / q = s_k / (dx sum s) for the
+    ``rows_now`` rows under the level, 0 above; s_k = 1 (uniform, and the fluid profile while
+    the fluid has none, e.g. at rest), max(shape_k, 0) (the fluid's filtered profile) or
+    ((g + k) dx)^(1/7) (the power law; the depth cancels in the scaling to q)."""
+    total = 0.0
+    for k in range(unit.size):
+        s = 0.0
+        if k < rows_now:
+            if profile_code == POWER_PROFILE:
+                s = ((bed_gap + k) * dx) ** POWER_LAW_EXPONENT
+            elif profile_code == FLUID_PROFILE:
+                s = max(shape[k], 0.0)
+            else:
+                s = 1.0
+        unit[k] = s
+        total += s
+    if profile_code == FLUID_PROFILE and not total > 0.0:  # no profile yet: uniform
+        for k in range(rows_now):
+            unit[k] = 1.0
+        total = float(rows_now)
+    for k in range(unit.size):
+        unit[k] = unit[k] / (dx * total) if total > 0.0 else 0.0
 
 
 @njit(cache=True)
@@ -269,7 +343,7 @@ def convert_and_snap(x, y, kind, shift, row_u, dt, x_line, dx, bed, bed_gap, bac
     nc = nb = 0
     for i in range(n):
         if kind[i] == BUFFER:
-            k = _row(y[i], bed, dx, bed_gap, shift.shape[0])
+            k = clamped_row(y[i], bed, dx, bed_gap, shift.shape[0])
             j = column_index(x[i], shift[k], x_line, dx)
             if j >= whole[k]:
                 x[i] = x_line - (j - whole[k] + 1.0) * dx + (shift[k] - whole[k]) * dx
@@ -305,7 +379,7 @@ def set_buffer(kind, y, u, v, rho, row_u, bed, dx, bed_gap, level, rho0, gravity
     for i in range(y.shape[0]):
         if kind[i] != BUFFER:
             continue
-        u[i] = row_u[_row(y[i], bed, dx, bed_gap, row_u.shape[0])]
+        u[i] = row_u[clamped_row(y[i], bed, dx, bed_gap, row_u.shape[0])]
         v[i] = 0.0
         if hydrostatic:
             rho[i] = hydrostatic_density(level, y[i], rho0, gravity, b)
@@ -440,14 +514,7 @@ class Inlet:
         key = (n, self.shape.tobytes())  # they change only at a probe (or when set)
         if self._unit is None or self._unit[0] != key:
             unit = np.zeros(self.shift.size)
-            if n:
-                if self.profile == "power":  # the depth d cancels in the scaling to q
-                    s = ((self.bed_gap + np.arange(n)) * self.dx) ** POWER_LAW_EXPONENT
-                else:
-                    s = np.maximum(self.shape[:n], 0.0)
-                    if self.profile == "uniform" or not s.sum() > 0.0:
-                        s = np.ones(n)
-                unit[:n] = s / (self.dx * s.sum())
+            unit_speeds(PROFILES.index(self.profile), n, self.shape, self.bed_gap, self.dx, unit)
             self._unit = (key, unit)
         return self.hydrograph.q(t) * self._unit[1]
 
@@ -464,14 +531,8 @@ class Inlet:
     def _missing(self, bx: np.ndarray, by: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Lattice points (column j, row k below the level) with no buffer particle yet; row
         k's columns sit at x_line - (j + 1) dx + shift_k dx."""
-        n = self.rows()
-        have = np.zeros((self.columns, n), bool)
-        if bx.size and n:
-            k = self._row_of(by)
-            ok = (k >= 0) & (k < n)
-            j = np.rint((self.x_line + self.shift[np.clip(k, 0, n - 1)] * self.dx - bx) / self.dx - 1.0).astype(int)
-            ok &= (j >= 0) & (j < self.columns)
-            have[j[ok], k[ok]] = True
+        have = np.zeros((self.columns, self.rows()), bool)
+        mark_lattice(bx, by, self.shift, self.x_line, self.bed, self.dx, self.bed_gap, have)
         jj, kk = np.nonzero(~have)
         x = self.x_line - (jj + 1.0) * self.dx + self.shift[kk] * self.dx
         return x, self._row_y(kk)
@@ -502,8 +563,7 @@ class Inlet:
         restore from a run that did not keep it)."""
         k = self.probed_rows()
         measured, u_meas = self._measure(p, x_probe, k)
-        elapsed = t - self.probed_at if math.isfinite(self.probed_at) else dt
-        a = 1.0 - math.exp(-elapsed / self.level_tau) if self.level_tau > 0.0 else 1.0
+        a = filter_weight(t, self.probed_at, dt, self.level_tau)
         self.probed_at = t
         self.level += a * (measured - self.level)
         self.shape[:k] += a * (np.where(np.isfinite(u_meas), u_meas, self.shape[:k]) - self.shape[:k])
@@ -520,16 +580,7 @@ class Inlet:
         points = np.concatenate([ys, rows_y])
         (u,), s = kernel_average(np.full(points.size, x_probe), points, p, [p.u], self.h, self.kernel.name,
                                  min_fill=np.finfo(float).tiny)
-        s = s[:ys.size]
-        above = np.flatnonzero(s >= 0.5)
-        if not above.size:
-            level = self.bed
-        elif above[-1] == ys.size - 1:
-            level = self.top
-        else:
-            k = int(above[-1])  # between the last point at or above 0.5 and the next one
-            level = self.bed + (k + (s[k] - 0.5) / (s[k] - s[k + 1])) * dz
-        return float(level), u[ys.size:]
+        return float(level_of_fill(s, ys.size, self.bed, self.top, dz)), u[ys.size:]
 
     def update(self, p: Particles, t: float, dt: float) -> None:
         """After a step that ended at t (of length dt): convert, delete back-flow, follow
