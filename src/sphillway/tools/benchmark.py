@@ -154,7 +154,7 @@ def _timed_steps(case, steps: int, warmup: int = 3) -> dict:
 def run_gpu_benchmark(sizes=(250_000, 1_000_000, 4_000_000), steps: int = 200,
                       spillway_dx: float | None = PAPER_DX, precisions=("float64", "float32")) -> dict:
     """GPU particle-steps per second on the dam break at about ``sizes`` particles, and the
-    Meireles-Matos case at the paper's dx = 0.004 m: a measured stretch of steps extrapolated
+    inlet-fed Meireles-Matos case at the paper's dx = 0.004 m: a measured stretch of steps extrapolated
     to its 12 s (steps = 12 s / the stretch's mean dt; dt is set by the sound speed, c0 = 10 x
     the largest expected flow speed, so it changes little during a run); each in every pair
     arithmetic of ``precisions`` (the scheme's ``pair_precision``), with the device memory in
@@ -163,8 +163,8 @@ def run_gpu_benchmark(sizes=(250_000, 1_000_000, 4_000_000), steps: int = 200,
     from ..backends.cuda_device import require_cuda
     cuda = require_cuda()
 
-    def timed(case, precision: str) -> dict:
-        row = _timed_steps(replace(case, scheme=case.scheme.with_(pair_precision=precision)), steps)
+    def timed(name: str, dx: float, t_end: float, precision: str) -> dict:
+        row = _timed_steps(_case(name, dx, t_end, {"pair_precision": precision}), steps)
         row["precision"] = precision
         row["device_memory_used_bytes"] = _device_memory_used(cuda)
         return row
@@ -173,7 +173,7 @@ def run_gpu_benchmark(sizes=(250_000, 1_000_000, 4_000_000), steps: int = 200,
     for precision in precisions:
         for target in sizes:
             dx = math.sqrt(DAM_BREAK_COLUMN_AREA / target)
-            row = timed(build_preset("dam-break", dx=dx, t_end=10.0), precision)
+            row = timed("dam-break", dx, 10.0, precision)
             row["dx_m"] = round(dx, 6)
             log.info("dam break %d particles, %s: %.3g particle-steps/s", row["particles"], precision,
                      row["particle_steps_per_s"])
@@ -184,7 +184,7 @@ def run_gpu_benchmark(sizes=(250_000, 1_000_000, 4_000_000), steps: int = 200,
     if spillway_dx is not None:
         out["meireles_matos"] = []
         for precision in precisions:
-            mm = timed(build_preset("meireles-matos", dx=spillway_dx, t_end=12.0), precision)
+            mm = timed("meireles-matos", spillway_dx, 12.0, precision)  # inlet-fed, as make run
             total_steps = 12.0 / mm["mean_dt_s"]
             mm.update({"dx_m": spillway_dx, "t_end_s": 12.0, "extrapolated_steps": round(total_steps),
                        "extrapolated_wall_s": round(total_steps * mm["wall_s"] / mm["steps"], 1)})
