@@ -19,7 +19,7 @@ import sys
 import numpy as np
 from numba import cuda, typeof
 
-from sphillway.backends import cuda_stepper
+from sphillway.backends import cuda_kernels as K, cuda_stepper
 from sphillway.solver.checks import InstabilityError
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))
@@ -97,6 +97,16 @@ def compile_instead(stepper, label: str) -> None:
         stepper._kept_predictor = CompileInsteadOfLaunch(stepper._kept_predictor, "kept_predictor")
     if stepper._status_reset is not None:  # (ab3: its one stage reduces into a status reset by itself)
         stepper._status_reset = CompileInsteadOfLaunch(stepper._status_reset, "status_reset")
+    stepper._clock = tuple(CompileInsteadOfLaunch(k, n) for k, n in zip(stepper._clock, ("clock_begin", "clock_end")))
+
+
+def left_by_a_step(stepper, halt: float = K.RUNNING) -> None:
+    """The status block as the launches of one step would leave it: that step done (or, with
+    ``halt`` COLLAPSED, failed), the particles in it."""
+    st = stepper._status
+    st[:] = 0.0
+    st[K.DT], st[K.BAD], st[K.DT_NEXT] = 1.0, 1e30, 1e-4
+    st[K.COUNT], st[K.HALT], st[K.DONE] = stepper.n, halt, 0.0 if halt == K.COLLAPSED else 1.0
 
 
 def main() -> int:
@@ -110,14 +120,13 @@ def main() -> int:
         case = tiny_case(scheme)
         stepper = cuda_stepper.CudaStepper(case.particles, case.scheme, case.eos, case.dx, case.boundaries)
         compile_instead(stepper, label)
-        stepper._status[:] = [1.0, 0.0, 0.0, 1e30]  # what a launch would leave: a good step
+        left_by_a_step(stepper)  # what the launches would leave: a good step
         stepper.step(2, 0.0, 1e-4, 1e-4, 0.0)  # step 2: the Shepard filter's step
         try:
-            stepper._status[:] = [0.0, 0.0, 0.0, 1e30]
+            left_by_a_step(stepper, K.COLLAPSED)
             stepper.step(3, 1e-4, 1e-4, 2e-4, 1.0)
         except InstabilityError:  # dt "collapsed": the error path ran too
             pass
-    from sphillway.backends.cuda_inlet import STATUS_SIZE
     names = ("rows", "convert", "probe", "level", "above", "speeds", "mark", "append", "set_buffer", "mls")
     for variant, keys in (("fluid", {}), ("power_mls", {"inlet_profile": "power", "inlet_density": "mls"})):
         case = tiny_channel(**keys)  # the inlet's kernels (issue 29), with each profile's and density's branches
@@ -125,9 +134,7 @@ def main() -> int:
         compile_instead(stepper, f"inlet_{variant}")
         inlet = stepper._inlet
         inlet.kernels = tuple(CompileInsteadOfLaunch(k, f"inlet_{n}[{variant}]") for k, n in zip(inlet.kernels, names))
-        case.inlet.probed_at = -1.0  # a probe step
-        stepper._status[:] = np.zeros(STATUS_SIZE)
-        stepper._status[:4] = [1.0, 0.0, 0.0, 1e30]
+        left_by_a_step(stepper)
         stepper.step(1, 0.0, 1e-4, 1e-4, 0.0)
     stepper._fastest = (CompileInsteadOfLaunch(stepper._fastest[0], "block_fastest"),
                         CompileInsteadOfLaunch(stepper._fastest[1], "fastest"))

@@ -47,7 +47,7 @@ SCHEME_STEPS = 3
 INLET_STEPS = 6
 
 
-def tiny_case(scheme: Scheme) -> Case:
+def tiny_case(scheme: Scheme, paddle: bool = True) -> Case:
     surface = [(0.0, HEIGHT), (0.0, 0.0), (WIDTH, 0.0), (WIDTH, HEIGHT)]
     wx, wy = wall_layers(surface, DX, layers=scheme.wall_layers)
     fx, fy = fill_rectangle(0.0, 0.0, 0.3, 0.15, DX)
@@ -57,7 +57,7 @@ def tiny_case(scheme: Scheme) -> Case:
     x = np.concatenate([fx, wx])
     y = np.concatenate([fy, wy])
     kind = np.concatenate([np.full(fx.size, FLUID), np.full(wx.size, WALL)])
-    group = np.where((kind == WALL) & (x < 0.0), 0, -1)  # the left wall pushes
+    group = np.where((kind == WALL) & (x < 0.0) & paddle, 0, -1)  # the left wall pushes
     u = np.concatenate([0.5 * np.sin(8.0 * fy) + 0.05 * rng.normal(size=fx.size), np.zeros(wx.size)])
     v = np.concatenate([0.2 * np.cos(9.0 * fx) + 0.05 * rng.normal(size=fx.size), np.zeros(wx.size)])
     dens = np.concatenate([rho, np.full(wx.size, eos.rho0)])
@@ -65,7 +65,7 @@ def tiny_case(scheme: Scheme) -> Case:
                          ghost=wall_ghosts(x, y, kind == WALL, [surface]))
     return Case(name="tiny-tank", description="simulator check", particles=p, dx=DX, eos=eos,
                 scheme=scheme, domain=Box(-DX, WIDTH + DX, -DX), t_end=1.0, snapshot_interval=1.0,
-                series_interval=1.0, motions=[LinearMotion(u=0.4, ramp=0.001)],
+                series_interval=1.0, motions=[LinearMotion(u=0.4, ramp=0.001)] if paddle else [],
                 outlet=Outlet(xmin=0.24, ymin=0.09), floor=[(0.0, 0.0), (WIDTH, 0.0)])
 
 
@@ -129,6 +129,93 @@ def behind_left_wall(p):
     p.x[i] = -0.3
     p.u[i] = 0.0
     p.pid[i] = 123456
+
+
+class Queues:
+    """Records the CUDA stepper's queues of steps in a run (:meth:`CudaStepper.steps`): for each,
+    the step it started at, the most it could take, the steps done, whether one failed, and
+    the host <-> device copies made while it ran (the simulator's device arrays counted)."""
+
+    def __enter__(self):
+        from numba.cuda.simulator.cudadrv import devicearray as fake
+        from sphillway.backends import cuda_stepper
+        self.calls = []
+        self.fake, self.stepper = fake.FakeCUDAArray, cuda_stepper.CudaStepper
+        self.originals = self.fake.copy_to_host, self.fake.copy_to_device, self.stepper.steps
+        counts = self.counts = {"to_host": 0, "to_device": 0, "on": False}
+        to_host, to_device, steps = self.originals
+
+        def counted_to_host(array, *a, **k):
+            counts["to_host"] += counts["on"]
+            return to_host(array, *a, **k)
+
+        def counted_to_device(array, *a, **k):
+            counts["to_device"] += counts["on"]
+            return to_device(array, *a, **k)
+
+        def recorded_steps(stepper, step, t, dt, t_new, most, target, dt_floor):
+            counts.update(to_host=0, to_device=0, on=True)
+            try:
+                done = steps(stepper, step, t, dt, t_new, most, target, dt_floor)
+            finally:
+                counts["on"] = False
+            self.calls.append({"step": step, "most": most, "done": len(done.dts), "failed": done.error is not None,
+                               "to_host": counts["to_host"], "to_device": counts["to_device"]})
+            return done
+        self.fake.copy_to_host, self.fake.copy_to_device, self.stepper.steps = (counted_to_host, counted_to_device,
+                                                                              recorded_steps)
+        return self
+
+    def __exit__(self, *exc):
+        self.fake.copy_to_host, self.fake.copy_to_device, self.stepper.steps = self.originals
+
+
+def queued_inlet_steps(steps: int = 12) -> dict:
+    """The inlet-fed channel for 1 + ``steps`` steps, its series every 2 ms the only output
+    between them (issue 29 item 2): the CUDA run's steps come in queues ending where dt lands
+    on the series times, each queue read once (its status block) and copying nothing else
+    either way; the run against the CPU's (state, dt sequence, series times)."""
+    build = lambda: dataclasses.replace(tiny_channel(), series_interval=0.002)
+    cpu = Simulation(build(), snapshots=False, backend="cpu", progress_seconds=1e9)
+    cpu.run(stop_step=1 + steps)
+    with Queues() as queues:
+        gpu = Simulation(build(), snapshots=False, backend="cuda", progress_seconds=1e9)
+        gpu.run(stop_step=1 + steps)
+    out = compare_states(cpu.particles, gpu.particles, DX, cpu.case.eos.rho0)
+    return out | {"queues": queues.calls, "steps": [cpu.step, gpu.step], "t": [cpu.t, gpu.t],
+                  "largest_dt_difference": float(np.max(np.abs(np.subtract(cpu.dts, gpu.dts)))),
+                  "series_t": [[r["t"] for r in sim.series_rows] for sim in (cpu, gpu)],
+                  "count_in": [sim.case.inlet.count_in for sim in (cpu, gpu)]}
+
+
+def escape_in_a_queue(out: Path) -> dict:
+    """The tank without its paddle (so its steps queue), a fluid particle set at step 2 in the
+    air above the left wall moving left at 1 m/s, 1.5 of the next dt from the domain's edge: it
+    leaves in the second step of the queue after (steps 3 and 4; the callback every 2 steps ends
+    the queues at even steps). What the instability report and the last good state say."""
+    sim = Simulation(tiny_case(SCHEMES["all_terms"], paddle=False), out_dir=out, backend="cuda")
+    edge = sim.case.boundaries.domain.xmin
+
+    def at_step_two(s):
+        if s.step == 2:
+            p = s.particles
+            i = int(np.flatnonzero(p.kind == FLUID)[0])
+            p.x[i], p.y[i], p.u[i], p.v[i], p.pid[i] = edge + 1.5 * s.dt * 1.0, 0.4, -1.0, 0.0, 424242
+            s.stepper.particles = p
+    sim.add_callback(IterationInterval(2), at_step_two)
+    with Queues() as queues:
+        try:
+            sim.run(stop_step=8)
+            return {"error": None, "queues": queues.calls}
+        except InstabilityError as e:
+            import h5py
+            with h5py.File(out / "last_good.h5") as f:
+                step = int(f.attrs["step"])
+                at = np.flatnonzero(f["pid"][()] == 424242)
+                x_last_good = float(f["x"][()][at[0]]) if at.size else None
+            return {"error": str(e), "pid": e.pid, "x": e.x, "edge": edge, "x_last_good": x_last_good,
+                    "last_good_step": step, "failed_step": sim.step, "queues": queues.calls,
+                    "status": json.loads((out / "summary.json").read_text())["status"]}
 
 
 def resume_matches(out: Path, whole: Simulation) -> dict:
@@ -349,6 +436,9 @@ def other_part() -> dict:
         out["escape"] = spoiled_run(behind_left_wall, tmp / "escape")
         out["dt_collapse"] = spoiled_run(lambda p: None, tmp / "dt", dt_floor=1.0)
     out["transfers_per_step_inlet"] = transfers_per_step(tiny_channel)
+    out["queued_inlet"] = queued_inlet_steps()
+    with tempfile.TemporaryDirectory() as tmp:
+        out["escape_in_a_queue"] = escape_in_a_queue(Path(tmp) / "escape")
     out["float32"] = float32_pair_arithmetic()
     out["gauges"] = gauges_on_the_gpu()
     return out

@@ -144,6 +144,40 @@ def test_an_inlet_step_copies_its_status_block_only(simulated):
     assert simulated["transfers_per_step_inlet"] == {"to_host": 1.0, "to_device": 0.0}
 
 
+def test_inlet_steps_come_in_queues_read_once_and_equal_the_cpus(simulated):
+    """Issue 29 item 2: with nothing asking between them (the series every 2 ms the only output),
+    the CUDA run's steps come in queues the device ends where dt lands on the next series time
+    (the clock on the device: dt, time, ab3's step sizes, the particle count), each queue read
+    once (its status block, with every step's record) and copying nothing else either way; the
+    run equal to the CPU's: the same steps, dt sequence, series times and fed particles, the
+    state to round-off."""
+    r = simulated["queued_inlet"]
+    first, *queues = r["queues"]
+    assert first["most"] == 1  # the run's first step alone (its wall time is the compilation)
+    assert len(queues) >= 2 and all(q["done"] > 1 for q in queues), r["queues"]
+    assert sum(q["done"] for q in r["queues"]) == r["steps"][1] == r["steps"][0] == 13
+    assert all(q["to_host"] == 1 and q["to_device"] == 0 and not q["failed"] for q in queues), queues
+    assert r["series_t"][0] == r["series_t"][1] == [0.0, 0.002, 0.004, 0.006]  # landed on, as on the CPU
+    assert r["t"][1] == r["t"][0]
+    assert r["largest_dt_difference"] < 1e-12 * r["t"][0]
+    assert r["count_in"][1] == r["count_in"][0] > 0  # columns crossed the line within the queues
+    assert r["same_particles"], r
+    assert r["position_over_dx"] < 1e-10 and r["velocity_over_max_speed"] < 1e-10 and r["density_over_rho0"] < 1e-12
+
+
+def test_a_bad_step_inside_a_queue_is_reported_with_its_step_time_and_place(simulated):
+    """A particle leaving the domain in the second step of a queue: the queue stops there, the
+    error names the particle and its place beyond the edge, the run's step is the bad one and
+    the last good state is the step before it (inside the domain), as with one step a read."""
+    r = simulated["escape_in_a_queue"]
+    assert r["error"] and "escaped through a wall" in r["error"] and r["pid"] == 424242
+    assert r["x"] < r["edge"] < r["x_last_good"]
+    failing = r["queues"][-1]
+    assert failing["failed"] and failing["most"] == 2 and failing["done"] == 1, r["queues"]
+    assert r["failed_step"] == failing["step"] + 2 == 4 and r["last_good_step"] == 3
+    assert r["status"] == "unstable"
+
+
 def test_gpu_benchmark_runs_on_the_simulator(simulated):
     rows = simulated["bench"]["dam_break"]
     assert [r["precision"] for r in rows] == ["float64", "float32"]  # each size in both pair arithmetics
@@ -254,7 +288,8 @@ def test_every_kernel_compiles_for_the_gpu():
     assert done.returncode == 0, done.stderr[-3000:]
     compiled = json.loads(done.stdout)
     expected = {"cell_keys", "scan_blocks", "scan_totals", "add_offsets", "place", "sort_cells",
-                "gather", "shepard", "particle_terms", "mdbc", "kept_predictor", "status_reset"} | {
+                "gather", "shepard", "particle_terms", "mdbc", "kept_predictor", "status_reset", "clock_begin",
+                "clock_end"} | {
                     f"corrector[{scheme}]" for scheme in ("all_terms", "mdbc", "predictor_corrector", "pec",
                                                           "shifting", "float32")} | {
                     f"predictor[{scheme}]" for scheme in ("predictor_corrector", "pec")} | {  # (ab3 has one stage)

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 from pathlib import Path
 
 import numba
@@ -35,6 +36,7 @@ from .io.checkpoint import NAME as CHECKPOINT
 from .io.run_folder import RunFolder, RunFolderError
 from .parallel.comm import Collective, CollectiveStop, world
 from .run import checkpointing
+from .core.schedules import steps_ahead
 from .run.checkpointing import Checkpointer
 from .run.flow_watch import FlowWatch
 from .run.outputs import Callback, Gauges, OutflowLog, Series, Snapshots
@@ -198,28 +200,35 @@ class Simulation:
                 "c0": self.case.eos.c0, "rho0": self.case.eos.rho0, **self.stamp()}
 
     # ----------------------------------------------------------------- stepping
-    def _next_dt(self) -> tuple[float, float | None]:
+    def _next_dt(self) -> tuple[float, float | None, float]:
         """The stable dt, shortened to land on t_end and on scheduled output times; a gap
         between dt and 2 dt is split in two, so no step is much shorter than dt / 2.
-        Returns (dt, the time landed on or None)."""
-        dt, land = self.dt, None
+        Returns (dt, the time landed on or None, the next of those times ahead)."""
+        dt, land, ahead = self.dt, None, math.inf
         targets = [self.t_end] + [o.schedule.next_time(self.t) for o in self.outputs if o.schedule is not None]
         for target in sorted(targets):
             gap = target - self.t
             if gap <= 1e-9 * dt:
                 continue
+            ahead = target
             if gap <= dt:
                 dt, land = gap, target
             elif gap < 2.0 * dt:
                 dt = 0.5 * gap
             break
-        return dt, land
+        return dt, land, ahead
 
-    def advance(self) -> None:
-        """One time step on the backend, with its checks. The step counts even when it
-        fails (the last good state is then the one before it)."""
-        dt, land = self._next_dt()
+    def advance(self, most: int = 1) -> int:
+        """One time step on the backend, with its checks, or up to ``most`` on a backend that
+        queues them (the CUDA backend, :meth:`~sphillway.backends.cuda_stepper.CudaStepper.steps`:
+        each later step with the dt the one before reduced, landing on the next output time as
+        :meth:`_next_dt` does, the queue ending at the step that lands). The steps are booked as
+        if taken one by one (time, step, dt, outflow). A step counts even when it fails (the
+        last good state is then the one before it). Returns the particle-steps taken."""
+        dt, land, ahead = self._next_dt()
         t_new = land if land is not None else self.t + dt
+        if most > 1 and land is None:
+            return self._advance_queued(dt, t_new, ahead, min(most, self._steps_to(ahead, dt)))
         try:
             dt_next, count, mass = self.stepper.step(self.step, self.t, dt, t_new, self.dt_floor)
         finally:
@@ -229,6 +238,39 @@ class Simulation:
         if count:
             self.outflow.add(self.t, count, mass)
         self.dt = dt_next
+        return self.stepper.count
+
+    def _steps_to(self, target: float, dt: float) -> int:
+        """About how many steps of ``dt`` reach ``target`` (one more: dt drifts), at least 1."""
+        return int(min((target - self.t) / dt, 1e9)) + 2
+
+    def _advance_queued(self, dt: float, t_new: float, target: float, most: int) -> int:
+        done = self.stepper.steps(self.step, self.t, dt, t_new, most, target, self.dt_floor)
+        for dt_k, t_k, count, mass in zip(done.dts, done.times, done.removed, done.removed_mass):
+            self.t = t_k
+            self.step += 1
+            self.dts.append(dt_k)
+            if count:
+                self.outflow.add(t_k, count, mass)
+        self.dt = done.dt_next
+        if done.error is not None:
+            self.t = done.error.t
+            self.step += 1
+            self.dts.append(done.failed_dt)
+            raise done.error
+        return sum(done.particles)
+
+    def _queue_length(self, rules, progress) -> int:
+        """How many steps the backend may take before the host looks again: 1 on a backend
+        that takes one at a time, and on a run's first step (its wall time is the kernels'
+        compilation); else the backend's most, none past a step an output, the checkpoint, the
+        progress line or a stop rule must be asked at (:func:`~sphillway.core.schedules.steps_ahead`)."""
+        most = getattr(self.stepper, "most_steps", 1)
+        if most <= 1 or self.timing.startup is None:
+            return 1
+        asked = [o.schedule for o in self.outputs if o.schedule is not None] + [
+            self.checkpointer.schedule, progress.schedule] + list(rules)
+        return max(1, int(min([most] + [steps_ahead(a, self.step) for a in asked])))
 
     def _record_due(self) -> None:
         for output in self.outputs:
@@ -266,8 +308,9 @@ class Simulation:
         try:
             while (stop := self._stop_due(rules)) is None:
                 timing.begin_step()
-                self.advance()
-                timing.end_step(self.t, self.dts[-1], self.stepper.count)
+                step, booked = self.step, len(self.dts)
+                particle_steps = self.advance(self._queue_length(rules, progress))
+                timing.end_step(self.t, math.fsum(self.dts[booked:]), particle_steps, self.step - step)
                 self._record_due()
                 if self.out_dir is not None and self.checkpointer.schedule.due(self.step, self.t):
                     self.checkpointer.write(self)

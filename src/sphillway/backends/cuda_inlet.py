@@ -43,7 +43,7 @@ from functools import lru_cache
 import numpy as np
 from numba import cuda, float64
 
-from ..boundaries.inlet import (FLUID_PROFILE, PROFILES, clamped_row, column_index, filter_weight,
+from ..boundaries.inlet import (FLUID_PROFILE, PROBES_PER_TAU, PROFILES, clamped_row, column_index, discharge_at, filter_weight,
                                 hydrostatic_density, lattice_point, level_of_fill, rows_under, unit_speeds)
 from ..core.state import BUFFER, FLUID, Particles
 from ..physics.ghost_fit import FIT_SUMS, fit_add, fit_solve
@@ -53,8 +53,9 @@ from .cuda_device import device_function
 
 SHIFT, ROW_U, SHAPE, WHOLE, UNIT = range(5)  # rows of the inlet's row block (5 x rows)
 ROW_BLOCK_ROWS = 5
-# the inlet's scalars in the status block, after the step's own (cuda_kernels.STATUS_SIZE)
-LEVEL, PROBED_AT, NEXT_PID, MASS_IN, COUNT_IN, MASS_BACK, COUNT_BACK, ADDED, DROPPED, SKIP = range(
+# the inlet's scalars in the status block, after the step's own and the clock (cuda_kernels.STATUS_SIZE):
+# the record the host mirrors, then the update's own flags (skipped, probing) and the rows a probe measures
+LEVEL, PROBED_AT, NEXT_PID, MASS_IN, COUNT_IN, MASS_BACK, COUNT_BACK, SKIP, PROBING, PROBED_ROWS = range(
     K.STATUS_SIZE, K.STATUS_SIZE + 10)
 STATUS_SIZE = K.STATUS_SIZE + 10
 TINY = float(np.finfo(float).tiny)  # a probe point with less fill has no fluid (the CPU's min_fill)
@@ -84,27 +85,33 @@ def inlet_kernels(kernel, profile: str, mls: bool):
     level_from = device_function(level_of_fill)
     weight = device_function(filter_weight)
     speeds_per_q = device_function(unit_speeds)
+    q_at = device_function(discharge_at)
     add = device_function(fit_add)
     solve = device_function(fit_solve)
     profile_code = PROFILES.index(profile)
 
     @cuda.jit
-    def rows(size, R, dt, dx, cfl, dt_viscous, dt_floor, status):
-        """Skip a bad step (the host raises on it); advance each row's phase, keep its whole part."""
+    def rows(size, R, dx, bed, bed_gap, cfl, dt_viscous, dt_floor, probe_every, status):
+        """Skip a bad step (the host raises on it) and the steps queued after a halt; whether
+        the level is probed after this step (``probe_every`` s after the last probe; inf: never)
+        and the rows it measures; advance each row's phase, keep its whole part."""
         k = cuda.grid(1)
-        skip = status[K.BAD] < 1e29 or min(cfl * status[K.DT], dt_viscous) < dt_floor
+        skip = (status[K.HALT] != K.RUNNING or status[K.BAD] < 1e29
+                or min(cfl * status[K.DT], dt_viscous) < dt_floor)
         if k == 0:
-            status[ADDED] = 0.0
-            status[DROPPED] = 0.0
             status[SKIP] = 1.0 if skip else 0.0
+            probing = not skip and not status[K.T_NEW] < status[PROBED_AT] + probe_every
+            status[PROBING] = 1.0 if probing else 0.0
+            fluid_rows = min(rows_of(status[LEVEL], bed, dx, bed_gap, size) + 2, size)  # (Inlet.probed_rows)
+            status[PROBED_ROWS] = fluid_rows if profile_code == FLUID_PROFILE else 0
         if k < size and not skip:
-            R[SHIFT, k] += R[ROW_U, k] * dt / dx
+            R[SHIFT, k] += R[ROW_U, k] * status[K.STEP_DT] / dx
             R[WHOLE, k] = math.floor(R[SHIFT, k])
 
     @cuda.jit
-    def convert(n, F, ints, R, size, x_line, dx, bed, bed_gap, back_x, status):
+    def convert(F, ints, R, size, x_line, dx, bed, bed_gap, back_x, status):
         i = cuda.grid(1)
-        if i >= n or status[SKIP] != 0.0 or ints[K.GONE, i] != 0:
+        if i >= K.live(status) or status[SKIP] != 0.0 or ints[K.GONE, i] != 0:
             return
         kind = ints[K.KIND, i]
         if kind == BUFFER:
@@ -122,14 +129,14 @@ def inlet_kernels(kernel, profile: str, mls: bool):
             ints[K.GONE, i] = 1
             cuda.atomic.add(status, COUNT_BACK, 1.0)
             cuda.atomic.add(status, MASS_BACK, F[K.M, i])
-            cuda.atomic.add(status, DROPPED, 1.0)
+            cuda.atomic.add(status, K.PENDING, 1.0)
 
     @cuda.jit
-    def probe(points, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, x_probe, bed, dz, levels, bed_gap, dx, h,
+    def probe(F, ints, start, gx0, gy0, inv_cell, ncx, ncy, x_probe, bed, dz, levels, bed_gap, dx, h,
               r2max, P, status):
         """Point k < ``levels``: y = bed + k dz (the level's), else row k - levels' height."""
         k = cuda.grid(1)
-        if k >= points or status[SKIP] != 0.0:
+        if status[PROBING] == 0.0 or k >= levels + int(status[PROBED_ROWS]):
             return
         y = bed + dz * k if k < levels else bed + (bed_gap + (k - levels)) * dx
         inv_h = 1.0 / h
@@ -153,37 +160,40 @@ def inlet_kernels(kernel, profile: str, mls: bool):
         P[1, k] = su
 
     @cuda.jit
-    def level(R, P, levels, rows_probed, bed, top, dz, t, dt, tau, status):
+    def level(R, P, levels, bed, top, dz, tau, status):
         """The level where the fill last reaches 0.5 (interpolated), filtered in time; the
         fluid's row profile filtered likewise."""
-        if cuda.grid(1) != 0 or status[SKIP] != 0.0:
+        if cuda.grid(1) != 0 or status[PROBING] == 0.0:
             return
+        t = status[K.T_NEW]
         measured = level_from(P[0], levels, bed, top, dz)
-        a = weight(t, status[PROBED_AT], dt, tau)
+        a = weight(t, status[PROBED_AT], status[K.STEP_DT], tau)
         status[PROBED_AT] = t
         status[LEVEL] += a * (measured - status[LEVEL])
         if profile_code == FLUID_PROFILE:
-            for r in range(rows_probed):
+            for r in range(int(status[PROBED_ROWS])):
                 s = P[0, levels + r]
                 u = P[1, levels + r] / s if s >= TINY else R[SHAPE, r]  # no fluid: kept
                 R[SHAPE, r] += a * (u - R[SHAPE, r])
 
     @cuda.jit
-    def above(n, F, ints, size, bed, dx, bed_gap, status):
+    def above(F, ints, size, bed, dx, bed_gap, status):
         i = cuda.grid(1)
-        if not live_buffer(i, n, ints, status):
+        if status[PROBING] == 0.0 or not live_buffer(i, K.live(status), ints, status):
             return
         k = rows_of(status[LEVEL], bed, dx, bed_gap, size)
         if F[K.Y, i] > bed + (bed_gap + (k - 0.5)) * dx:
             ints[K.GONE, i] = 1
-            cuda.atomic.add(status, DROPPED, 1.0)
+            cuda.atomic.add(status, K.PENDING, 1.0)
 
     @cuda.jit
-    def speeds(R, size, q, bed, dx, bed_gap, status):
-        """The phases' whole parts off; the row speeds of the profile scaled to q; the rows
-        above the level back on the lattice."""
+    def speeds(R, size, times, values, ramp, bed, dx, bed_gap, status):
+        """The phases' whole parts off; the row speeds of the profile scaled to q(t) of the
+        hydrograph (``times``, ``values``, ``ramp``) at the step's end; the rows above the level
+        back on the lattice."""
         if cuda.grid(1) != 0 or status[SKIP] != 0.0:
             return
+        q = q_at(status[K.T_NEW], times, values, ramp)
         n = rows_of(status[LEVEL], bed, dx, bed_gap, size)
         speeds_per_q(profile_code, n, R[SHAPE], bed_gap, dx, R[UNIT])
         for k in range(size):
@@ -193,10 +203,10 @@ def inlet_kernels(kernel, profile: str, mls: bool):
                 R[SHIFT, k] = 0.5
 
     @cuda.jit
-    def mark(n, F, ints, R, have, size, columns, x_line, bed, dx, bed_gap, status):
+    def mark(F, ints, R, have, size, columns, x_line, bed, dx, bed_gap, status):
         """have[j size + k] = 1 where a buffer particle sits on column j of row k."""
         i = cuda.grid(1)
-        if not live_buffer(i, n, ints, status):
+        if not live_buffer(i, K.live(status), ints, status):
             return
         rows_now = rows_of(status[LEVEL], bed, dx, bed_gap, size)
         j, k = point_of(F[K.X, i], F[K.Y, i], R[SHIFT], x_line, bed, dx, bed_gap, rows_now, columns)
@@ -204,11 +214,13 @@ def inlet_kernels(kernel, profile: str, mls: bool):
             have[j * size + k] = 1
 
     @cuda.jit
-    def append(n, F, ints, R, have, size, columns, x_line, bed, dx, bed_gap, rho0, gravity, b, status):
+    def append(F, ints, R, have, size, columns, x_line, bed, dx, bed_gap, rho0, gravity, b, status):
         """A new buffer particle on every empty lattice point under the level, column by
-        column, row by row (the CPU's order), at the end of the blocks; clears ``have``."""
+        column, row by row (the CPU's order), at the end of the blocks (status[COUNT] counts
+        them); clears ``have``."""
         if cuda.grid(1) != 0 or status[SKIP] != 0.0:  # (mark left ``have`` clear)
             return
+        n = int(status[K.COUNT])
         rows_now = rows_of(status[LEVEL], bed, dx, bed_gap, size)
         z_s = status[LEVEL]
         first = status[NEXT_PID]
@@ -235,13 +247,13 @@ def inlet_kernels(kernel, profile: str, mls: bool):
                 added += 1
         for j in range(columns * size):
             have[j] = 0
-        status[ADDED] = float(added)
+        status[K.COUNT] = float(n + added)
         status[NEXT_PID] = first + added
 
     @cuda.jit
-    def set_buffer(n, F, ints, R, size, bed, dx, bed_gap, rho0, gravity, b, hydrostatic, status):
+    def set_buffer(F, ints, R, size, bed, dx, bed_gap, rho0, gravity, b, hydrostatic, status):
         i = cuda.grid(1)
-        if not live_buffer(i, n + int(status[ADDED]), ints, status):  # the new ones too
+        if not live_buffer(i, K.live(status), ints, status):  # the new ones too
             return
         y = F[K.Y, i]
         F[K.U, i] = R[ROW_U, row_of(y, bed, dx, bed_gap, size)]
@@ -250,11 +262,11 @@ def inlet_kernels(kernel, profile: str, mls: bool):
             F[K.RHO, i] = density_of(status[LEVEL], y, rho0, gravity, b)
 
     @cuda.jit
-    def mls(n, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, x_zone, x_line, h, rho0, gravity, b, status):
+    def mls(F, ints, start, gx0, gy0, inv_cell, ncx, ncy, x_zone, x_line, h, rho0, gravity, b, status):
         """The buffer's density extrapolated from the fluid at its mirror through the line
         (hydrostatic where no fluid is within 2h of the mirror)."""
         i = cuda.grid(1)
-        if not live_buffer(i, n + int(status[ADDED]), ints, status):  # the new ones too
+        if not live_buffer(i, K.live(status), ints, status):  # the new ones too
             return
         bx = F[K.X, i]
         gx = 2.0 * x_line - bx
@@ -286,12 +298,13 @@ def inlet_kernels(kernel, profile: str, mls: bool):
 
 
 class DeviceInlet:
-    """The inlet of a CUDA run on the device: its row block, probe sums and lattice marks, its
-    scalars in the stepper's status block (``status``), and the launches of one step's update
-    (:meth:`update`). The host :class:`~sphillway.boundaries.inlet.Inlet` stays the record:
-    :meth:`push` copies it up (at the first step after the state was set: a start, a resume),
-    :meth:`mirror` takes the scalars from each step's status, :meth:`pull` copies the rows back
-    (the inlet's ``device_sync`` calls it before its state or summary is read)."""
+    """The inlet of a CUDA run on the device: its row block, probe sums, lattice marks and
+    hydrograph table, its scalars in the stepper's status block (``status``), and the launches
+    of one step's update (:meth:`update`). The host :class:`~sphillway.boundaries.inlet.Inlet`
+    stays the record: :meth:`push` copies it up (at the first step after the state was set: a
+    start, a resume), :meth:`mirror` takes the scalars from each status read, :meth:`pull`
+    copies the rows back (the inlet's ``device_sync`` calls it before its state or summary is
+    read)."""
 
     def __init__(self, inlet, cuda_module, status):
         self.inlet, self.cuda, self.status = inlet, cuda_module, status
@@ -303,6 +316,9 @@ class DeviceInlet:
         # zeroed once (a device array starts as whatever the memory held; ``append`` clears what
         # ``mark`` set): uninitialised marks made the new particles' order differ between runs
         self.have = cuda_module.to_device(np.zeros(inlet.columns * self.size, np.int32))
+        self.hydrograph = tuple(cuda_module.to_device(a) for a in inlet.hydrograph.table)
+        # the probe's interval (Inlet.probe_due): never with an imposed depth
+        self.probe_every = math.inf if inlet.depth is not None else inlet.level_tau / PROBES_PER_TAU
         self.pending = True  # the host's state is to be copied up before the next update
         self.stale = False   # the device's rows are newer than the host's
         inlet.device_sync = self.pull
@@ -313,7 +329,8 @@ class DeviceInlet:
         return self.inlet.columns * self.size
 
     def push(self) -> None:
-        """The host inlet's rows and scalars onto the device."""
+        """The host inlet's rows and scalars onto the device (the status block's other entries
+        kept)."""
         inlet = self.inlet
         rows = np.zeros((ROW_BLOCK_ROWS, self.size))
         rows[SHIFT], rows[ROW_U], rows[SHAPE] = inlet.shift, inlet.row_u, inlet.shape
@@ -321,54 +338,52 @@ class DeviceInlet:
         status = self.status.copy_to_host()
         for name, k in MIRRORED.items():
             status[k] = float(getattr(inlet, name))
-        status[ADDED] = status[DROPPED] = status[SKIP] = 0.0
+        status[SKIP] = status[PROBING] = 0.0
         self.status.copy_to_device(status)
         self.pending, self.stale = False, False
 
     def pull(self) -> None:
-        """The device's rows into the host inlet (its scalars are mirrored every step)."""
+        """The device's rows into the host inlet (its scalars are mirrored at every status read)."""
         if self.stale and not self.pending:
             rows = self.R.copy_to_host()
             self.inlet.shift[:], self.inlet.row_u[:], self.inlet.shape[:] = rows[SHIFT], rows[ROW_U], rows[SHAPE]
             self.stale = False
 
-    def mirror(self, status: np.ndarray) -> tuple[int, int]:
-        """The step's inlet scalars into the host inlet; (particles added, particles flagged gone)."""
+    def mirror(self, status: np.ndarray) -> None:
+        """The inlet's scalars of a status read into the host inlet."""
         inlet = self.inlet
         for name, k in MIRRORED.items():
             setattr(inlet, name, type(getattr(inlet, name))(status[k]))
-        return int(status[ADDED]), int(status[DROPPED])
 
-    def update(self, n: int, F, ints, start, grid, t: float, dt: float, cfl: float, dt_viscous: float,
-               dt_floor: float, eos, h: float) -> None:
-        """Queue the inlet's update of the step that ended at t (of length dt) on the end state
-        ``F``, ``ints`` (``n`` particles, room for :attr:`most_added` more). A step with a bad
-        particle, or whose next dt min(cfl x the status's, dt_viscous) falls under
-        ``dt_floor``, leaves the inlet untouched (the host raises on it)."""
+    def update(self, n: int, F, ints, start, grid, cfl: float, dt_viscous: float, dt_floor: float, eos,
+               h: float) -> None:
+        """Queue the inlet's update of a step on its end state ``F``, ``ints`` (at most ``n``
+        particles, room for :attr:`most_added` more; the step's time, dt and count from the
+        status block's clock, cuda_kernels.clock_kernels). A step with a bad particle, or whose
+        next dt min(cfl x the status's, dt_viscous) falls under ``dt_floor``, and the steps
+        queued after a halt leave the inlet untouched (the host raises on a bad one)."""
         if self.pending:
             self.push()
         inlet, st = self.inlet, self.status
         rows, convert, probe, level, above, speeds, mark, append, set_buffer, mls = self.kernels
         dx, bed, gap, size = inlet.dx, inlet.bed, inlet.bed_gap, self.size
         nb = K.blocks(n)
-        rows[K.blocks(size), K.BLOCK](size, self.R, dt, dx, cfl, dt_viscous, dt_floor, st)
-        convert[nb, K.BLOCK](n, F, ints, self.R, size, inlet.x_line, dx, bed, gap, inlet.back_x, st)
-        if inlet.probe_due(t):
-            rows_probed = inlet.probed_rows()
-            points = self.levels + rows_probed
+        rows[K.blocks(size), K.BLOCK](size, self.R, dx, bed, gap, cfl, dt_viscous, dt_floor, self.probe_every, st)
+        convert[nb, K.BLOCK](F, ints, self.R, size, inlet.x_line, dx, bed, gap, inlet.back_x, st)
+        if math.isfinite(self.probe_every):  # (the device decides whether this step probes)
             r2max = (SUPPORT * h) ** 2
-            probe[K.blocks(points), K.BLOCK](points, F, ints, start, *grid.args(), inlet.x_probe, bed, self.dz,
-                                             self.levels, gap, dx, h, r2max, self.P, st)
-            level[1, 1](self.R, self.P, self.levels, rows_probed, bed, inlet.top, self.dz, t, dt, inlet.level_tau, st)
-            above[nb, K.BLOCK](n, F, ints, size, bed, dx, gap, st)
-        speeds[1, 1](self.R, size, inlet.hydrograph.q(t), bed, dx, gap, st)
-        mark[nb, K.BLOCK](n, F, ints, self.R, self.have, size, inlet.columns, inlet.x_line, bed, dx, gap, st)
-        append[1, 1](n, F, ints, self.R, self.have, size, inlet.columns, inlet.x_line, bed, dx, gap, eos.rho0,
+            probe[K.blocks(self.levels + size), K.BLOCK](F, ints, start, *grid.args(), inlet.x_probe, bed, self.dz,
+                                                         self.levels, gap, dx, h, r2max, self.P, st)
+            level[1, 1](self.R, self.P, self.levels, bed, inlet.top, self.dz, inlet.level_tau, st)
+            above[nb, K.BLOCK](F, ints, size, bed, dx, gap, st)
+        speeds[1, 1](self.R, size, *self.hydrograph, inlet.hydrograph.ramp, bed, dx, gap, st)
+        mark[nb, K.BLOCK](F, ints, self.R, self.have, size, inlet.columns, inlet.x_line, bed, dx, gap, st)
+        append[1, 1](F, ints, self.R, self.have, size, inlet.columns, inlet.x_line, bed, dx, gap, eos.rho0,
                      inlet.gravity, eos.b, st)
         wide = K.blocks(n + self.most_added)
-        set_buffer[wide, K.BLOCK](n, F, ints, self.R, size, bed, dx, gap, eos.rho0, inlet.gravity, eos.b,
+        set_buffer[wide, K.BLOCK](F, ints, self.R, size, bed, dx, gap, eos.rho0, inlet.gravity, eos.b,
                                   inlet.density == "hydrostatic", st)
         if inlet.density == "mls":
-            mls[wide, K.BLOCK](n, F, ints, start, *grid.args(), inlet.mls_zone_end, inlet.x_line, h, eos.rho0,
+            mls[wide, K.BLOCK](F, ints, start, *grid.args(), inlet.mls_zone_end, inlet.x_line, h, eos.rho0,
                                inlet.gravity, eos.b, st)
         self.stale = True

@@ -63,7 +63,7 @@ from numba import (  # imported once a GPU (or the simulator) was found
 )
 
 from ..solver.checks import bad_code
-from ..solver.integrators import adams_bashforth_update, particle_update
+from ..solver.integrators import adams_bashforth_update, particle_update, step_weights
 from ..boundaries.dynamic import wall_density
 from ..boundaries.mdbc import MDBC_FLOORS, MDBC_SLIPS, wall_from_fit
 from ..boundaries.outflow import in_outlet
@@ -87,15 +87,34 @@ FLOAT_ROWS = 20
 INT_ROWS = 4
 BLOCK = 128  # threads per block of the particle kernels
 SCAN_BLOCK = 256  # threads per block (and elements per block) of the scan
-# status array: [0] min dt / CFL, [1] particles removed, [2] their mass, [3] first bad index
+# The status block (issue 29 item 2): the step's reductions, [0] min dt / CFL, [1] particles
+# removed, [2] their mass, [3] first bad index; then the clock the device keeps between the
+# host's reads (clock_kernels): the step's start time, its dt, its end time, the next stable
+# dt, the predictor's half step, the update's weights (ab3's, else dt, 0, 0), the two step sizes
+# before it and how many are known, the particles in the blocks (columns, the ones flagged gone
+# included) and those flagged gone, why the steps halted, the steps done, whether this step
+# lands on the target. After it (an inlet's scalars, cuda_inlet.STATUS_SIZE) a record of
+# RECORD numbers a step: its dt, end time, particles removed at the outlet, their mass, and
+# the particles after it.
 DT, REMOVED, REMOVED_MASS, BAD = range(4)
-STATUS_SIZE = 4
+(T, STEP_DT, T_NEW, DT_NEXT, HALF_DT, W0, W1, W2, PREV_DT, PREV2_DT, KNOWN, COUNT, PENDING, HALT, DONE,
+ LANDS) = range(4, 20)
+STATUS_SIZE = 20
+RECORD = 5
+RUNNING, LANDED, BAD_STEP, COLLAPSED = 0.0, 1.0, 2.0, 3.0  # status[HALT]: why the queued steps stopped
 # motion array (4 x groups): velocities at the step's midpoint and at its end
 MID_U, MID_V, END_U, END_V = range(4)
 
 
 def blocks(n: int, size: int = BLOCK) -> int:
     return max(1, (n + size - 1) // size)
+
+
+@cuda.jit(device=True)
+def live(status):
+    """The particles in the blocks a kernel works on (status[COUNT]); none once the queued
+    steps halted (a bad step, a collapse, the target landed on: the later launches do nothing)."""
+    return int(status[COUNT]) if status[HALT] == RUNNING else 0
 
 
 @cuda.jit(device=True)
@@ -111,9 +130,9 @@ def sort_kernels():
     """The cell-sort kernels (see the module docstring), compiled once."""
 
     @cuda.jit
-    def cell_keys(n, F, ints, gx0, gy0, inv_cell, ncx, ncy, keys, rank, counts, wet, sort_no):
+    def cell_keys(status, F, ints, gx0, gy0, inv_cell, ncx, ncy, keys, rank, counts, wet, sort_no):
         i = cuda.grid(1)
-        if i < n:
+        if i < live(status):
             if ints[GONE, i] != 0:
                 k = ncx * ncy
             else:
@@ -125,8 +144,10 @@ def sort_kernels():
             rank[i] = cuda.atomic.add(counts, k, 1)
 
     @cuda.jit
-    def scan_blocks(m, counts, start, block_sums):
+    def scan_blocks(m, counts, start, block_sums, status):
         """Exclusive scan within blocks of SCAN_BLOCK counts (Hillis-Steele in shared memory)."""
+        if status[HALT] != RUNNING:  # (the whole grid returns: no barrier waits)
+            return
         sm = cuda.shared.array(SCAN_BLOCK, int32)
         t = cuda.threadIdx.x
         k = cuda.grid(1)
@@ -146,8 +167,10 @@ def sort_kernels():
             block_sums[cuda.blockIdx.x] = sm[t]
 
     @cuda.jit
-    def scan_totals(nb, block_sums, m, start):
+    def scan_totals(nb, block_sums, m, start, status):
         """Exclusive scan of the block sums (one block, a chunk a thread); start[m] = total."""
+        if status[HALT] != RUNNING:
+            return
         sm = cuda.shared.array(SCAN_BLOCK, int32)
         t = cuda.threadIdx.x
         chunk = (nb + SCAN_BLOCK - 1) // SCAN_BLOCK
@@ -173,23 +196,23 @@ def sort_kernels():
             run += c
 
     @cuda.jit
-    def add_offsets(m, block_sums, start, counts):
+    def add_offsets(m, block_sums, start, counts, status):
         k = cuda.grid(1)
-        if k < m:
+        if k < m and status[HALT] == RUNNING:
             start[k] += block_sums[k // SCAN_BLOCK]
             counts[k] = 0
 
     @cuda.jit
-    def place(n, keys, rank, start, order):
+    def place(status, keys, rank, start, order):
         i = cuda.grid(1)
-        if i < n:
+        if i < live(status):
             order[start[keys[i]] + rank[i]] = i
 
     @cuda.jit
-    def sort_cells(ncells, start, order):
+    def sort_cells(ncells, start, order, status):
         """Insertion sort of each cell's entries by previous index (a handful a cell)."""
         c = cuda.grid(1)
-        if c < ncells:
+        if c < ncells and status[HALT] == RUNNING:
             lo = start[c]
             for a in range(lo + 1, start[c + 1]):
                 v = order[a]
@@ -200,8 +223,16 @@ def sort_kernels():
                 order[b + 1] = v
 
     @cuda.jit
-    def gather(n, order, F_from, F_to, I_from, I_to):
+    def gather(status, start, ncells, order, F_from, F_to, I_from, I_to):
+        """The kept particles (those before the removed ones' cell) in cell order; their count
+        into status[COUNT], none flagged gone."""
+        if status[HALT] != RUNNING:
+            return
         k = cuda.grid(1)
+        n = start[ncells]
+        if k == 0:
+            status[COUNT] = n
+            status[PENDING] = 0.0
         if k < n:
             o = order[k]
             for r in range(FLOAT_ROWS):
@@ -290,9 +321,9 @@ def shepard_kernel(kernel):
     terms = device_function(shepard_terms)
 
     @cuda.jit
-    def shepard(n, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, r2max, h, F_to):
+    def shepard(status, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, r2max, h, F_to):
         i = cuda.grid(1)
-        if i < n:
+        if i < live(status):
             for r in range(FLOAT_ROWS):
                 F_to[r, i] = F[r, i]
             if ints[KIND, i] == FLUID:
@@ -336,9 +367,9 @@ def mdbc_kernel(kernel, slip: str = "none", floor: str = "none"):
     floor_code = MDBC_FLOORS.index(floor)
 
     @cuda.jit
-    def mdbc(n, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, h, rho0):
+    def mdbc(status, F, ints, start, gx0, gy0, inv_cell, ncx, ncy, h, rho0):
         i = cuda.grid(1)
-        if i < n and ints[KIND, i] == WALL:
+        if i < live(status) and ints[KIND, i] == WALL:
             inv_h = 1.0 / h
             reach2 = 4.0 * h * h
             gx = F[X, i] + F[GHOST_DX, i]
@@ -386,9 +417,9 @@ def particle_terms_kernel():
     pressure_of = device_function(tait_pressure)
 
     @cuda.jit
-    def particle_terms(n, F, rho0, b, terms):
+    def particle_terms(status, F, rho0, b, terms):
         i = cuda.grid(1)
-        if i < n:
+        if i < live(status):
             rho = F[RHO, i]
             inv = 1.0 / rho
             terms[PRHO2, i] = pressure_of(rho, rho0, b) * inv * inv
@@ -399,7 +430,10 @@ def particle_terms_kernel():
 
 @cuda.jit(device=True)
 def reset_status(status):
-    """A step's status before its corrector reduces into it (a predictor's thread 0 calls it)."""
+    """A step's status before its corrector reduces into it (a predictor's thread 0 calls it;
+    not once the queued steps halted: the host reads the failed step's)."""
+    if status[HALT] != RUNNING:
+        return
     status[DT] = 1e30
     status[REMOVED] = 0.0
     status[REMOVED_MASS] = 0.0
@@ -418,6 +452,94 @@ def status_reset_kernel():
 
 
 @lru_cache(maxsize=None)
+def clock_kernels():
+    """The clock the device keeps in the status block (issue 29 item 2), so that the host can
+    queue several steps and read the status once after them (one thread each):
+
+    * ``begin`` (a step's first launch): the step of the queue's first (``s`` = 0) is the host's
+      (t, dt, t_new: the host landed it on its schedule; with the particle count where the host
+      set the state, ``count`` >= 0, and a resumed run's step sizes, ``known`` >= 0); a later one starts where the last
+      ended, with the dt the last one's corrector reduced, shortened to land on ``target`` as
+      :meth:`sphillway.simulation.Simulation._next_dt` does (a gap under dt taken whole, one
+      under 2 dt split in two); then the predictor's half step and the update's weights (ab3:
+      :func:`sphillway.solver.integrators.step_weights` of the two steps before, else dt, 0, 0).
+      A target within 1e-9 dt ends the queue there (the host's next step goes on to the next).
+    * ``end`` (a step's last launch): the next dt, min(cfl x the reduced limit, dt_viscous);
+      under ``dt_floor`` the queue halts COLLAPSED, with a bad particle BAD_STEP (the host
+      raises, with the step's time and place); else the step's record (dt, end time, removed
+      and their mass, particles after it), the clock moved on, and LANDED if it landed."""
+    weights = device_function(step_weights)
+
+    @cuda.jit
+    def begin(status, s, t0, dt0, t_new0, target, ab3, count, prev, prev2, known):
+        if cuda.grid(1) != 0:
+            return
+        lands = 0.0
+        if s == 0:
+            status[HALT] = RUNNING
+            status[DONE] = 0.0
+            if count >= 0:  # the host set the state
+                status[COUNT] = count
+                status[PENDING] = 0.0
+            if known >= 0:  # a resumed run's step sizes
+                status[PREV_DT], status[PREV2_DT], status[KNOWN] = prev, prev2, known
+            t, dt, t_new = t0, dt0, t_new0
+        else:
+            if status[HALT] != RUNNING:
+                return
+            t, dt = status[T], status[DT_NEXT]
+            gap = target - t
+            if gap <= 1e-9 * dt:
+                status[HALT] = LANDED
+                return
+            if gap <= dt:
+                dt, t_new, lands = gap, target, 1.0
+            else:
+                if gap < 2.0 * dt:
+                    dt = 0.5 * gap
+                t_new = t + dt
+        status[T] = t
+        status[STEP_DT] = dt
+        status[T_NEW] = t_new
+        status[HALF_DT] = 0.5 * dt
+        status[LANDS] = lands
+        if ab3:
+            status[W0], status[W1], status[W2] = weights(dt, status[PREV_DT], status[PREV2_DT], int(status[KNOWN]))
+        else:
+            status[W0], status[W1], status[W2] = dt, 0.0, 0.0
+
+    @cuda.jit
+    def end(status, s, cfl, dt_viscous, dt_floor, records_at):
+        if cuda.grid(1) != 0 or status[HALT] != RUNNING:
+            return
+        dt_next = min(cfl * status[DT], dt_viscous)
+        status[DT_NEXT] = dt_next
+        if dt_next < dt_floor:
+            status[HALT] = COLLAPSED
+            return
+        if status[BAD] < 1e29:
+            status[HALT] = BAD_STEP
+            return
+        dt = status[STEP_DT]
+        status[PENDING] += status[REMOVED]  # (the inlet's update adds those it flags itself)
+        r = records_at + RECORD * s
+        status[r] = dt
+        status[r + 1] = status[T_NEW]
+        status[r + 2] = status[REMOVED]
+        status[r + 3] = status[REMOVED_MASS]
+        status[r + 4] = status[COUNT] - status[PENDING]
+        status[T] = status[T_NEW]
+        status[PREV2_DT] = status[PREV_DT]
+        status[PREV_DT] = dt
+        status[KNOWN] = min(status[KNOWN] + 1.0, 2.0)
+        status[DONE] = s + 1.0
+        if status[LANDS] != 0.0:
+            status[HALT] = LANDED
+
+    return begin, end
+
+
+@lru_cache(maxsize=None)
 def kept_predictor_kernel():
     """pec's predictor (:class:`sphillway.solver.integrators.PredictEvaluateCorrect`), no evaluation:
     ``out = base + c * (the rates kept in base's rate rows)`` through the CPU's
@@ -427,8 +549,10 @@ def kept_predictor_kernel():
     update = device_function(particle_update)
 
     @cuda.jit
-    def kept_predictor(n, base, out, ints, c, rho0, motion, status):
+    def kept_predictor(base, out, ints, rho0, motion, status):
         i = cuda.grid(1)
+        n = live(status)
+        c = status[HALF_DT]
         if i == 0:
             reset_status(status)
         if i < n:
@@ -507,11 +631,16 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
     displacement = device_function(shift_displacement)
 
     @cuda.jit
-    def stage(n, base, cur, terms, out, ints, start, gx0, gy0, inv_cell, ncx, ncy, r2max, wet, sort_no,
-              c, w1, w2, step_dt, h, dl, c0, rho0, b, gravity, motion,
+    def stage(base, cur, terms, out, ints, start, gx0, gy0, inv_cell, ncx, ncy, r2max, wet, sort_no,
+              h, dl, c0, rho0, b, gravity, motion,
               status, limit, box, outlet, floor_x, floor_y, floor_x0, floor_inv_bin, floor_lowest,
               depth, rho_lo, rho_hi, speed2_max):
         i = cuda.grid(1)
+        n = live(status)
+        step_dt = status[STEP_DT]  # the clock's (clock_kernels): c the update's step, w1 w2 ab3's
+        c = status[W0] if corrector else status[HALF_DT]
+        w1 = status[W1]
+        w2 = status[W2]
         if not corrector and i == 0:
             reset_status(status)
         lim = 1e30

@@ -63,11 +63,10 @@ This feeds the toe of a hydraulic jump (:mod:`sphillway.cases.hydraulic_jump`).
 """
 from __future__ import annotations
 
-import bisect
 import logging
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -113,15 +112,21 @@ class InletError(ValueError):
     """Bad inlet input; raised before any compute starts."""
 
 
-def interpolate_held(t: float, times: tuple, values: tuple) -> float:
-    """values at t, linear between the table's times and held beyond its ends (np.interp's
-    rule, without its conversion of the tuples to arrays: ~10 us a step)."""
+@njit(cache=True)
+def discharge_at(t, times, values, ramp):
+    """q(t) of a hydrograph table (``times``, ``values``: arrays): linear between the times, held
+    beyond the ends, times the ramp min(1, t / ramp) (none where ramp <= 0). A scalar function:
+    the host's :meth:`Hydrograph.q` and the CUDA inlet's row speeds (on the device) both call it."""
+    s = 1.0 if ramp <= 0.0 else min(1.0, max(t, 0.0) / ramp)
+    last = times.shape[0] - 1
     if t <= times[0]:
-        return float(values[0])
-    if t >= times[-1]:
-        return float(values[-1])
-    j = bisect.bisect_right(times, t) - 1
-    return float((values[j + 1] - values[j]) / (times[j + 1] - times[j]) * (t - times[j]) + values[j])
+        return s * values[0]
+    if t >= times[last]:
+        return s * values[last]
+    j = 0
+    while times[j + 1] <= t:
+        j += 1
+    return s * ((values[j + 1] - values[j]) / (times[j + 1] - times[j]) * (t - times[j]) + values[j])
 
 
 @dataclass(frozen=True)
@@ -163,9 +168,13 @@ class Hydrograph:
         return Hydrograph(tuple(t / time_ratio for t in self.times), tuple(q / q_ratio for q in self.values),
                           self.ramp / time_ratio)
 
+    @cached_property
+    def table(self) -> tuple[np.ndarray, np.ndarray]:
+        """(times in s, q in m^2/s) as arrays (:func:`discharge_at`'s)."""
+        return np.array(self.times, float), np.array(self.values, float)
+
     def q(self, t: float) -> float:
-        s = 1.0 if self.ramp <= 0.0 else min(1.0, max(t, 0.0) / self.ramp)
-        return s * interpolate_held(t, self.times, self.values)
+        return discharge_at(float(t), *self.table, float(self.ramp))
 
     @property
     def peak(self) -> float:

@@ -2,10 +2,19 @@
 or a :class:`Stop` with the status the run ends with and the record ``summary.json`` keeps
 under ``stop``. The first rule that answers ends the run. An instability is not a rule: the
 step raises :class:`~sphillway.solver.checks.InstabilityError`.
+
+Where a backend queues several steps between two looks (the CUDA backend), a rule's
+``steps_ahead(step)`` says how many it may take before the rule is asked again
+(:func:`sphillway.core.schedules.steps_ahead`; a rule without it is asked after every step):
+the end time any number (the time step lands on it and the queue ends there), a step limit up
+to its step, a signal or the steady-flow criterion any number (both answered after the queue:
+the steady verdict, which reads the gauges sampled on times a queue lands on and the outlet
+log, comes at most one queue of steps later than step by step).
 """
 from __future__ import annotations
 
 import logging
+import math
 import signal
 import threading
 from dataclasses import dataclass
@@ -27,6 +36,9 @@ class EndTime:
             return Stop("finished", {"reason": "t_end"})
         return None
 
+    def steps_ahead(self, step: int) -> float:
+        return math.inf
+
 
 @dataclass
 class StepLimit:
@@ -36,6 +48,9 @@ class StepLimit:
 
     def check(self, sim) -> Stop | None:
         return Stop("paused", {"reason": "paused"}) if sim.step >= self.step else None
+
+    def steps_ahead(self, step: int) -> int:
+        return self.step - step
 
 
 class SignalStop:
@@ -64,6 +79,9 @@ class SignalStop:
     def check(self, sim) -> Stop | None:
         return Stop("interrupted", {"reason": "interrupted"}) if self.requested else None
 
+    def steps_ahead(self, step: int) -> float:
+        return math.inf
+
 
 @dataclass
 class SteadyFlow:
@@ -79,3 +97,6 @@ class SteadyFlow:
             return None
         log.info("steady flow from t = %.3g s: stopping at t = %.4g s", found["window"]["t0_s"], sim.t)
         return Stop("finished", found)
+
+    def steps_ahead(self, step: int) -> float:
+        return math.inf

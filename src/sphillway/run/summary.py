@@ -40,7 +40,9 @@ class StepTiming:
     def begin_step(self) -> None:
         self._c0, self._w0 = time.process_time(), time.perf_counter()
 
-    def end_step(self, t: float, dt: float, particles: int) -> None:
+    def end_step(self, t: float, dt: float, particles: int, steps: int = 1) -> None:
+        """After ``steps`` steps (several where the backend queued them) that took ``dt``
+        simulated seconds together and ``particles`` particle-steps, ending at t."""
         if self.startup is None:
             self.startup = time.perf_counter() - self._w0
             self.measure_wall0, self.measure_t0 = time.perf_counter(), t
@@ -48,7 +50,7 @@ class StepTiming:
             self.cpu_steps += time.process_time() - self._c0
             self.wall_steps += time.perf_counter() - self._w0
             self.particle_steps += particles
-            self.timed_steps += 1
+            self.timed_steps += steps
             self.timed_time += dt
 
     def totals(self) -> dict:

@@ -193,19 +193,29 @@ class PredictEvaluateCorrect(PredictorCorrector):
         return r
 
 
-def adams_bashforth_weights(dt: float, previous: list[float]) -> tuple[float, float, float]:
-    """The weights (w0, w1, w2) (s) of F^n, F^{n-1}, F^{n-2} for a step of ``dt`` after the
-    steps ``previous`` (newest last; the module docstring): third order with two previous
-    steps, second (AB2) with one, Euler with none."""
-    if not previous:
+@njit(cache=True)
+def step_weights(dt, a, b, known):
+    """The weights (w0, w1, w2) (s) of F^n, F^{n-1}, F^{n-2} for a step of ``dt`` after ``known``
+    (0, 1 or 2) steps of which the last two were ``a`` (newest) and ``b`` (the module docstring):
+    third order with two previous steps, second (AB2) with one, Euler with none. A scalar
+    function: the CUDA stepper's clock computes the weights on the device with it
+    (:func:`sphillway.backends.cuda_kernels.clock_kernels`)."""
+    if known == 0:
         return dt, 0.0, 0.0
-    a = previous[-1]
-    if len(previous) == 1:
+    if known == 1:
         return dt + dt * dt / (2.0 * a), -dt * dt / (2.0 * a), 0.0
-    b = a + previous[-2]
-    cube, square = dt ** 3 / 3.0, dt * dt / 2.0
+    b = a + b
+    cube, square = dt * dt * dt / 3.0, dt * dt / 2.0  # (products, not pow: the same bits on the device)
     return ((cube + (a + b) * square + a * b * dt) / (a * b), -(cube + b * square) / (a * (b - a)),
             (cube + a * square) / (b * (b - a)))
+
+
+def adams_bashforth_weights(dt: float, previous: list[float]) -> tuple[float, float, float]:
+    """:func:`step_weights` for a step of ``dt`` after the steps ``previous`` (newest last)."""
+    known = min(len(previous), 2)
+    a = previous[-1] if known else 0.0
+    b = previous[-2] if known == 2 else 0.0
+    return step_weights(float(dt), float(a), float(b), known)
 
 
 class StepSizes:
