@@ -9,7 +9,8 @@
 #   00 detect      cuda.detect(), driver/runtime/NVVM versions, one kernel round trip: STOP if it fails
 #   01 checks      the simulator check suite on the hardware (outlet, moving paddle, floor check,
 #                  correction, the inlet on the device (channel, Meireles-Matos, its resume),
-#                  instabilities, resume determinism, transfers per step; 240 s: ~45 kernels to JIT)
+#                  instabilities, resume determinism, transfers per step and per queue of
+#                  steps, a bad step inside a queue; 240 s: ~45 kernels to JIT)
 #                  -> 01_checks.json; judge it with
 #                  SPHILLWAY_CUDA_CHECKS=01_checks.json pytest tests/test_cuda_backend.py
 #   02 compare10   CPU against CUDA, dam break dx 0.01 m (22k particles), 10 steps
@@ -18,8 +19,10 @@
 #   05 kernels     per-launch CUDA-event times and registers per thread of every kernel at
 #                  160k particles, after 5 warm-up steps
 #   06 bench       ms per step at 0.25M, 1M and 4M particles in float64 and float32 pair
-#                  arithmetic (3 warm-up steps), the device memory in use, Meireles-Matos at
-#                  dx = 0.004 m extrapolated to 12 s in both
+#                  arithmetic (3 warm-up steps; the status read every 16 steps, as in a run),
+#                  1M in float32 again with a read after every step (what the queue gains),
+#                  the device memory in use, Meireles-Matos at dx = 0.004 m extrapolated to
+#                  12 s in both
 # Usage: OUT=somewhere scripts/gpu_check.sh [PHASE ...]   (default: all; 00 always runs first).
 # The limits add up to 14.5 minutes; one device command may run 10: split it, e.g.
 # "scripts/gpu_check.sh 01 02 03" (about 7.5 min) and "scripts/gpu_check.sh 04 05 06" (about 7 min).

@@ -95,8 +95,6 @@ def compile_instead(stepper, label: str) -> None:
     stepper._corrector = CompileInsteadOfLaunch(stepper._corrector, f"corrector[{label}]")
     if stepper._kept_predictor is not None:  # (pec: launched from the second step, the rates kept)
         stepper._kept_predictor = CompileInsteadOfLaunch(stepper._kept_predictor, "kept_predictor")
-    if stepper._status_reset is not None:  # (ab3: its one stage reduces into a status reset by itself)
-        stepper._status_reset = CompileInsteadOfLaunch(stepper._status_reset, "status_reset")
     stepper._clock = tuple(CompileInsteadOfLaunch(k, n) for k, n in zip(stepper._clock, ("clock_begin", "clock_end")))
 
 

@@ -137,11 +137,10 @@ class Queues:
     the host <-> device copies made while it ran (the simulator's device arrays counted)."""
 
     def __enter__(self):
-        from numba.cuda.simulator.cudadrv import devicearray as fake
         from sphillway.backends import cuda_stepper
         self.calls = []
-        self.fake, self.stepper = fake.FakeCUDAArray, cuda_stepper.CudaStepper
-        self.originals = self.fake.copy_to_host, self.fake.copy_to_device, self.stepper.steps
+        self.arrays, self.stepper = device_array_type(), cuda_stepper.CudaStepper
+        self.originals = self.arrays.copy_to_host, self.arrays.copy_to_device, self.stepper.steps
         counts = self.counts = {"to_host": 0, "to_device": 0, "on": False}
         to_host, to_device, steps = self.originals
 
@@ -162,12 +161,12 @@ class Queues:
             self.calls.append({"step": step, "most": most, "done": len(done.dts), "failed": done.error is not None,
                                "to_host": counts["to_host"], "to_device": counts["to_device"]})
             return done
-        self.fake.copy_to_host, self.fake.copy_to_device, self.stepper.steps = (counted_to_host, counted_to_device,
+        self.arrays.copy_to_host, self.arrays.copy_to_device, self.stepper.steps = (counted_to_host, counted_to_device,
                                                                               recorded_steps)
         return self
 
     def __exit__(self, *exc):
-        self.fake.copy_to_host, self.fake.copy_to_device, self.stepper.steps = self.originals
+        self.arrays.copy_to_host, self.arrays.copy_to_device, self.stepper.steps = self.originals
 
 
 def queued_inlet_steps(steps: int = 12) -> dict:
@@ -237,16 +236,28 @@ def resume_matches(out: Path, whole: Simulation) -> dict:
     return {"bitwise_equal": bool(same), "backend": again.backend, "t": [whole.t, again.t]}
 
 
+def device_array_type():
+    """The class of the device arrays the stepper copies through: the simulator's stand-in,
+    or numba's own on a GPU (scripts/gpu_check.sh runs these checks there)."""
+    from sphillway.backends.cuda_device import simulated
+    if simulated():
+        from numba.cuda.simulator.cudadrv.devicearray import FakeCUDAArray
+        return FakeCUDAArray
+    from numba.cuda.cudadrv.devicearray import DeviceNDArray
+    return DeviceNDArray
+
+
 def transfers_per_step(build=None, steps: int = 3) -> dict:
     """Host <-> device copies during the steps of ``Simulation.run`` that write no output:
-    the status read and the moving walls' velocities only (the simulator's device arrays
-    are counted from the end of step 1 to the end of step 1 + steps)."""
-    from numba.cuda.simulator.cudadrv import devicearray as fake
+    the status read and the moving walls' velocities only (the device arrays' copies counted
+    from the end of step 1 to the end of step 1 + steps; a callback every step asks between
+    them, so each step is read on its own)."""
     case = tiny_case(SCHEMES["all_terms"]) if build is None else build()
     sim = Simulation(case, snapshots=False, backend="cuda", progress_seconds=1e9)
     counts = {"to_host": 0, "to_device": 0}
     counting = {"on": False}
-    to_host, to_device = fake.FakeCUDAArray.copy_to_host, fake.FakeCUDAArray.copy_to_device
+    arrays = device_array_type()
+    to_host, to_device = arrays.copy_to_host, arrays.copy_to_device
 
     def counted_to_host(self, *a, **k):
         counts["to_host"] += counting["on"]
@@ -259,11 +270,11 @@ def transfers_per_step(build=None, steps: int = 3) -> dict:
     def window(s):
         counting["on"] = 1 <= s.step < 1 + steps
     sim.add_callback(IterationInterval(1), window)
-    fake.FakeCUDAArray.copy_to_host, fake.FakeCUDAArray.copy_to_device = counted_to_host, counted_to_device
+    arrays.copy_to_host, arrays.copy_to_device = counted_to_host, counted_to_device
     try:
         sim.run(stop_step=1 + steps)
     finally:
-        fake.FakeCUDAArray.copy_to_host, fake.FakeCUDAArray.copy_to_device = to_host, to_device
+        arrays.copy_to_host, arrays.copy_to_device = to_host, to_device
     return {k: v / steps for k, v in counts.items()}
 
 

@@ -180,7 +180,8 @@ def test_a_bad_step_inside_a_queue_is_reported_with_its_step_time_and_place(simu
 
 def test_gpu_benchmark_runs_on_the_simulator(simulated):
     rows = simulated["bench"]["dam_break"]
-    assert [r["precision"] for r in rows] == ["float64", "float32"]  # each size in both pair arithmetics
+    # each size in both pair arithmetics, then the middle size with a status read after every step
+    assert [(r["precision"], r["steps_per_read"]) for r in rows] == [("float64", 16), ("float32", 16), ("float32", 1)]
     for row in rows:
         assert row["steps"] == 2 and row["particles"] > 250
         assert row["particle_steps_per_s"] == pytest.approx(row["particles"] * row["steps"] / row["wall_s"], rel=1e-3)
@@ -288,7 +289,7 @@ def test_every_kernel_compiles_for_the_gpu():
     assert done.returncode == 0, done.stderr[-3000:]
     compiled = json.loads(done.stdout)
     expected = {"cell_keys", "scan_blocks", "scan_totals", "add_offsets", "place", "sort_cells",
-                "gather", "shepard", "particle_terms", "mdbc", "kept_predictor", "status_reset", "clock_begin",
+                "gather", "shepard", "particle_terms", "mdbc", "kept_predictor", "clock_begin",
                 "clock_end"} | {
                     f"corrector[{scheme}]" for scheme in ("all_terms", "mdbc", "predictor_corrector", "pec",
                                                           "shifting", "float32")} | {

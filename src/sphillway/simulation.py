@@ -218,17 +218,11 @@ class Simulation:
             break
         return dt, land, ahead
 
-    def advance(self, most: int = 1) -> int:
-        """One time step on the backend, with its checks, or up to ``most`` on a backend that
-        queues them (the CUDA backend, :meth:`~sphillway.backends.cuda_stepper.CudaStepper.steps`:
-        each later step with the dt the one before reduced, landing on the next output time as
-        :meth:`_next_dt` does, the queue ending at the step that lands). The steps are booked as
-        if taken one by one (time, step, dt, outflow). A step counts even when it fails (the
-        last good state is then the one before it). Returns the particle-steps taken."""
-        dt, land, ahead = self._next_dt()
+    def advance(self) -> None:
+        """One time step on the backend, with its checks. The step counts even when it
+        fails (the last good state is then the one before it)."""
+        dt, land, _ = self._next_dt()
         t_new = land if land is not None else self.t + dt
-        if most > 1 and land is None:
-            return self._advance_queued(dt, t_new, ahead, min(most, self._steps_to(ahead, dt)))
         try:
             dt_next, count, mass = self.stepper.step(self.step, self.t, dt, t_new, self.dt_floor)
         finally:
@@ -238,14 +232,20 @@ class Simulation:
         if count:
             self.outflow.add(self.t, count, mass)
         self.dt = dt_next
-        return self.stepper.count
 
-    def _steps_to(self, target: float, dt: float) -> int:
-        """About how many steps of ``dt`` reach ``target`` (one more: dt drifts), at least 1."""
-        return int(min((target - self.t) / dt, 1e9)) + 2
-
-    def _advance_queued(self, dt: float, t_new: float, target: float, most: int) -> int:
-        done = self.stepper.steps(self.step, self.t, dt, t_new, most, target, self.dt_floor)
+    def advance_queued(self, most: int) -> int:
+        """Up to ``most`` time steps on a backend that queues them (the CUDA backend,
+        :meth:`~sphillway.backends.cuda_stepper.CudaStepper.steps`): each after the first with the
+        dt the one before reduced, landing on the next output time as :meth:`_next_dt` does,
+        the queue ending at the step that lands (one step, :meth:`advance`, where the first
+        lands already). The steps are booked as if taken one by one (time, step, dt, outflow);
+        a failed one counts, as in :meth:`advance`. Returns the particle-steps taken."""
+        dt, land, ahead = self._next_dt()
+        if land is not None:
+            self.advance()
+            return self.stepper.count
+        most = min(most, int(min((ahead - self.t) / dt, 1e9)) + 2)  # about the steps to ``ahead`` (dt drifts)
+        done = self.stepper.steps(self.step, self.t, dt, self.t + dt, most, ahead, self.dt_floor)
         for dt_k, t_k, count, mass in zip(done.dts, done.times, done.removed, done.removed_mass):
             self.t = t_k
             self.step += 1
@@ -309,7 +309,12 @@ class Simulation:
             while (stop := self._stop_due(rules)) is None:
                 timing.begin_step()
                 step, booked = self.step, len(self.dts)
-                particle_steps = self.advance(self._queue_length(rules, progress))
+                most = self._queue_length(rules, progress)
+                if most > 1:
+                    particle_steps = self.advance_queued(most)
+                else:
+                    self.advance()
+                    particle_steps = self.stepper.count
                 timing.end_step(self.t, math.fsum(self.dts[booked:]), particle_steps, self.step - step)
                 self._record_due()
                 if self.out_dir is not None and self.checkpointer.schedule.due(self.step, self.t):

@@ -2,26 +2,31 @@
 does on the host, as kernels on the step's end state, so that an inlet-fed step copies nothing but
 its status block.
 
-Per step, after the corrector (F2, the int block I, the cell starts of the step's sort):
+Per step, after the corrector (F2, the int block I, the cell starts of the step's sort; the
+step's dt, end time and the particle count from the status block's clock,
+:func:`sphillway.backends.cuda_kernels.clock_kernels`):
 
-1. :func:`rows` (one thread a row): each row's phase advances, shift_k += u_k dt / dx, and its
-   whole part floor(shift_k) is kept (the CPU's ``convert_and_snap`` prologue).
+1. :func:`rows` (one thread a row): a bad step, and the steps queued after a halt, are skipped;
+   whether this step probes (``level_tau`` / PROBES_PER_TAU after the last probe, as
+   ``Inlet.probe_due``); each row's phase advances, shift_k += u_k dt / dx, and its whole part
+   floor(shift_k) is kept (the CPU's ``convert_and_snap`` prologue).
 2. :func:`convert` (one thread a particle): a buffer particle whose column reached the line
    becomes fluid (the ledger's count and mass added atomically), the others snap to their column;
    fluid upstream of the back-flow line is flagged gone (as the outlet flags its fluid: the next
    cell sort drops both) and its mass booked as back-flow.
-3. On a probe step (the host decides it from the probe time it mirrors): :func:`probe` (one
+3. On a probe step: :func:`probe` (one
    thread a probe point) sums the fluid's kernel fill sum_b V_b W and sum_b V_b W u_b on the probe
    line through the cells around each point, and :func:`level` (one thread) finds the level
    where the fill reaches 0.5, filters it and (``profile = "fluid"``) the row profile in time,
    as ``Inlet._probe`` does; then :func:`above` flags the buffer particles above the new level.
 4. :func:`speeds` (one thread): the phases' whole parts taken off, the row speeds
-   q(t) s_k / (dx sum s) of the profile (q(t) from the host's hydrograph: a launch argument),
-   the rows above the level back on the lattice (shift 0.5).
+   q(t) s_k / (dx sum s) of the profile (q(t) of the hydrograph's table on the device, by the
+   host's own :func:`~sphillway.boundaries.inlet.discharge_at`), the rows above the level back
+   on the lattice (shift 0.5).
 5. :func:`mark` and :func:`append` (one thread, in the CPU's order: column by column, row by
    row): every lattice point under the level without a buffer particle gets a new one at the end
-   of the blocks, numbered from the inlet's next id, into capacity the host keeps free (the
-   stepper grows its blocks by doubling, never per step).
+   of the blocks (the status block's count grows by them), numbered from the inlet's next id,
+   into capacity the host keeps free (the stepper grows its blocks by doubling, never per step).
 6. :func:`set_buffer` (one thread a particle): the buffer's velocity and hydrostatic density;
    with ``density = "mls"`` :func:`mls` then extrapolates the fluid's density through the line
    (the first-order fit of :mod:`sphillway.physics.ghost_fit`, as on the CPU).
@@ -30,7 +35,7 @@ The lattice arithmetic (rows, columns, rounding, the lattice points, the hydrost
 the level from the fill, the time filter and the row speeds are the CPU's own ``@njit``
 functions compiled for the device (:func:`sphillway.backends.cuda_device.device_function`).
 The inlet's scalars (level, probe time, next id, the ledger) live in the status block, which
-the host reads once a step and mirrors into the :class:`~sphillway.boundaries.inlet.Inlet`; its
+the host reads once a queue of steps and mirrors into the :class:`~sphillway.boundaries.inlet.Inlet`; its
 row arrays (phases, speeds, profile) are copied back only when the host reads the state (an
 output, a checkpoint, the summary). A step the corrector found bad (or whose dt collapsed) leaves
 the inlet untouched (``SKIP``), so the last good state keeps its buffer.

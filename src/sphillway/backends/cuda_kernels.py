@@ -39,8 +39,9 @@ the start of the step (F0, cell-sorted), at the half step (F1) and at its end (F
   correction, gravity, XSPH factor, SPS stress) and the predictor-corrector update
   (:mod:`sphillway.solver.integrators`) of particle a, writing the next block. The corrector also
   reduces dt (block minimum in shared memory, one atomic a block), marks fluid in the outlet
-  and finds bad particles (:func:`sphillway.solver.checks.bad_code`), into a small status array the
-  host reads once a step.
+  and finds bad particles (:func:`sphillway.solver.checks.bad_code`), into the status block
+  (:func:`clock_kernels` resets it at the step's start and judges it at its end), which the
+  host reads once a queue of steps.
 * **pec** (``integrator = "pec"``): the predictor is :func:`kept_predictor_kernel`, no
   interactions, stepping with the rates the previous corrector kept in the rate rows (the
   first step, with none kept, runs the evaluating predictor); the corrector is the same
@@ -83,6 +84,7 @@ X, Y, U, V, RHO, M, SXX, SXY, SYY, GHOST_DX, GHOST_DY, DBC_RHO = range(12)
 RATE_AX, RATE_AY, RATE_DRHO, RATE_XU, RATE_XV = range(12, 17)  # the rates pec's predictor steps with
 RATE2_AX, RATE2_AY, RATE2_DRHO = range(17, 20)  # ab3's rates of the evaluation before
 KIND, GROUP, PID, GONE = range(4)
+PRHO2, INV_RHO = range(2)  # rows of the per-particle terms block (2 x capacity)
 FLOAT_ROWS = 20
 INT_ROWS = 4
 BLOCK = 128  # threads per block of the particle kernels
@@ -128,6 +130,7 @@ def cell_of(x, y, gx0, gy0, inv_cell, ncx, ncy):
 @lru_cache(maxsize=None)
 def sort_kernels():
     """The cell-sort kernels (see the module docstring), compiled once."""
+    pressure_of = device_function(tait_pressure)
 
     @cuda.jit
     def cell_keys(status, F, ints, gx0, gy0, inv_cell, ncx, ncy, keys, rank, counts, wet, sort_no):
@@ -223,9 +226,11 @@ def sort_kernels():
                 order[b + 1] = v
 
     @cuda.jit
-    def gather(status, start, ncells, order, F_from, F_to, I_from, I_to):
+    def gather(status, start, ncells, order, F_from, F_to, I_from, I_to, terms, rho0, b, with_terms):
         """The kept particles (those before the removed ones' cell) in cell order; their count
-        into status[COUNT], none flagged gone."""
+        into status[COUNT], none flagged gone; ``with_terms``: with their per-particle terms
+        (:func:`particle_terms_kernel`'s, fused here where the sorted state is the one the first
+        stage takes its rates at: no Shepard filter or mDBC after the sort)."""
         if status[HALT] != RUNNING:
             return
         k = cuda.grid(1)
@@ -240,6 +245,11 @@ def sort_kernels():
             for r in range(INT_ROWS - 1):
                 I_to[r, k] = I_from[r, o]
             I_to[GONE, k] = 0
+            if with_terms:
+                rho = F_from[RHO, o]
+                inv = 1.0 / rho
+                terms[PRHO2, k] = pressure_of(rho, rho0, b) * inv * inv
+                terms[INV_RHO, k] = inv
 
     return cell_keys, scan_blocks, scan_totals, add_offsets, place, sort_cells, gather
 
@@ -396,7 +406,6 @@ def mdbc_kernel(kernel, slip: str = "none", floor: str = "none"):
     return mdbc
 
 
-PRHO2, INV_RHO = range(2)  # rows of the per-particle terms block (2 x capacity)
 
 
 @cuda.jit(device=True)
@@ -428,29 +437,6 @@ def particle_terms_kernel():
     return particle_terms
 
 
-@cuda.jit(device=True)
-def reset_status(status):
-    """A step's status before its corrector reduces into it (a predictor's thread 0 calls it;
-    not once the queued steps halted: the host reads the failed step's)."""
-    if status[HALT] != RUNNING:
-        return
-    status[DT] = 1e30
-    status[REMOVED] = 0.0
-    status[REMOVED_MASS] = 0.0
-    status[BAD] = 1e30
-
-
-@lru_cache(maxsize=None)
-def status_reset_kernel():
-    """A step's status reset in a launch of its own (ab3's one stage reduces into it)."""
-    @cuda.jit
-    def status_reset(status):
-        if cuda.grid(1) == 0:
-            reset_status(status)
-
-    return status_reset
-
-
 @lru_cache(maxsize=None)
 def clock_kernels():
     """The clock the device keeps in the status block (issue 29 item 2), so that the host can
@@ -461,7 +447,8 @@ def clock_kernels():
       set the state, ``count`` >= 0, and a resumed run's step sizes, ``known`` >= 0); a later one starts where the last
       ended, with the dt the last one's corrector reduced, shortened to land on ``target`` as
       :meth:`sphillway.simulation.Simulation._next_dt` does (a gap under dt taken whole, one
-      under 2 dt split in two); then the predictor's half step and the update's weights (ab3:
+      under 2 dt split in two); then the step's reductions reset (the corrector's dt limit,
+      outflow and first bad particle), the predictor's half step and the update's weights (ab3:
       :func:`sphillway.solver.integrators.step_weights` of the two steps before, else dt, 0, 0).
       A target within 1e-9 dt ends the queue there (the host's next step goes on to the next).
     * ``end`` (a step's last launch): the next dt, min(cfl x the reduced limit, dt_viscous);
@@ -498,6 +485,10 @@ def clock_kernels():
                 if gap < 2.0 * dt:
                     dt = 0.5 * gap
                 t_new = t + dt
+        status[DT] = 1e30  # the step's reductions (the corrector's), reset
+        status[REMOVED] = 0.0
+        status[REMOVED_MASS] = 0.0
+        status[BAD] = 1e30
         status[T] = t
         status[STEP_DT] = dt
         status[T_NEW] = t_new
@@ -544,8 +535,8 @@ def kept_predictor_kernel():
     """pec's predictor (:class:`sphillway.solver.integrators.PredictEvaluateCorrect`), no evaluation:
     ``out = base + c * (the rates kept in base's rate rows)`` through the CPU's
     :func:`~sphillway.solver.integrators.particle_update` (moving walls displaced by c times, and
-    taking, their midpoint velocity); every other row passes through. Like the evaluating
-    predictor, it resets the status the corrector reduces into."""
+    taking, their midpoint velocity); every other row passes through (c: the clock's half
+    step, :func:`clock_kernels`)."""
     update = device_function(particle_update)
 
     @cuda.jit
@@ -553,8 +544,6 @@ def kept_predictor_kernel():
         i = cuda.grid(1)
         n = live(status)
         c = status[HALF_DT]
-        if i == 0:
-            reset_status(status)
         if i < n:
             g = ints[GROUP, i]
             gm = max(g, 0)
@@ -641,8 +630,6 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
         c = status[W0] if corrector else status[HALF_DT]
         w1 = status[W1]
         w2 = status[W2]
-        if not corrector and i == 0:
-            reset_status(status)
         lim = 1e30
         if i < n:
             inv_h = 1.0 / h

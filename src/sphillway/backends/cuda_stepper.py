@@ -130,7 +130,6 @@ class CudaStepper:
         self._predictor = K.stage_kernel(*terms, False, mdbc, free_slip=slip, single=single)
         self._corrector = K.stage_kernel(*terms, True, mdbc, self._pec, self._ab3, scheme.shifting, slip, single)
         self._kept_predictor = K.kept_predictor_kernel() if self._pec else None
-        self._status_reset = K.status_reset_kernel() if self._ab3 else None
         self._clock = K.clock_kernels()
         dev = self.cuda.to_device
         box = boundaries.domain
@@ -157,6 +156,7 @@ class CudaStepper:
         self._fastest = K.fastest_kernels()
         self._fastest_blocks = dev(np.zeros((3, 1)))
         self._fastest_out = dev(np.zeros(K.FASTEST))
+        self.steps_per_read = STEPS_PER_READ  # (1: a read after every step, as the benchmark compares)
         self.particles = particles
         log.info("cuda backend on %s: %d x %d cells of %.4g m", self.device, self.grid.ncx,
                  self.grid.ncy, self.radius)
@@ -258,9 +258,10 @@ class CudaStepper:
         return _particles(_download(self.F0, self.n), _download(self.I, self.n))
 
     # ----------------------------------------------------------------- the step
-    def _cell_sort(self, n: int) -> None:
+    def _cell_sort(self, n: int, with_terms: bool) -> None:
         """F2 (with removed particles flagged) -> F0 sorted by cell, removed ones dropped (``n``:
-        at most the particles in the blocks; the kernels take the count from the status)."""
+        at most the particles in the blocks; the kernels take the count from the status);
+        ``with_terms``: F0's per-particle terms too (the gather's fused particle_terms)."""
         cell_keys, scan_blocks, scan_totals, add_offsets, place, sort_cells, gather = self._sort
         g, st = self.grid, self._status
         m = g.ncells + 1
@@ -273,7 +274,8 @@ class CudaStepper:
         add_offsets[nb, K.SCAN_BLOCK](m, self._block_sums, self._start, self._counts, st)
         place[K.blocks(n), K.BLOCK](st, self._keys, self._rank, self._start, self._order)
         sort_cells[K.blocks(g.ncells), K.BLOCK](g.ncells, self._start, self._order, st)
-        gather[K.blocks(n), K.BLOCK](st, self._start, g.ncells, self._order, self.F2, self.F0, self.I, self.I_next)
+        gather[K.blocks(n), K.BLOCK](st, self._start, g.ncells, self._order, self.F2, self.F0, self.I, self.I_next,
+                                     self._terms, self.eos.rho0, self.eos.b, with_terms)
         self.I, self.I_next = self.I_next, self.I
 
     def _set_motion(self, t: float, dt: float) -> None:
@@ -286,9 +288,9 @@ class CudaStepper:
 
     @property
     def most_steps(self) -> int:
-        """The most steps :meth:`steps` takes between two status reads (1 with moving walls:
-        the host computes their velocities for each step's dt)."""
-        return 1 if self.bounds.motions else STEPS_PER_READ
+        """The most steps :meth:`steps` takes between two status reads: :attr:`steps_per_read`
+        (1 with moving walls: the host computes their velocities for each step's dt)."""
+        return 1 if self.bounds.motions else self.steps_per_read
 
     def step(self, step: int, t: float, dt: float, t_new: float, dt_floor: float) -> tuple[float, int, float]:
         """Advance from t to t + dt; return (next dt, fluid particles removed at the outlet,
@@ -355,12 +357,15 @@ class CudaStepper:
                     put["known"])
         if s == 0:
             self._set = {}
-        self._cell_sort(n)
+        shepard = self._shepard is not None and scheme.shepard.due(step)
+        kept = self._pec and self._rates_kept  # pec's predictor steps with kept rates: no terms at F0
+        fused = not shepard and self._mdbc is None and not kept  # F0's terms from the gather
+        self._cell_sort(n, fused)
         g = self.grid
         nb = K.blocks(n)
         st = self._status
         r2max = (SUPPORT * self.h) ** 2  # the pair radius, the kernels' support (the cells are a skin wider)
-        if self._shepard is not None and scheme.shepard.due(step):
+        if shepard:
             self._shepard[nb, K.BLOCK](st, self.F0, self.I, self._start, *g.args(), r2max, self.h, self.F1)
             self.F0, self.F1 = self.F1, self.F0
         common = (self.I, self._start, *g.args(), r2max, self._wet, self._sorts)
@@ -368,15 +373,14 @@ class CudaStepper:
                    st, self._limit, self._box, self._outlet, *self._floor_dev, *self._limits)
         if self._mdbc is not None:
             self._mdbc[nb, K.BLOCK](st, self.F0, self.I, self._start, *g.args(), self.h, self.eos.rho0)
-        if self._ab3:  # one stage: the rates at the step's start, AB3's update
-            self._status_reset[1, 1](st)
+        if not fused and not kept:
             self._particle_terms[nb, K.BLOCK](st, self.F0, eos.rho0, eos.b, self._terms)
+        if self._ab3:  # one stage: the rates at the step's start, AB3's update
             self._corrector[nb, K.BLOCK](self.F0, self.F0, self._terms, self.F2, *common, *physics)
         else:
-            if self._pec and self._rates_kept:
+            if kept:
                 self._kept_predictor[nb, K.BLOCK](self.F0, self.F1, self.I, eos.rho0, self._motion, st)
             else:
-                self._particle_terms[nb, K.BLOCK](st, self.F0, eos.rho0, eos.b, self._terms)
                 self._predictor[nb, K.BLOCK](self.F0, self.F0, self._terms, self.F1, *common, *physics)
             self._particle_terms[nb, K.BLOCK](st, self.F1, eos.rho0, eos.b, self._terms)
             self._corrector[nb, K.BLOCK](self.F0, self.F1, self._terms, self.F2, *common, *physics)

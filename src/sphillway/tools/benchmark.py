@@ -129,17 +129,35 @@ DAM_BREAK_COLUMN_AREA = 2.0  # m^2 of water in the dam-break preset (1 m x 2 m)
 PAPER_DX = 0.004  # m, Gu et al. 2017's Meireles-Matos runs (162k particles, 12 s)
 
 
-def _timed_steps(case, steps: int, warmup: int = 3) -> dict:
+class AtStep:
+    """A schedule due at one step only, which lets the steps before and after it pass
+    unasked (:func:`sphillway.core.schedules.steps_ahead`): the benchmark's timing mark."""
+
+    def __init__(self, step: int):
+        self.step = step
+
+    def due(self, step: int, t: float) -> bool:
+        return step == self.step
+
+    def next_time(self, t: float) -> float:
+        return math.inf
+
+    def steps_ahead(self, step: int) -> float:
+        return self.step - step if step < self.step else math.inf
+
+
+def _timed_steps(case, steps: int, warmup: int = 3, steps_per_read: int | None = None) -> dict:
     """Run ``warmup`` steps (JIT compilation), then ``steps`` more, timed on the wall clock
-    (the step ends with the host reading the step's status, so the GPU has finished)."""
+    (the steps end with the host reading the status, so the GPU has finished). The steps
+    queue as in a run (the status read every :data:`~sphillway.backends.cuda_stepper.STEPS_PER_READ`
+    steps), or every ``steps_per_read``."""
     import time
 
-    from ..core.schedules import IterationInterval
-
     sim = Simulation(case, snapshots=False, backend="cuda", progress_seconds=60.0)
+    if steps_per_read is not None:
+        sim.stepper.steps_per_read = steps_per_read
     mark = {}
-    sim.add_callback(IterationInterval(warmup), lambda s: s.step == warmup and mark.setdefault(
-        "start", (s.t, time.perf_counter(), s.step)))
+    sim.add_callback(AtStep(warmup), lambda s: mark.setdefault("start", (s.t, time.perf_counter(), s.step)))
     sim.run(stop_step=warmup + steps)
     wall_end = time.perf_counter()
     t0, wall0, step0 = mark["start"]
@@ -148,7 +166,7 @@ def _timed_steps(case, steps: int, warmup: int = 3) -> dict:
     done = sim.step - step0
     return {"particles": n, "steps": done, "wall_s": round(wall, 4),
             "particle_steps_per_s": n * done / wall, "ms_per_step": 1e3 * wall / done, "simulated_s": sim.t - t0,
-            "mean_dt_s": (sim.t - t0) / done, "device": sim.stepper.device}
+            "mean_dt_s": (sim.t - t0) / done, "steps_per_read": sim.stepper.most_steps, "device": sim.stepper.device}
 
 
 def run_gpu_benchmark(sizes=(250_000, 1_000_000, 4_000_000), steps: int = 200,
@@ -163,8 +181,9 @@ def run_gpu_benchmark(sizes=(250_000, 1_000_000, 4_000_000), steps: int = 200,
     from ..backends.cuda_device import require_cuda
     cuda = require_cuda()
 
-    def timed(name: str, dx: float, t_end: float, precision: str) -> dict:
-        row = _timed_steps(_case(name, dx, t_end, {"pair_precision": precision}), steps)
+    def timed(name: str, dx: float, t_end: float, precision: str, steps_per_read: int | None = None) -> dict:
+        row = _timed_steps(_case(name, dx, t_end, {"pair_precision": precision}), steps,
+                           steps_per_read=steps_per_read)
         row["precision"] = precision
         row["device_memory_used_bytes"] = _device_memory_used(cuda)
         return row
@@ -178,6 +197,12 @@ def run_gpu_benchmark(sizes=(250_000, 1_000_000, 4_000_000), steps: int = 200,
             log.info("dam break %d particles, %s: %.3g particle-steps/s", row["particles"], precision,
                      row["particle_steps_per_s"])
             rows.append(row)
+    if sizes:  # what the queued steps gain: the middle size again with a status read after every step
+        target = sorted(sizes)[len(sizes) // 2]
+        row = timed("dam-break", math.sqrt(DAM_BREAK_COLUMN_AREA / target), 10.0, precisions[-1], steps_per_read=1)
+        log.info("dam break %d particles, %s, a read every step: %.3g particle-steps/s", row["particles"],
+                 precisions[-1], row["particle_steps_per_s"])
+        rows.append(row)
     out = {"date": datetime.date.today().isoformat(), "device": rows[0]["device"] if rows else None,
            "precisions": list(precisions), "dam_break": rows,
            "target": ">= 1e9 particle-steps/s at 1M particles in float32 (issue 29)"}
