@@ -10,7 +10,10 @@ of :mod:`sphillway.run`: the outputs (snapshots, the case's time series, gauges,
 log, user callbacks; :meth:`Simulation.attach`), the stop rules (end time, step limit,
 Ctrl-C/SIGTERM, steady flow), checkpoints, the progress line, the flow watch (fluid faster
 than 0.3 c0: a warning with time and place), and the summary. The time
-step shortens to land on every scheduled output time and on t_end.
+step shortens to land on every scheduled output time and on t_end. A backend that queues
+steps (the CUDA backend: the device keeps the clock and the host reads it once a queue) takes
+as many at once as no part must be asked between (:meth:`Simulation.advance_queued`), booked
+as if they had come one by one.
 
 The library draws no figures: the command line (or the user) makes them from the saved
 output afterwards (:func:`sphillway.outputs.figures.plot_run`, :func:`sphillway.outputs.report.write_report`).
