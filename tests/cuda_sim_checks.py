@@ -131,42 +131,59 @@ def behind_left_wall(p):
     p.pid[i] = 123456
 
 
-class Queues:
-    """Records the CUDA stepper's queues of steps in a run (:meth:`CudaStepper.steps`): for each,
-    the step it started at, the most it could take, the steps done, whether one failed, and
-    the host <-> device copies made while it ran (the simulator's device arrays counted)."""
+class CopyCount:
+    """Counts the host <-> device copies of the device arrays while ``on`` (a context: the
+    arrays' two copy methods wrapped, as the simulator's or numba's own on a GPU)."""
+
+    def __init__(self):
+        self.to_host = self.to_device = 0
+        self.on = False
 
     def __enter__(self):
-        from sphillway.backends import cuda_stepper
-        self.calls = []
-        self.arrays, self.stepper = device_array_type(), cuda_stepper.CudaStepper
-        self.originals = self.arrays.copy_to_host, self.arrays.copy_to_device, self.stepper.steps
-        counts = self.counts = {"to_host": 0, "to_device": 0, "on": False}
-        to_host, to_device, steps = self.originals
+        self.arrays = device_array_type()
+        self.originals = to_host, to_device = self.arrays.copy_to_host, self.arrays.copy_to_device
 
         def counted_to_host(array, *a, **k):
-            counts["to_host"] += counts["on"]
+            self.to_host += self.on
             return to_host(array, *a, **k)
 
         def counted_to_device(array, *a, **k):
-            counts["to_device"] += counts["on"]
+            self.to_device += self.on
             return to_device(array, *a, **k)
-
-        def recorded_steps(stepper, step, t, dt, t_new, most, target, dt_floor):
-            counts.update(to_host=0, to_device=0, on=True)
-            try:
-                done = steps(stepper, step, t, dt, t_new, most, target, dt_floor)
-            finally:
-                counts["on"] = False
-            self.calls.append({"step": step, "most": most, "done": len(done.dts), "failed": done.error is not None,
-                               "to_host": counts["to_host"], "to_device": counts["to_device"]})
-            return done
-        self.arrays.copy_to_host, self.arrays.copy_to_device, self.stepper.steps = (counted_to_host, counted_to_device,
-                                                                              recorded_steps)
+        self.arrays.copy_to_host, self.arrays.copy_to_device = counted_to_host, counted_to_device
         return self
 
     def __exit__(self, *exc):
-        self.arrays.copy_to_host, self.arrays.copy_to_device, self.stepper.steps = self.originals
+        self.arrays.copy_to_host, self.arrays.copy_to_device = self.originals
+
+
+class Queues(CopyCount):
+    """Records the CUDA stepper's queues of steps in a run (:meth:`CudaStepper.steps`): for each,
+    the step it started at, the most it could take, the steps done, whether one failed, and
+    the host <-> device copies made while it ran."""
+
+    def __enter__(self):
+        from sphillway.backends import cuda_stepper
+        super().__enter__()
+        self.calls = []
+        self.stepper = cuda_stepper.CudaStepper
+        self.steps = steps = self.stepper.steps
+
+        def recorded_steps(stepper, step, t, dt, t_new, most, target, dt_floor):
+            self.to_host, self.to_device, self.on = 0, 0, True
+            try:
+                done = steps(stepper, step, t, dt, t_new, most, target, dt_floor)
+            finally:
+                self.on = False
+            self.calls.append({"step": step, "most": most, "done": len(done.dts), "failed": done.error is not None,
+                               "to_host": self.to_host, "to_device": self.to_device})
+            return done
+        self.stepper.steps = recorded_steps
+        return self
+
+    def __exit__(self, *exc):
+        self.stepper.steps = self.steps
+        super().__exit__(*exc)
 
 
 def queued_inlet_steps(steps: int = 12) -> dict:
@@ -254,28 +271,12 @@ def transfers_per_step(build=None, steps: int = 3) -> dict:
     them, so each step is read on its own)."""
     case = tiny_case(SCHEMES["all_terms"]) if build is None else build()
     sim = Simulation(case, snapshots=False, backend="cuda", progress_seconds=1e9)
-    counts = {"to_host": 0, "to_device": 0}
-    counting = {"on": False}
-    arrays = device_array_type()
-    to_host, to_device = arrays.copy_to_host, arrays.copy_to_device
-
-    def counted_to_host(self, *a, **k):
-        counts["to_host"] += counting["on"]
-        return to_host(self, *a, **k)
-
-    def counted_to_device(self, *a, **k):
-        counts["to_device"] += counting["on"]
-        return to_device(self, *a, **k)
-
-    def window(s):
-        counting["on"] = 1 <= s.step < 1 + steps
-    sim.add_callback(IterationInterval(1), window)
-    arrays.copy_to_host, arrays.copy_to_device = counted_to_host, counted_to_device
-    try:
+    with CopyCount() as counts:
+        def window(s):
+            counts.on = 1 <= s.step < 1 + steps
+        sim.add_callback(IterationInterval(1), window)
         sim.run(stop_step=1 + steps)
-    finally:
-        arrays.copy_to_host, arrays.copy_to_device = to_host, to_device
-    return {k: v / steps for k, v in counts.items()}
+    return {"to_host": counts.to_host / steps, "to_device": counts.to_device / steps}
 
 
 def tiny_channel(**inlet_keys) -> Case:
