@@ -17,15 +17,16 @@
 #   03 compare1000 the same, 1,000 steps
 #   04 sanitizer   compute-sanitizer memcheck, racecheck, initcheck on 3 steps of a tiny case
 #   05 kernels     per-launch CUDA-event times and registers per thread of every kernel at
-#                  160k particles, after 5 warm-up steps
+#                  160k particles, after 5 warm-up steps; then the same on the inlet-fed
+#                  Meireles-Matos case at dx = 0.004 m, with the inlet kernels' share of the step
 #   06 bench       ms per step at 0.25M, 1M and 4M particles in float64 and float32 pair
 #                  arithmetic (3 warm-up steps; the status read every 16 steps, as in a run),
 #                  1M in float32 again with a read after every step (what the queue gains),
 #                  the device memory in use, Meireles-Matos at dx = 0.004 m extrapolated to
 #                  12 s in both
 # Usage: OUT=somewhere scripts/gpu_check.sh [PHASE ...]   (default: all; 00 always runs first).
-# The limits add up to 14.5 minutes; one device command may run 10: split it, e.g.
-# "scripts/gpu_check.sh 01 02 03" (about 7.5 min) and "scripts/gpu_check.sh 04 05 06" (about 7 min).
+# The limits add up to 16 minutes; one device command may run 10: split it, e.g.
+# "scripts/gpu_check.sh 01 02 03" (about 7.5 min) and "scripts/gpu_check.sh 04 05 06" (at most 9 min).
 cd "$(dirname "$0")/.."
 export PYTHONPATH=src PYTHONUNBUFFERED=1
 OUT=${OUT:-runs/gpu_check}
@@ -68,5 +69,6 @@ elif want 04; then
   echo "compute-sanitizer not found: phase 04 skipped" | tee -a "$OUT/phases.txt"
 fi
 want 05 && phase 05_kernels 75 sh -c "$PY scripts/gpu_probe.py kernels 160000 > '$OUT/05_kernels.json'"
+want 05 && phase 05_kernels_inlet 90 sh -c "$PY scripts/gpu_probe.py inlet 4 > '$OUT/05_kernels_inlet.json'"
 want 06 && phase 06_bench 180 sh -c "$PY -m sphillway.cli bench --backend cuda --steps 200 > '$OUT/06_bench.json'"
 cat "$OUT/phases.txt"

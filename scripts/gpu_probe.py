@@ -3,6 +3,7 @@
     python scripts/gpu_probe.py detect           # cuda.detect(), driver/runtime/NVVM versions; exit 1 without a GPU
     python scripts/gpu_probe.py tiny [STEPS]     # a few steps of a tiny case (under compute-sanitizer)
     python scripts/gpu_probe.py kernels [N]      # per-launch CUDA-event times and registers per thread, ~N particles
+    python scripts/gpu_probe.py inlet [DX_MM]    # the same on the inlet-fed Meireles-Matos case, the inlet's share
 
 Each prints JSON (kernels, detect) or log lines; nothing here installs anything.
 """
@@ -79,27 +80,51 @@ class TimedLaunch:
 
 
 def kernels(target: int = 160_000, warmup: int = 5, steps: int = 50) -> int:
-    """Per-launch times of every stage kernel on the dam break at ~``target`` particles,
+    """Per-launch times of every kernel of a step on the dam break at ~``target`` particles,
     after ``warmup`` steps (JIT compilation, caches), and the registers per thread."""
     from sphillway.tools.benchmark import DAM_BREAK_COLUMN_AREA
     from sphillway.cases import build_preset
-    from sphillway.simulation import Simulation
     dx = math.sqrt(DAM_BREAK_COLUMN_AREA / target)
-    sim = Simulation(build_preset("dam-break", dx=dx, t_end=10.0), snapshots=False, backend="cuda")
+    return _timed_kernels(build_preset("dam-break", dx=dx, t_end=10.0), warmup, steps)
+
+
+def inlet_kernels(dx_mm: int = 4, warmup: int = 5, steps: int = 50) -> int:
+    """The same for the inlet-fed Meireles-Matos case at dx = ``dx_mm`` mm (the paper's 4), its
+    inlet's kernels among them: ``inlet_share`` is their part of the step's kernel time (issue 29:
+    the inlet case's share). Measured from the start, before the water reaches the chute: the
+    inlet's kernels cost about the same then (most work on the buffer's few columns), the
+    stages less than in the developed flow, so the share is an upper bound."""
+    from sphillway.cases import build_preset
+    case = build_preset("meireles-matos", dx=dx_mm / 1000.0, inflow="inlet", t_end=12.0)
+    return _timed_kernels(case, warmup, steps)
+
+
+def _timed_kernels(case, warmup: int, steps: int) -> int:
+    from sphillway.simulation import Simulation
+    sim = Simulation(case, snapshots=False, backend="cuda")
     sim.run(stop_step=warmup)
     st = sim.stepper
     times: dict = defaultdict(list)
-    names = ("cell_keys", "scan_blocks", "scan_totals", "add_offsets", "place", "sort_cells", "gather")
-    raw = {"predictor": st._predictor, "corrector": st._corrector, **dict(zip(names, st._sort))}
+    raw = {"predictor": st._predictor, "corrector": st._corrector, "particle_terms": st._particle_terms,
+           **dict(zip(("cell_keys", "scan_blocks", "scan_totals", "add_offsets", "place", "sort_cells", "gather"),
+                      st._sort)), **dict(zip(("clock_begin", "clock_end"), st._clock))}
     if st._shepard is not None:
         raw["shepard"] = st._shepard
-    st._sort = tuple(TimedLaunch(k, n, times) for k, n in zip(st._sort, names))
-    st._predictor = TimedLaunch(raw["predictor"], "predictor", times)
-    st._corrector = TimedLaunch(raw["corrector"], "corrector", times)
-    if st._shepard is not None:
-        st._shepard = TimedLaunch(raw["shepard"], "shepard", times)
+    if st._mdbc is not None:
+        raw["mdbc"] = st._mdbc
+    inlet_names = ("rows", "convert", "probe", "level", "above", "speeds", "mark", "append", "set_buffer", "mls")
+    if st._inlet is not None:
+        raw |= {f"inlet_{n}": k for n, k in zip(inlet_names, st._inlet.kernels)}
+        st._inlet.kernels = tuple(TimedLaunch(k, f"inlet_{n}", times) for n, k in zip(inlet_names, st._inlet.kernels))
+    st._sort = tuple(TimedLaunch(raw[n], n, times) for n in ("cell_keys", "scan_blocks", "scan_totals", "add_offsets",
+                                                            "place", "sort_cells", "gather"))
+    st._clock = tuple(TimedLaunch(raw[n], n, times) for n in ("clock_begin", "clock_end"))
+    for name in ("predictor", "corrector", "particle_terms", "shepard", "mdbc"):
+        if name in raw:
+            setattr(st, f"_{name}", TimedLaunch(raw[name], name, times))
     sim.run(stop_step=warmup + steps)
-    out = {"particles": sim.particles.n, "dx_m": dx, "timed_steps": steps, "device": st.device, "kernels": {}}
+    out = {"case": case.name, "particles": sim.particles.n, "dx_m": case.dx, "timed_steps": steps,
+           "device": st.device, "kernels": {}}
     for name, kernel in raw.items():
         row = {"launches": len(times[name]),
                "mean_ms": sum(times[name]) / len(times[name]) if times[name] else None,
@@ -112,7 +137,11 @@ def kernels(target: int = 160_000, warmup: int = 5, steps: int = 50) -> int:
             except Exception as e:
                 row[key] = f"unknown ({type(e).__name__})"
         out["kernels"][name] = row
-    out["ms_per_step_in_kernels"] = sum(r["total_ms"] for r in out["kernels"].values()) / steps
+    total = sum(r["total_ms"] for r in out["kernels"].values())
+    out["ms_per_step_in_kernels"] = total / steps
+    if st._inlet is not None:
+        inlet = sum(r["total_ms"] for n, r in out["kernels"].items() if n.startswith("inlet_"))
+        out["inlet_share"] = inlet / total if total > 0 else None
     print(json.dumps(out, indent=1, default=str))
     return 0
 
@@ -120,4 +149,4 @@ def kernels(target: int = 160_000, warmup: int = 5, steps: int = 50) -> int:
 if __name__ == "__main__":
     what = sys.argv[1] if len(sys.argv) > 1 else "detect"
     arg = [int(a) for a in sys.argv[2:3]]
-    sys.exit({"detect": detect, "tiny": tiny, "kernels": kernels}[what](*arg))
+    sys.exit({"detect": detect, "tiny": tiny, "kernels": kernels, "inlet": inlet_kernels}[what](*arg))

@@ -326,7 +326,24 @@ def schemes_part() -> dict:
     out["inlet_meireles_matos"]["ledger"] = inlet_ledger(kept)
     from sphillway.tools.benchmark import run_gpu_benchmark
     out["bench"] = run_gpu_benchmark(sizes=(250,), steps=2, spillway_dx=None)
+    out["kernel_probe"] = kernel_probe()
     return out
+
+
+def kernel_probe() -> dict:
+    """scripts/gpu_probe.py's per-kernel timing (gpu_check.sh phase 05) on the inlet-fed
+    Meireles-Matos case at its coarsest dx, 1 step after 1: the kernels it timed and how often
+    each was launched (under the simulator its times mean nothing)."""
+    import contextlib
+    import io
+    sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
+    import gpu_probe
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        gpu_probe.inlet_kernels(25, warmup=1, steps=1)
+    out = json.loads(printed.getvalue())
+    return {"launches": {name: row["launches"] for name, row in out["kernels"].items()},
+            "has_inlet_share": "inlet_share" in out, "timed_steps": out["timed_steps"]}
 
 
 def tiny_meireles_matos() -> Case:

@@ -187,6 +187,21 @@ def test_gpu_benchmark_runs_on_the_simulator(simulated):
         assert row["particle_steps_per_s"] == pytest.approx(row["particles"] * row["steps"] / row["wall_s"], rel=1e-3)
 
 
+def test_the_kernel_probe_times_every_launch_of_an_inlet_step(simulated):
+    """scripts/gpu_probe.py (gpu_check.sh phase 05, issue 29's "the inlet case's share"), on the
+    inlet-fed Meireles-Matos case: every kernel a step launches is timed once a step, the
+    inlet's among them; the clock's two, the sort's seven and the one stage of ab3 (its
+    per-particle terms fused into the gather: no launch of their own with the presets' scheme)."""
+    r = simulated["kernel_probe"]
+    steps, launches = r["timed_steps"], r["launches"]
+    every_step = ["clock_begin", "clock_end", "cell_keys", "scan_blocks", "scan_totals", "add_offsets", "place",
+                  "sort_cells", "gather", "corrector"] + [f"inlet_{k}" for k in (
+                      "rows", "convert", "probe", "level", "above", "speeds", "mark", "append", "set_buffer")]
+    assert {k: launches[k] for k in every_step} == {k: steps for k in every_step}, launches
+    assert launches["particle_terms"] == launches["predictor"] == launches["inlet_mls"] == 0
+    assert r["has_inlet_share"]
+
+
 def _gpu_here() -> bool:
     try:
         from numba import cuda
