@@ -572,8 +572,11 @@ def stage_kernel(kernel, laminar, sps, artificial, xsph, correction, diffusion, 
     ``base`` is the state at the start of the step (positions for the pair test, masses,
     the values the update starts from), ``cur`` the state the rates are taken at (``base``
     in the predictor, the half step in the corrector), ``terms`` its per-particle P/rho^2 and
-    1/rho (:func:`particle_terms_kernel`); the stage writes
-    ``out = base + c * rates``, the new SPS stress and, in the corrector, the status.
+    1/rho (:func:`particle_terms_kernel`, or the gather's); the stage writes
+    ``out = base + c * rates``, the new SPS stress and, in the corrector, the status. The
+    step's numbers come from the clock in the status block (:func:`clock_kernels`): the
+    particle count, c (the half step in the predictor, the update's first weight in the
+    corrector: dt, or ab3's w0), ab3's w1 and w2, the step ``step_dt``.
     Moving walls are displaced by c times their midpoint velocity and take the velocity of
     the stage's end time (``motion``, 4 x groups); with ``mdbc`` the corrector advances the
     walls' DBC densities (:mod:`sphillway.boundaries.mdbc`); with ``keep_rates`` (pec) the
