@@ -34,6 +34,7 @@ import numba
 from .backends import check_backend, make_stepper
 from .cases.case import Case
 from .solver.checks import InstabilityError
+from .solver.timestep import step_towards
 from .io.atomic import write_text_atomic
 from .io.checkpoint import NAME as CHECKPOINT
 from .io.run_folder import RunFolder, RunFolderError
@@ -207,19 +208,12 @@ class Simulation:
         """The stable dt, shortened to land on t_end and on scheduled output times; a gap
         between dt and 2 dt is split in two, so no step is much shorter than dt / 2.
         Returns (dt, the time landed on or None, the next of those times ahead)."""
-        dt, land, ahead = self.dt, None, math.inf
         targets = [self.t_end] + [o.schedule.next_time(self.t) for o in self.outputs if o.schedule is not None]
         for target in sorted(targets):
-            gap = target - self.t
-            if gap <= 1e-9 * dt:
-                continue
-            ahead = target
-            if gap <= dt:
-                dt, land = gap, target
-            elif gap < 2.0 * dt:
-                dt = 0.5 * gap
-            break
-        return dt, land, ahead
+            if target - self.t > 1e-9 * self.dt:
+                dt, _, lands = step_towards(self.t, self.dt, target)
+                return dt, (target if lands else None), target
+        return self.dt, None, math.inf
 
     def advance(self) -> None:
         """One time step on the backend, with its checks. The step counts even when it
@@ -228,13 +222,19 @@ class Simulation:
         t_new = land if land is not None else self.t + dt
         try:
             dt_next, count, mass = self.stepper.step(self.step, self.t, dt, t_new, self.dt_floor)
-        finally:
-            self.t = t_new
-            self.step += 1
-            self.dts.append(dt)
-        if count:
-            self.outflow.add(self.t, count, mass)
+        except BaseException:
+            self._book(dt, t_new)
+            raise
+        self._book(dt, t_new, count, mass)
         self.dt = dt_next
+
+    def _book(self, dt: float, t_new: float, removed: int = 0, mass: float = 0.0) -> None:
+        """A step taken (or failed): the clock moved on, its dt kept, the outlet's removals logged."""
+        self.t = t_new
+        self.step += 1
+        self.dts.append(dt)
+        if removed:
+            self.outflow.add(t_new, removed, mass)
 
     def advance_queued(self, most: int) -> int:
         """Up to ``most`` time steps on a backend that queues them (the CUDA backend,
@@ -249,17 +249,11 @@ class Simulation:
             return self.stepper.count
         most = min(most, int(min((ahead - self.t) / dt, 1e9)) + 2)  # about the steps to ``ahead`` (dt drifts)
         done = self.stepper.steps(self.step, self.t, dt, self.t + dt, most, ahead, self.dt_floor)
-        for dt_k, t_k, count, mass in zip(done.dts, done.times, done.removed, done.removed_mass):
-            self.t = t_k
-            self.step += 1
-            self.dts.append(dt_k)
-            if count:
-                self.outflow.add(t_k, count, mass)
+        for record in zip(done.dts, done.times, done.removed, done.removed_mass):
+            self._book(*record)
         self.dt = done.dt_next
         if done.error is not None:
-            self.t = done.error.t
-            self.step += 1
-            self.dts.append(done.failed_dt)
+            self._book(done.failed_dt, done.error.t)
             raise done.error
         return sum(done.particles)
 

@@ -48,7 +48,7 @@ from functools import lru_cache
 import numpy as np
 from numba import cuda, float64
 
-from ..boundaries.inlet import (FLUID_PROFILE, PROBES_PER_TAU, PROFILES, clamped_row, column_index, discharge_at, filter_weight,
+from ..boundaries.inlet import (FLUID_PROFILE, PROFILES, clamped_row, column_index, discharge_at, filter_weight, probed_rows,
                                 hydrostatic_density, lattice_point, level_of_fill, rows_under, unit_speeds)
 from ..core.state import BUFFER, FLUID, Particles
 from ..physics.ghost_fit import FIT_SUMS, fit_add, fit_solve
@@ -91,6 +91,7 @@ def inlet_kernels(kernel, profile: str, mls: bool):
     weight = device_function(filter_weight)
     speeds_per_q = device_function(unit_speeds)
     q_at = device_function(discharge_at)
+    rows_probed = device_function(probed_rows)
     add = device_function(fit_add)
     solve = device_function(fit_solve)
     profile_code = PROFILES.index(profile)
@@ -101,14 +102,12 @@ def inlet_kernels(kernel, profile: str, mls: bool):
         the level is probed after this step (``probe_every`` s after the last probe; inf: never)
         and the rows it measures; advance each row's phase, keep its whole part."""
         k = cuda.grid(1)
-        skip = (status[K.HALT] != K.RUNNING or status[K.BAD] < 1e29
-                or min(cfl * status[K.DT], dt_viscous) < dt_floor)
+        skip = status[K.HALT] != K.RUNNING or K.verdict(status, cfl, dt_viscous, dt_floor) != K.RUNNING
         if k == 0:
             status[SKIP] = 1.0 if skip else 0.0
             probing = not skip and not status[K.T_NEW] < status[PROBED_AT] + probe_every
             status[PROBING] = 1.0 if probing else 0.0
-            fluid_rows = min(rows_of(status[LEVEL], bed, dx, bed_gap, size) + 2, size)  # (Inlet.probed_rows)
-            status[PROBED_ROWS] = fluid_rows if profile_code == FLUID_PROFILE else 0
+            status[PROBED_ROWS] = rows_probed(profile_code, status[LEVEL], bed, dx, bed_gap, size)
         if k < size and not skip:
             R[SHIFT, k] += R[ROW_U, k] * status[K.STEP_DT] / dx
             R[WHOLE, k] = math.floor(R[SHIFT, k])
@@ -322,8 +321,7 @@ class DeviceInlet:
         # ``mark`` set): uninitialised marks made the new particles' order differ between runs
         self.have = cuda_module.to_device(np.zeros(inlet.columns * self.size, np.int32))
         self.hydrograph = tuple(cuda_module.to_device(a) for a in inlet.hydrograph.table)
-        # the probe's interval (Inlet.probe_due): never with an imposed depth
-        self.probe_every = math.inf if inlet.depth is not None else inlet.level_tau / PROBES_PER_TAU
+        self.probe_every = inlet.probe_interval  # (Inlet.probe_due's; inf: never)
         self.pending = True  # the host's state is to be copied up before the next update
         self.stale = False   # the device's rows are newer than the host's
         inlet.device_sync = self.pull

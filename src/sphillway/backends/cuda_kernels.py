@@ -77,7 +77,7 @@ from ..physics.rates import term_constants
 from ..physics.shifting import shift_displacement, shifting_pair
 from ..core.compiled import pair_float, single_precision
 from ..core.state import BUFFER, FLUID, WALL
-from ..solver.timestep import particle_dt
+from ..solver.timestep import particle_dt, step_towards
 from .cuda_device import device_function
 
 X, Y, U, V, RHO, M, SXX, SXY, SYY, GHOST_DX, GHOST_DY, DBC_RHO = range(12)
@@ -120,6 +120,16 @@ def live(status):
 
 
 @cuda.jit(device=True)
+def verdict(status, cfl, dt_viscous, dt_floor):
+    """What the step's reductions say, with the next dt min(cfl x the reduced limit,
+    dt_viscous): COLLAPSED under ``dt_floor``, BAD_STEP with a bad particle, else RUNNING (the
+    clock's end and the inlet's update, which skips a step that is not RUNNING, ask it alike)."""
+    if min(cfl * status[DT], dt_viscous) < dt_floor:
+        return COLLAPSED
+    return BAD_STEP if status[BAD] < 1e29 else RUNNING
+
+
+@cuda.jit(device=True)
 def cell_of(x, y, gx0, gy0, inv_cell, ncx, ncy):
     """(cx, cy) of the grid cell holding (x, y), clamped into the grid."""
     cx = int(min(max((x - gx0) * inv_cell, 0.0), ncx - 1.0))
@@ -127,10 +137,21 @@ def cell_of(x, y, gx0, gy0, inv_cell, ncx, ncy):
     return cx, cy
 
 
+_pressure_of = device_function(tait_pressure)
+
+
+@cuda.jit(device=True)
+def write_terms(terms, k, rho, rho0, b):
+    """Particle k's per-particle terms from its density: P/rho^2 (Tait,
+    :func:`sphillway.physics.eos.tait_pressure`) and 1/rho."""
+    inv = 1.0 / rho
+    terms[PRHO2, k] = _pressure_of(rho, rho0, b) * inv * inv
+    terms[INV_RHO, k] = inv
+
+
 @lru_cache(maxsize=None)
 def sort_kernels():
     """The cell-sort kernels (see the module docstring), compiled once."""
-    pressure_of = device_function(tait_pressure)
 
     @cuda.jit
     def cell_keys(status, F, ints, gx0, gy0, inv_cell, ncx, ncy, keys, rank, counts, wet, sort_no):
@@ -246,10 +267,7 @@ def sort_kernels():
                 I_to[r, k] = I_from[r, o]
             I_to[GONE, k] = 0
             if with_terms:
-                rho = F_from[RHO, o]
-                inv = 1.0 / rho
-                terms[PRHO2, k] = pressure_of(rho, rho0, b) * inv * inv
-                terms[INV_RHO, k] = inv
+                write_terms(terms, k, F_from[RHO, o], rho0, b)
 
     return cell_keys, scan_blocks, scan_totals, add_offsets, place, sort_cells, gather
 
@@ -422,17 +440,13 @@ def near_fluid(wet, sort_no, cx, y_lo, y_hi, ncx):
 @lru_cache(maxsize=None)
 def particle_terms_kernel():
     """P/rho^2 (Tait, :func:`sphillway.physics.eos.tait_pressure`) and 1/rho of each
-    particle of ``F``, into ``terms`` (2 x n)."""
-    pressure_of = device_function(tait_pressure)
+    particle of ``F``, into ``terms`` (2 x n; :func:`write_terms`)."""
 
     @cuda.jit
     def particle_terms(status, F, rho0, b, terms):
         i = cuda.grid(1)
         if i < live(status):
-            rho = F[RHO, i]
-            inv = 1.0 / rho
-            terms[PRHO2, i] = pressure_of(rho, rho0, b) * inv * inv
-            terms[INV_RHO, i] = inv
+            write_terms(terms, i, F[RHO, i], rho0, b)
 
     return particle_terms
 
@@ -445,9 +459,8 @@ def clock_kernels():
     * ``begin`` (a step's first launch): the step of the queue's first (``s`` = 0) is the host's
       (t, dt, t_new: the host landed it on its schedule; with the particle count where the host
       set the state, ``count`` >= 0, and a resumed run's step sizes, ``known`` >= 0); a later one starts where the last
-      ended, with the dt the last one's corrector reduced, shortened to land on ``target`` as
-      :meth:`sphillway.simulation.Simulation._next_dt` does (a gap under dt taken whole, one
-      under 2 dt split in two); then the step's reductions reset (the corrector's dt limit,
+      ended, with the dt the last one's corrector reduced, shortened to land on ``target`` by
+      the host's own rule (:func:`sphillway.solver.timestep.step_towards`); then the step's reductions reset (the corrector's dt limit,
       outflow and first bad particle), the predictor's half step and the update's weights (ab3:
       :func:`sphillway.solver.integrators.step_weights` of the two steps before, else dt, 0, 0).
       A target within 1e-9 dt ends the queue there (the host's next step goes on to the next).
@@ -456,6 +469,7 @@ def clock_kernels():
       raises, with the step's time and place); else the step's record (dt, end time, removed
       and their mass, particles after it), the clock moved on, and LANDED if it landed."""
     weights = device_function(step_weights)
+    towards = device_function(step_towards)
 
     @cuda.jit
     def begin(status, s, t0, dt0, t_new0, target, ab3, count, prev, prev2, known):
@@ -474,17 +488,12 @@ def clock_kernels():
         else:
             if status[HALT] != RUNNING:
                 return
-            t, dt = status[T], status[DT_NEXT]
-            gap = target - t
-            if gap <= 1e-9 * dt:
+            t = status[T]
+            if target - t <= 1e-9 * status[DT_NEXT]:
                 status[HALT] = LANDED
                 return
-            if gap <= dt:
-                dt, t_new, lands = gap, target, 1.0
-            else:
-                if gap < 2.0 * dt:
-                    dt = 0.5 * gap
-                t_new = t + dt
+            dt, t_new, landing = towards(t, status[DT_NEXT], target)
+            lands = 1.0 if landing else 0.0
         status[DT] = 1e30  # the step's reductions (the corrector's), reset
         status[REMOVED] = 0.0
         status[REMOVED_MASS] = 0.0
@@ -503,13 +512,10 @@ def clock_kernels():
     def end(status, s, cfl, dt_viscous, dt_floor, records_at):
         if cuda.grid(1) != 0 or status[HALT] != RUNNING:
             return
-        dt_next = min(cfl * status[DT], dt_viscous)
-        status[DT_NEXT] = dt_next
-        if dt_next < dt_floor:
-            status[HALT] = COLLAPSED
-            return
-        if status[BAD] < 1e29:
-            status[HALT] = BAD_STEP
+        status[DT_NEXT] = min(cfl * status[DT], dt_viscous)
+        failed = verdict(status, cfl, dt_viscous, dt_floor)
+        if failed != RUNNING:
+            status[HALT] = failed
             return
         dt = status[STEP_DT]
         status[PENDING] += status[REMOVED]  # (the inlet's update adds those it flags itself)

@@ -156,7 +156,8 @@ class CudaStepper:
         self._fastest = K.fastest_kernels()
         self._fastest_blocks = dev(np.zeros((3, 1)))
         self._fastest_out = dev(np.zeros(K.FASTEST))
-        self.steps_per_read = STEPS_PER_READ  # (1: a read after every step, as the benchmark compares)
+        self.steps_per_read = STEPS_PER_READ  # (fewer, down to 1: a read after every step, as the benchmark compares)
+        self._set: dict = {}  # clock entries the next queue's first launch sets (particles set, a resume)
         self.particles = particles
         log.info("cuda backend on %s: %d x %d cells of %.4g m", self.device, self.grid.ncx,
                  self.grid.ncy, self.radius)
@@ -202,7 +203,7 @@ class CudaStepper:
         self.n = p.n
         self._removed = 0
         # into the status block by the next step's first launch (with a resume's step sizes)
-        self._set = getattr(self, "_set", {}) | {"count": float(p.n)}
+        self._set["count"] = float(p.n)
         self._host = p
         self._rates_kept = bool(np.any(p.rate_ay))  # pec: rates to step the predictor with
 
@@ -250,8 +251,8 @@ class CudaStepper:
         """Continue a checkpointed run after the steps ``dts`` (ab3's step sizes, into the
         device's clock; the rates pec and ab3 step with are the particles' own)."""
         known = min(len(dts), 2)
-        self._set |= {"prev": float(dts[-1]) if known else 0.0, "prev2": float(dts[-2]) if known == 2 else 0.0,
-                      "known": float(known)}
+        self._set.update(prev=float(dts[-1]) if known else 0.0, prev2=float(dts[-2]) if known == 2 else 0.0,
+                         known=float(known))
 
     def last_good(self) -> Particles:
         """The state at the start of the step in progress."""
@@ -288,9 +289,10 @@ class CudaStepper:
 
     @property
     def most_steps(self) -> int:
-        """The most steps :meth:`steps` takes between two status reads: :attr:`steps_per_read`
-        (1 with moving walls: the host computes their velocities for each step's dt)."""
-        return 1 if self.bounds.motions else self.steps_per_read
+        """The most steps :meth:`steps` takes between two status reads: :attr:`steps_per_read`,
+        at most :data:`STEPS_PER_READ` (the block holds that many records); 1 with moving walls
+        (the host computes their velocities for each step's dt)."""
+        return 1 if self.bounds.motions else max(1, min(self.steps_per_read, STEPS_PER_READ))
 
     def step(self, step: int, t: float, dt: float, t_new: float, dt_floor: float) -> tuple[float, int, float]:
         """Advance from t to t + dt; return (next dt, fluid particles removed at the outlet,
@@ -309,6 +311,7 @@ class CudaStepper:
         the host would (cuda_kernels.clock_kernels), and the queue stops after the step that
         lands there. Returns what was done (:class:`StepsDone`); on an instability the steps
         before the bad one are in it and its error, raised by the caller once they are booked."""
+        most = min(most, STEPS_PER_READ)  # (the status block's records)
         self._host = None
         room = most * self._room  # an inlet's new particles need room
         self._make_room(self.n + room, keep=self.n)

@@ -253,6 +253,13 @@ def rows_under(level, bed, dx, bed_gap, size):
 
 
 @njit(cache=True)
+def probed_rows(profile_code, level, bed, dx, bed_gap, size):
+    """The rows whose speed a probe measures (the fluid profile's): those under the level and
+    the next two a rising level adds; none for the other profiles."""
+    return min(rows_under(level, bed, dx, bed_gap, size) + 2, size) if profile_code == FLUID_PROFILE else 0
+
+
+@njit(cache=True)
 def lattice_point(x, y, shift, x_line, bed, dx, bed_gap, rows_now, columns):
     """(column j, row k) of the lattice point a buffer particle at (x, y) sits on; (-1, -1)
     outside the ``rows_now`` rows under the level or the ``columns`` columns."""
@@ -492,9 +499,14 @@ class Inlet:
         return dz, int((self.top - self.bed) / dz) + 1
 
     def probed_rows(self) -> int:
-        """The rows whose speed a probe measures (``profile = "fluid"``): those in use and the
-        next two a rising level adds; none for the other profiles."""
-        return min(self.rows() + 2, self.shape.size) if self.profile == "fluid" else 0
+        """The rows whose speed a probe measures (:func:`probed_rows`)."""
+        return probed_rows(PROFILES.index(self.profile), self.level, self.bed, self.dx, self.bed_gap, self.shape.size)
+
+    @property
+    def probe_interval(self) -> float:
+        """Seconds between two probes of the level and profile: ``level_tau`` / PROBES_PER_TAU
+        (0: every step when ``level_tau`` = 0); inf with an imposed depth (never probed)."""
+        return math.inf if self.depth is not None else self.level_tau / PROBES_PER_TAU
 
     @property
     def u_in(self) -> float:
@@ -563,7 +575,7 @@ class Inlet:
         """Whether the level and the profile are measured after the step that ended at t:
         every ``level_tau`` / PROBES_PER_TAU (and at every step when ``level_tau`` = 0);
         never with an imposed depth."""
-        return self.depth is None and not t < self.probed_at + self.level_tau / PROBES_PER_TAU
+        return self.depth is None and not t < self.probed_at + self.probe_interval
 
     def _probe(self, p: Particles, x_probe: float, t: float, dt: float) -> None:
         """Measure the level and (``profile = "fluid"``) the fluid's velocity profile on the probe

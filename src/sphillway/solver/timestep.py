@@ -68,3 +68,18 @@ def limiting_particle(ax, ay, signal, kind, h, c0, cfl):
             best = lim
             where = i
     return cfl * best, where
+
+
+@njit(cache=True)
+def step_towards(t, dt, target):
+    """The step from t towards a ``target`` time more than 1e-9 dt ahead: a gap under dt taken
+    whole (landing on it), one under 2 dt split in two (so no step is much shorter than
+    dt / 2), else dt. Returns (dt, the step's end time, whether it lands). The host's
+    :meth:`sphillway.simulation.Simulation._next_dt` and the CUDA clock
+    (:func:`sphillway.backends.cuda_kernels.clock_kernels`) both take their steps by it."""
+    gap = target - t
+    if gap <= dt:
+        return gap, target, True
+    if gap < 2.0 * dt:
+        dt = 0.5 * gap
+    return dt, t + dt, False

@@ -188,21 +188,16 @@ def run_gpu_benchmark(sizes=(250_000, 1_000_000, 4_000_000), steps: int = 200,
         row["device_memory_used_bytes"] = _device_memory_used(cuda)
         return row
 
-    rows = []
-    for precision in precisions:
-        for target in sizes:
-            dx = math.sqrt(DAM_BREAK_COLUMN_AREA / target)
-            row = timed("dam-break", dx, 10.0, precision)
-            row["dx_m"] = round(dx, 6)
-            log.info("dam break %d particles, %s: %.3g particle-steps/s", row["particles"], precision,
-                     row["particle_steps_per_s"])
-            rows.append(row)
+    def dam_break(target: int, precision: str, steps_per_read: int | None = None) -> dict:
+        dx = math.sqrt(DAM_BREAK_COLUMN_AREA / target)
+        row = timed("dam-break", dx, 10.0, precision, steps_per_read) | {"dx_m": round(dx, 6)}
+        log.info("dam break %d particles, %s, a status read every %d steps: %.3g particle-steps/s", row["particles"],
+                 precision, row["steps_per_read"], row["particle_steps_per_s"])
+        return row
+
+    rows = [dam_break(target, precision) for precision in precisions for target in sizes]
     if sizes:  # what the queued steps gain: the middle size again with a status read after every step
-        target = sorted(sizes)[len(sizes) // 2]
-        row = timed("dam-break", math.sqrt(DAM_BREAK_COLUMN_AREA / target), 10.0, precisions[-1], steps_per_read=1)
-        log.info("dam break %d particles, %s, a read every step: %.3g particle-steps/s", row["particles"],
-                 precisions[-1], row["particle_steps_per_s"])
-        rows.append(row)
+        rows.append(dam_break(sorted(sizes)[len(sizes) // 2], precisions[-1], steps_per_read=1))
     out = {"date": datetime.date.today().isoformat(), "device": rows[0]["device"] if rows else None,
            "precisions": list(precisions), "dam_break": rows,
            "target": ">= 1e9 particle-steps/s at 1M particles in float32 (issue 29)"}
